@@ -1,0 +1,198 @@
+"""Builders: turn a scenario into a static :class:`Model` and an initial :class:`State`.
+
+A cell is a closed ring of wall particles around a lattice of fluid particles that
+starts at least the wall-fluid contact radius ``r0`` inside the wall (MODEL.md 1, 4).
+Masses follow MODEL.md section 1: the fluid holds the cell's volume at ``rho0`` shared
+equally, the wall ``wall_mass_fraction`` of the cell's mass.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .config import Scenario
+from .model import FLUID, WALL, Model, Topology, params_from_scenario
+from .state import State
+
+
+def square_wall(side: float, n_wall: int) -> np.ndarray:
+    """``n_wall`` points evenly spaced anticlockwise on a square centred at the origin."""
+    s = np.arange(n_wall) * (4.0 * side / n_wall)
+    h = side / 2.0
+    pts = np.empty((n_wall, 2))
+    for k, d in enumerate(s):
+        edge, t = divmod(d, side)
+        corners = [(-h, -h), (h, -h), (h, h), (-h, h)]
+        dirs = [(1, 0), (0, 1), (-1, 0), (0, -1)]
+        c, e = corners[int(edge)], dirs[int(edge)]
+        pts[k] = (c[0] + e[0] * t, c[1] + e[1] * t)
+    return pts
+
+
+def circle_wall(diameter: float, n_wall: int) -> np.ndarray:
+    """``n_wall`` points evenly spaced anticlockwise on a circle centred at the origin."""
+    ang = 2.0 * math.pi * np.arange(n_wall) / n_wall
+    r = diameter / 2.0
+    return np.column_stack([r * np.cos(ang), r * np.sin(ang)])
+
+
+def square_fluid(side: float, n_fluid: int, margin: float) -> np.ndarray:
+    """A square lattice of about ``n_fluid`` points filling the square inset by ``margin``."""
+    n = max(1, round(math.sqrt(n_fluid)))
+    inner = side - 2.0 * margin
+    if inner <= 0:
+        raise ValueError("cell too small for its wall-fluid contact radius")
+    g = np.zeros(1) if n == 1 else np.linspace(-inner / 2, inner / 2, n)
+    xx, yy = np.meshgrid(g, g, indexing="ij")
+    return np.column_stack([xx.ravel(), yy.ravel()])
+
+
+def circle_fluid(diameter: float, n_fluid: int, margin: float) -> np.ndarray:
+    """A square lattice of about ``n_fluid`` points inside the disc of radius R - margin."""
+    rin = diameter / 2.0 - margin
+    if rin <= 0:
+        raise ValueError("cell too small for its wall-fluid contact radius")
+    dx = math.sqrt(math.pi * rin * rin / n_fluid)
+    k = math.ceil(rin / dx) + 1
+    g = (np.arange(-k, k + 1) + 0.5) * dx
+    xx, yy = np.meshgrid(g, g, indexing="ij")
+    pts = np.column_stack([xx.ravel(), yy.ravel()])
+    return pts[np.hypot(pts[:, 0], pts[:, 1]) <= rin]
+
+
+def cell_layout(sc: Scenario) -> tuple[np.ndarray, np.ndarray, float]:
+    """(wall points, fluid points, cell area) of one cell of the scenario, at the origin."""
+    c = sc.cell
+    margin = sc.contact.r0_wall_fluid
+    if c.shape == "square":
+        wall = square_wall(c.size, c.wall_particles)
+        fluid = square_fluid(c.size, c.fluid_particles, margin)
+        area = c.size * c.size
+    else:
+        wall = circle_wall(c.size, c.wall_particles)
+        fluid = circle_fluid(c.size, c.fluid_particles, margin)
+        area = polygon_area(wall)
+    return wall, fluid, area
+
+
+def polygon_area(pts: np.ndarray) -> float:
+    """Shoelace area of a closed polygon (anticlockwise positive), m^2."""
+    x, y = pts[:, 0], pts[:, 1]
+    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+
+
+def build_cells(sc: Scenario, centres: np.ndarray) -> tuple[Model, State]:
+    """Identical cells of the scenario centred at ``centres`` (n_cells, 2), m."""
+    wall0, fluid0, area = cell_layout(sc)
+    n_w, n_f = len(wall0), len(fluid0)
+    m_f = sc.fluid.density * area * sc.cell.depth / n_f
+    frac = sc.cell.wall_mass_fraction
+    m_w = frac / (1.0 - frac) * n_f * m_f / n_w
+
+    pos, kind, cell, prev, nxt, bprev, bnext = [], [], [], [], [], [], []
+    bond_a, bond_b, bond_cell = [], [], []
+    offset = 0
+    for c, centre in enumerate(np.asarray(centres, dtype=float)):
+        wall_idx = offset + np.arange(n_w)
+        pos += [wall0 + centre, fluid0 + centre]
+        kind += [np.full(n_w, WALL), np.full(n_f, FLUID)]
+        cell += [np.full(n_w + n_f, c)]
+        ring_next = np.roll(wall_idx, -1)
+        ring_prev = np.roll(wall_idx, 1)
+        first_bond = len(bond_a)
+        bond_a += list(wall_idx)
+        bond_b += list(ring_next)
+        bond_cell += [c] * n_w
+        local = np.arange(n_w)
+        prev += [ring_prev, np.full(n_f, -1)]
+        nxt += [ring_next, np.full(n_f, -1)]
+        bnext += [first_bond + local, np.full(n_f, -1)]
+        bprev += [first_bond + np.roll(local, 1), np.full(n_f, -1)]
+        offset += n_w + n_f
+
+    pos = np.ascontiguousarray(np.concatenate(pos))
+    bond_a = np.asarray(bond_a, dtype=np.int32)
+    bond_b = np.asarray(bond_b, dtype=np.int32)
+    bond_l0 = np.linalg.norm(pos[bond_a] - pos[bond_b], axis=1)
+    n_cells = len(centres)
+    perim0 = np.bincount(np.asarray(bond_cell), weights=bond_l0, minlength=n_cells)
+    kind_arr = np.concatenate(kind).astype(np.int8)
+    topo = Topology(
+        particle_kind=kind_arr,
+        particle_cell=np.concatenate(cell).astype(np.int32),
+        ring_prev=np.concatenate(prev).astype(np.int32),
+        ring_next=np.concatenate(nxt).astype(np.int32),
+        bond_prev=np.concatenate(bprev).astype(np.int32),
+        bond_next=np.concatenate(bnext).astype(np.int32),
+        bond_a=bond_a,
+        bond_b=bond_b,
+        bond_l0=bond_l0,
+        bond_cell=np.asarray(bond_cell, dtype=np.int32),
+        cell_perimeter0=perim0,
+        cell_n_fluid=np.full(n_cells, float(n_f)),
+    )
+    params = params_from_scenario(sc, m_w, float(bond_l0.min()))
+    model = Model(params, topo, fluid_mass=m_f, wall_mass=m_w)
+    n = len(pos)
+    state = State(
+        time=0.0,
+        step=0,
+        pos=pos,
+        vel=np.zeros((n, 2)),
+        rho_star=np.where(kind_arr == FLUID, sc.fluid.density * sc.cell.depth, 0.0),
+        mass=np.where(kind_arr == FLUID, m_f, m_w),
+        bond_alive=np.ones(len(bond_a), dtype=np.bool_),
+    )
+    return model, state
+
+
+def build_single_cell(sc: Scenario) -> tuple[Model, State]:
+    """The scenario's one cell, centred at the origin."""
+    return build_cells(sc, np.zeros((1, 2)))
+
+
+def build_cell_grid(sc: Scenario, nx: int, ny: int, gap: float) -> tuple[Model, State]:
+    """``nx`` x ``ny`` identical cells side by side, walls ``gap`` apart (no lamella)."""
+    pitch = sc.cell.size + gap
+    ii, jj = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
+    centres = np.column_stack([ii.ravel() * pitch, jj.ravel() * pitch])
+    return build_cells(sc, centres)
+
+
+def build_fluid_block(sc: Scenario, n_side: int, spacing: float) -> tuple[Model, State]:
+    """A free square block of ``n_side^2`` fluid particles (one 'cell', no wall): the
+    SPH-only benchmark case."""
+    g = np.arange(n_side) * spacing
+    xx, yy = np.meshgrid(g, g, indexing="ij")
+    pos = np.ascontiguousarray(np.column_stack([xx.ravel(), yy.ravel()]))
+    n = len(pos)
+    m_f = sc.fluid.density * spacing * spacing * sc.cell.depth
+    empty = np.zeros(0, dtype=np.int32)
+    topo = Topology(
+        particle_kind=np.zeros(n, dtype=np.int8),
+        particle_cell=np.zeros(n, dtype=np.int32),
+        ring_prev=np.full(n, -1, dtype=np.int32),
+        ring_next=np.full(n, -1, dtype=np.int32),
+        bond_prev=np.full(n, -1, dtype=np.int32),
+        bond_next=np.full(n, -1, dtype=np.int32),
+        bond_a=empty,
+        bond_b=empty,
+        bond_l0=np.zeros(0),
+        bond_cell=empty,
+        cell_perimeter0=np.zeros(1),
+        cell_n_fluid=np.array([float(n)]),
+    )
+    params = params_from_scenario(sc, m_f, spacing)._replace(depth_closure=False, lp=0.0)
+    model = Model(params, topo, fluid_mass=m_f, wall_mass=m_f)
+    state = State(
+        0.0,
+        0,
+        pos,
+        np.zeros((n, 2)),
+        np.full(n, sc.fluid.density * sc.cell.depth),
+        np.full(n, m_f),
+        np.zeros(0, dtype=np.bool_),
+    )
+    return model, state

@@ -1,0 +1,74 @@
+"""Command line: a thin layer over :mod:`turgor.run` and :mod:`turgor.bench`.
+
+Exit status: 0 completed, 1 the run failed or did not converge, 2 bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .config import ConfigError, builtin_scenarios, load_scenario, read_scenario_file
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    try:
+        sc = load_scenario(args.scenario, args.set)
+    except ConfigError as exc:
+        print(f"turgor: error: {exc}", file=sys.stderr)
+        return 2
+    from .run import run_scenario
+
+    summary = run_scenario(sc, Path(args.out))
+    status = summary["status"]
+    if status == "failed":
+        print(f"turgor: run failed: {summary['diagnosis']}", file=sys.stderr)
+        return 1
+    print(
+        f"{sc.name}: {status} after {summary['n_steps']} steps "
+        f"({summary['time'] * 1e6:.1f} us simulated, {summary['wall_time_s']:.1f} s), "
+        f"mean turgor {summary['mean_turgor'] / 1e3:.1f} kPa, "
+        f"Laplace error {summary['laplace_relative_error'] * 100:+.2f} %, "
+        f"leaked {summary['leaked_fluid_particles']}; "
+        f"{summary['particle_steps_per_s']:.3g} particle-steps/s -> {args.out}"
+    )
+    return 0 if status == "completed" else 1
+
+
+def _cmd_scenarios(args: argparse.Namespace) -> int:
+    for name, _path in sorted(builtin_scenarios().items()):
+        desc = read_scenario_file(name).get("description", "")
+        print(f"{name:20s} {desc}")
+    return 0
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from .bench import main as bench_main
+
+    return bench_main(args.case, args.steps, args.stages)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="turgor", description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("run", help="run a built-in scenario (by name) or a TOML file")
+    r.add_argument("scenario", help="built-in name (see 'turgor scenarios') or path")
+    r.add_argument("--out", required=True, help="run folder to write")
+    r.add_argument(
+        "--set", action="append", default=[], metavar="KEY=VALUE", help="e.g. fluid.viscosity=0.1"
+    )
+    r.set_defaults(func=_cmd_run)
+    s = sub.add_parser("scenarios", help="list the built-in scenarios")
+    s.set_defaults(func=_cmd_scenarios)
+    b = sub.add_parser("bench", help="particle-steps per second of the engine")
+    b.add_argument("--case", choices=["fluid", "cells", "all"], default="all")
+    b.add_argument("--steps", type=int, default=300, help="timed steps per case")
+    b.add_argument("--stages", action="store_true", help="also time each stage")
+    b.set_defaults(func=_cmd_bench)
+    args = ap.parse_args(argv)
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,292 @@
+"""Scenario configuration: a typed schema of every key, validated once at the boundary.
+
+A scenario is a TOML file (or a dict) of sections; every key has a type, a unit, a
+default (the paper's Table 1 through MODEL.md) and an allowed range. ``load_scenario``
+rejects unknown keys, wrong types, NaN and out-of-range values with a
+:class:`ConfigError` that names the key, the value and what is allowed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import tomli_w
+
+
+class ConfigError(ValueError):
+    """A scenario key has a value that is not allowed; the message says which and why."""
+
+
+def spec(
+    default: Any,
+    unit: str,
+    doc: str,
+    *,
+    gt: float | None = None,
+    ge: float | None = None,
+    lt: float | None = None,
+    le: float | None = None,
+    choices: tuple[str, ...] | None = None,
+) -> Any:
+    """A dataclass field carrying its unit, meaning and allowed range."""
+    meta = {"unit": unit, "doc": doc, "gt": gt, "ge": ge, "lt": lt, "le": le, "choices": choices}
+    return field(default=default, metadata=meta)
+
+
+@dataclass(frozen=True)
+class CellConfig:
+    shape: str = spec("square", "", "initial cell shape", choices=("square", "circle"))
+    size: float = spec(100e-6, "m", "side of the square or diameter of the circle", gt=0)
+    depth: float = spec(100e-6, "m", "initial cell depth z0 (out of plane)", gt=0)
+    wall_particles: int = spec(100, "", "wall particles on the perimeter, N_w", ge=8)
+    fluid_particles: int = spec(500, "", "target number of fluid particles, N_f", ge=1)
+    wall_mass_fraction: float = spec(0.1, "", "share of the cell's mass in its wall", gt=0, lt=1)
+
+
+@dataclass(frozen=True)
+class WallConfig:
+    youngs_modulus: float = spec(2400e6, "Pa", "wall Young's modulus E (G = E/3)", gt=0)
+    thickness: float = spec(126e-9, "m", "wall thickness t0", gt=0)
+    beta: float = spec(0.5, "", "stress ratio sigma_z/sigma_theta, eq (12)", ge=0, le=1)
+    A: float = spec(15.0, "", "yield onset steepness, eq (14)", ge=0)
+    B: float = spec(0.9, "", "stiffness drop after yield, eq (14); 0 = uni-phasic", ge=0, lt=1)
+    damping: float = spec(1e-10, "N s/m", "bond damping gamma (Table 1)", ge=0)
+    damping_ratio: float = spec(
+        -1.0, "", "if >= 0, sets gamma = zeta sqrt(2 k_w m_w) instead of 'damping'", ge=-1
+    )
+
+
+@dataclass(frozen=True)
+class FluidConfig:
+    density: float = spec(1000.0, "kg/m^3", "reference density rho0", gt=0)
+    compression_modulus: float = spec(10e6, "Pa", "kappa = rho0 c^2 / 7, eq (4)", gt=0)
+    viscosity: float = spec(1e-3, "Pa s", "dynamic viscosity mu", ge=0)
+    smoothing_length: float = spec(5e-6, "m", "SPH smoothing length s (support 2s)", gt=0)
+    initial_pressure: float = spec(0.0, "Pa", "P0 of eq (4); 0 = flaccid start")
+    conductivity: float = spec(1e-12, "m/(Pa s)", "physical hydraulic conductivity L_p", ge=0)
+    osmotic_mass: str = spec(
+        "cell",
+        "",
+        "eq (7) evaluated with the cell's mean (P, rho), keeping masses uniform, "
+        "or with each particle's own",
+        choices=("cell", "particle"),
+    )
+
+
+@dataclass(frozen=True)
+class ContactConfig:
+    r0_wall_fluid: float = spec(3.5e-6, "m", "LJ r0 between wall and fluid, eq (9)", gt=0)
+    f0_wall_fluid: float = spec(3.06e-8, "N m", "LJ f0 between wall and fluid", gt=0)
+    r0_wall_wall: float = spec(3.5e-6, "m", "LJ r0, non-bonded wall pairs of one cell", gt=0)
+    f0_wall_wall: float = spec(3.06e-8, "N m", "LJ f0, non-bonded wall pairs of one cell", gt=0)
+    r0_cross_cell: float = spec(1.5e-6, "m", "LJ r0 between walls of different cells", gt=0)
+    f0_cross_cell: float = spec(5.6e-9, "N m", "LJ f0 between walls of different cells", gt=0)
+
+
+@dataclass(frozen=True)
+class InflationConfig:
+    turgor: float = spec(200e3, "Pa", "target turgor; osmotic potential Pi = -turgor", gt=0)
+    conductivity: float = spec(3e-6, "m/(Pa s)", "artificially high L_p while inflating", gt=0)
+    tolerance: float = spec(0.01, "", "relative band around the target turgor", gt=0, lt=1)
+    window: float = spec(10e-6, "s", "moving-mean window for pressure and motion", gt=0)
+    settle_tolerance: float = spec(
+        2e-3, "", "max relative area change between consecutive windows", gt=0, lt=1
+    )
+    max_time: float = spec(600e-6, "s", "give up (status 'not_converged') after this", gt=0)
+
+
+@dataclass(frozen=True)
+class EngineConfig:
+    skin: float = spec(1e-6, "m", "Verlet-list skin", gt=0)
+    dt_safety: float = spec(1.0, "", "multiplies every time-step limit", gt=0, le=1)
+    depth_closure: bool = spec(True, "", "cell depth follows the wall stretch (MODEL.md 3)")
+    threads: int = spec(0, "", "compute threads; 0 = all cores", ge=0)
+    output_interval: float = spec(0.5e-6, "s", "simulated time between records", gt=0)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A fully resolved scenario: every key present, every value checked."""
+
+    name: str = "custom"
+    description: str = ""
+    protocol: str = "inflate"
+    seed: int = 0
+    cell: CellConfig = CellConfig()
+    wall: WallConfig = WallConfig()
+    fluid: FluidConfig = FluidConfig()
+    contact: ContactConfig = ContactConfig()
+    inflation: InflationConfig = InflationConfig()
+    engine: EngineConfig = EngineConfig()
+
+
+PROTOCOLS = ("inflate",)
+_TOP_SCALARS = {"name": str, "description": str, "protocol": str, "seed": int}
+_SECTION_TYPES = {
+    "cell": CellConfig,
+    "wall": WallConfig,
+    "fluid": FluidConfig,
+    "contact": ContactConfig,
+    "inflation": InflationConfig,
+    "engine": EngineConfig,
+}
+
+
+def _allowed(meta: dict) -> str:
+    parts = []
+    if meta.get("choices"):
+        return "one of " + ", ".join(repr(c) for c in meta["choices"])
+    for op, sym in (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<=")):
+        if meta.get(op) is not None:
+            parts.append(f"{sym} {meta[op]:g}")
+    unit = f" ({meta['unit']})" if meta.get("unit") else ""
+    return ("a finite number " + " and ".join(parts) if parts else "a finite number") + unit
+
+
+def _check_value(key: str, value: Any, ftype: type, meta: dict) -> Any:
+    """Coerce and check one value; raise ConfigError naming key, value and the rule."""
+    if ftype is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(f"{key} = {value!r}: must be true or false")
+        return value
+    if ftype is str:
+        if not isinstance(value, str):
+            raise ConfigError(f"{key} = {value!r}: must be a string")
+        if meta.get("choices") and value not in meta["choices"]:
+            raise ConfigError(f"{key} = {value!r}: must be {_allowed(meta)}")
+        return value
+    if ftype is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            if isinstance(value, float) and value.is_integer():
+                value = int(value)
+            else:
+                raise ConfigError(f"{key} = {value!r}: must be an integer, {_allowed(meta)}")
+    elif ftype is float:
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ConfigError(f"{key} = {value!r}: must be {_allowed(meta)}")
+        value = float(value)
+        if not math.isfinite(value):
+            raise ConfigError(f"{key} = {value!r}: must be {_allowed(meta)}")
+    bad = (
+        (meta.get("gt") is not None and not value > meta["gt"])
+        or (meta.get("ge") is not None and not value >= meta["ge"])
+        or (meta.get("lt") is not None and not value < meta["lt"])
+        or (meta.get("le") is not None and not value <= meta["le"])
+    )
+    if bad:
+        raise ConfigError(f"{key} = {value!r}: must be {_allowed(meta)}")
+    return value
+
+
+def _build_section(name: str, cls: type, raw: Any) -> Any:
+    if not isinstance(raw, dict):
+        raise ConfigError(f"[{name}] must be a table of keys, not {raw!r}")
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    unknown = sorted(set(raw) - set(fields))
+    if unknown:
+        raise ConfigError(
+            f"{name}.{unknown[0]}: unknown key; allowed keys in [{name}]: " + ", ".join(fields)
+        )
+    values = {}
+    for k, f in fields.items():
+        ftype = {"str": str, "int": int, "float": float, "bool": bool}[f.type]
+        values[k] = _check_value(f"{name}.{k}", raw.get(k, f.default), ftype, f.metadata)
+    return cls(**values)
+
+
+def scenario_from_dict(raw: dict[str, Any]) -> Scenario:
+    """Validate a nested dict (as read from TOML) into a :class:`Scenario`."""
+    unknown = sorted(set(raw) - set(_TOP_SCALARS) - set(_SECTION_TYPES))
+    if unknown:
+        allowed = ", ".join([*_TOP_SCALARS, *_SECTION_TYPES])
+        raise ConfigError(f"{unknown[0]}: unknown key or section; allowed: {allowed}")
+    top: dict[str, Any] = {}
+    for k, t in _TOP_SCALARS.items():
+        if k in raw:
+            v = raw[k]
+            if t is int and (isinstance(v, bool) or not isinstance(v, int)):
+                raise ConfigError(f"{k} = {v!r}: must be an integer")
+            if t is str and not isinstance(v, str):
+                raise ConfigError(f"{k} = {v!r}: must be a string")
+            top[k] = v
+    if top.get("protocol", "inflate") not in PROTOCOLS:
+        raise ConfigError(
+            f"protocol = {top['protocol']!r}: must be one of " + ", ".join(map(repr, PROTOCOLS))
+        )
+    sections = {n: _build_section(n, c, raw.get(n, {})) for n, c in _SECTION_TYPES.items()}
+    return Scenario(**top, **sections)
+
+
+def scenario_to_dict(sc: Scenario) -> dict[str, Any]:
+    """The resolved scenario as a plain nested dict (every key, defaults included)."""
+    return dataclasses.asdict(sc)
+
+
+def dump_scenario(sc: Scenario) -> str:
+    """TOML text of the resolved scenario; loading it gives back an equal scenario."""
+    return tomli_w.dumps(scenario_to_dict(sc))
+
+
+def parse_override(text: str) -> tuple[list[str], Any]:
+    """Parse ``section.key=value`` (value in TOML syntax, bare words taken as strings)."""
+    if "=" not in text:
+        raise ConfigError(f"--set {text!r}: expected section.key=value")
+    key, _, value = text.partition("=")
+    key = key.strip()
+    if not key:
+        raise ConfigError(f"--set {text!r}: expected section.key=value")
+    try:
+        parsed = tomllib.loads(f"v = {value.strip()}")["v"]
+    except tomllib.TOMLDecodeError:
+        parsed = value.strip()
+    return key.split("."), parsed
+
+
+def apply_overrides(raw: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
+    """Return a copy of ``raw`` with each ``section.key=value`` override set."""
+    out = {k: (dict(v) if isinstance(v, dict) else v) for k, v in raw.items()}
+    for text in overrides:
+        path, value = parse_override(text)
+        if len(path) == 1:
+            out[path[0]] = value
+        elif len(path) == 2:
+            sec = out.setdefault(path[0], {})
+            if not isinstance(sec, dict):
+                raise ConfigError(f"--set {text!r}: {path[0]} is not a section")
+            sec[path[1]] = value
+        else:
+            raise ConfigError(f"--set {text!r}: keys are section.key")
+    return out
+
+
+def builtin_scenarios() -> dict[str, Path]:
+    """Built-in scenario files by name (the file stem)."""
+    folder = resources.files("turgor") / "scenarios"
+    return {Path(p.name).stem: Path(str(p)) for p in folder.iterdir() if p.name.endswith(".toml")}
+
+
+def read_scenario_file(name_or_path: str) -> dict[str, Any]:
+    """Raw dict of a built-in scenario (by name) or a TOML file (by path)."""
+    known = builtin_scenarios()
+    path = known.get(name_or_path, Path(name_or_path))
+    if not path.is_file():
+        raise ConfigError(
+            f"scenario {name_or_path!r}: no such built-in scenario or file; built-in: "
+            + ", ".join(sorted(known))
+        )
+    try:
+        return tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"scenario file {str(path)!r}: not valid TOML ({exc})") from None
+
+
+def load_scenario(name_or_path: str, overrides: list[str] | None = None) -> Scenario:
+    """Read, override and validate a scenario: the one entry point from outside."""
+    raw = apply_overrides(read_scenario_file(name_or_path), overrides or [])
+    return scenario_from_dict(raw)

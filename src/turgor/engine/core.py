@@ -1,0 +1,259 @@
+"""The integrator loop and the :class:`Engine` that owns the work buffers.
+
+One step (MODEL.md section 8, kick-drift leapfrog; the density is advanced with the new
+half-step velocity, like the position):
+
+    geometry(x_n) -> EOS(rho*_n, h_n) -> F_n, v_{n+1/2} = v_{n-1/2} + dt F_n / m
+    -> d rho*/dt (x_n, v_{n+1/2}), dm/dt -> x_{n+1}, rho*_{n+1}, m_{n+1}
+
+``advance`` runs many steps inside compiled code; Python sees the state only between
+chunks, where protocols and observers act.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import NamedTuple
+
+import numba
+import numpy as np
+from numba import njit
+
+from ..model import FLUID, Model
+from ..physics.fluid import sound_speed
+from ..state import State
+from .neighbours import build_neighbour_list
+from .passes import cell_geometry, cell_means, continuity, drift, equation_of_state, force_kick
+
+OK = 0
+UNSTABLE = 1
+
+
+class SimulationUnstable(RuntimeError):
+    """The run went unstable; the message says what, when and where."""
+
+
+class Work(NamedTuple):
+    """Buffers the passes write each step (allocated once, never inside the step)."""
+
+    vel_new: np.ndarray  # (N, 2) m/s
+    force: np.ndarray  # (N, 2) N
+    rho: np.ndarray  # (N,) kg/m^3
+    press: np.ndarray  # (N,) Pa
+    drho_star: np.ndarray  # (N,) kg/(m^2 s)
+    dmass: np.ndarray  # (N,) kg/s
+    pos_at_build: np.ndarray  # (N, 2) m, positions when the list was built
+    cell_perimeter: np.ndarray  # (n_cells,) m
+    cell_area: np.ndarray  # (n_cells,) m^2
+    cell_depth: np.ndarray  # (n_cells,) m
+    cell_surface: np.ndarray  # (n_cells,) m^2
+
+
+def make_work(n: int, n_cells: int) -> Work:
+    z2 = lambda: np.zeros((n, 2))  # noqa: E731
+    z1 = lambda: np.zeros(n)  # noqa: E731
+    zc = lambda: np.zeros(n_cells)  # noqa: E731
+    return Work(z2(), z2(), z1(), z1(), z1(), z1(), z2(), zc(), zc(), zc(), zc())
+
+
+@njit(cache=True)
+def compute_forces(dt, pos, vel, rho_star, mass, alive, topo, p, w, nbr_start, nbr_idx):
+    """Stages 1-3: geometry, EOS, forces and kick (``w.force``, ``w.vel_new``)."""
+    cell_geometry(pos, topo, p, w.cell_perimeter, w.cell_area, w.cell_depth, w.cell_surface)
+    equation_of_state(
+        rho_star, topo.particle_kind, topo.particle_cell, w.cell_depth, p, w.rho, w.press
+    )
+    force_kick(
+        dt,
+        pos,
+        vel,
+        mass,
+        w.rho,
+        w.press,
+        w.cell_depth,
+        alive,
+        topo,
+        p,
+        nbr_start,
+        nbr_idx,
+        w.force,
+        w.vel_new,
+    )
+
+
+@njit(cache=True)
+def advance(
+    n_steps,
+    dt,
+    pos,
+    vel,
+    rho_star,
+    mass,
+    alive,
+    topo,
+    p,
+    w,
+    nbr_start,
+    nbr_idx,
+    cut_ff,
+    cut_w,
+    skin,
+    v_limit,
+):
+    """Run up to ``n_steps`` steps. Returns (status, steps done, nbr_start, nbr_idx,
+    list rebuilds). Stops early, with status UNSTABLE, at the first step that leaves a
+    non-finite or too-large velocity."""
+    n_cells = w.cell_area.shape[0]
+    half_skin2 = 0.25 * skin * skin
+    rebuilds = 0
+    for step in range(n_steps):
+        compute_forces(dt, pos, vel, rho_star, mass, alive, topo, p, w, nbr_start, nbr_idx)
+        cell_p, cell_rho = cell_means(
+            topo.particle_kind, topo.particle_cell, w.press, w.rho, n_cells
+        )
+        continuity(
+            pos,
+            w.vel_new,
+            mass,
+            w.rho,
+            w.press,
+            rho_star,
+            w.cell_surface,
+            cell_p,
+            cell_rho,
+            topo,
+            p,
+            nbr_start,
+            nbr_idx,
+            w.drho_star,
+            w.dmass,
+        )
+        max_d2, bad = drift(
+            dt, pos, vel, w.vel_new, rho_star, mass, w.drho_star, w.dmass, w.pos_at_build, v_limit
+        )
+        if bad > 0:
+            return UNSTABLE, step + 1, nbr_start, nbr_idx, rebuilds
+        if max_d2 > half_skin2:
+            nbr_start, nbr_idx = build_neighbour_list(
+                pos, topo.particle_kind, topo.particle_cell, cut_ff, cut_w, skin
+            )
+            w.pos_at_build[:] = pos
+            rebuilds += 1
+    return OK, n_steps, nbr_start, nbr_idx, rebuilds
+
+
+class Engine:
+    """Advances a :class:`State` under a :class:`Model`.
+
+    The engine holds no physics of its own and knows nothing of protocols or observers:
+    they read ``engine.state`` (and the per-cell buffers in ``engine.work``) between
+    calls to :meth:`run`. Changing ``engine.model`` (e.g. a new L_p) takes effect at the
+    next call.
+    """
+
+    def __init__(
+        self,
+        model: Model,
+        state: State,
+        dt: float | None = None,
+        skin: float = 1e-6,
+        threads: int = 0,
+        v_limit: float | None = None,
+    ):
+        self.model = model
+        self.state = state
+        p = model.params
+        self.dt = dt if dt is not None else model.time_step()
+        self.skin = skin
+        self.cut_ff = 2.0 * p.s
+        self.cut_w = max(p.r0_wf, p.r0_ww, p.r0_cc)
+        self.v_limit = v_limit if v_limit is not None else 0.5 * sound_speed(p.kappa, p.rho0)
+        self.threads = threads or numba.config.NUMBA_NUM_THREADS
+        self.work = make_work(model.n_particles, model.n_cells)
+        self.rebuilds = 0
+        self.wall_time = 0.0
+        self.steps_run = 0
+        self._build_list()
+        self._refresh()
+
+    def _build_list(self) -> None:
+        t = self.model.topology
+        self.nbr_start, self.nbr_idx = build_neighbour_list(
+            self.state.pos, t.particle_kind, t.particle_cell, self.cut_ff, self.cut_w, self.skin
+        )
+        self.work.pos_at_build[:] = self.state.pos
+
+    def _refresh(self) -> None:
+        """Bring the derived buffers (geometry, rho, P, forces) up to date with the state."""
+        s = self.state
+        numba.set_num_threads(self.threads)
+        compute_forces(
+            0.0,
+            s.pos,
+            s.vel,
+            s.rho_star,
+            s.mass,
+            s.bond_alive,
+            self.model.topology,
+            self.model.params,
+            self.work,
+            self.nbr_start,
+            self.nbr_idx,
+        )
+
+    def run(self, n_steps: int) -> None:
+        """Advance ``n_steps`` steps; raise :class:`SimulationUnstable` with a diagnosis."""
+        s = self.state
+        numba.set_num_threads(self.threads)
+        t0 = time.perf_counter()
+        status, done, self.nbr_start, self.nbr_idx, reb = advance(
+            n_steps,
+            self.dt,
+            s.pos,
+            s.vel,
+            s.rho_star,
+            s.mass,
+            s.bond_alive,
+            self.model.topology,
+            self.model.params,
+            self.work,
+            self.nbr_start,
+            self.nbr_idx,
+            self.cut_ff,
+            self.cut_w,
+            self.skin,
+            self.v_limit,
+        )
+        self.wall_time += time.perf_counter() - t0
+        self.rebuilds += reb
+        s.step += done
+        self.steps_run += done
+        s.time += done * self.dt
+        if status != OK:
+            raise SimulationUnstable(self.diagnose())
+        self._refresh()
+
+    def diagnose(self) -> str:
+        """Describe the worst particle of an unstable state."""
+        s, t = self.state, self.model.topology
+        speed = np.hypot(s.vel[:, 0], s.vel[:, 1])
+        bad = ~np.isfinite(speed) | (speed >= self.v_limit)
+        i = int(np.flatnonzero(bad)[0]) if bad.any() else int(np.nanargmax(speed))
+        kind = "fluid" if t.particle_kind[i] == FLUID else "wall"
+        return (
+            f"unstable at step {s.step} (t = {s.time:.4g} s): {int(bad.sum())} particle(s) "
+            f"with a non-finite speed or one above the limit {self.v_limit:.3g} m/s; first: "
+            f"particle {i} ({kind}, cell {int(t.particle_cell[i])}) at "
+            f"({s.pos[i, 0]:.4g}, {s.pos[i, 1]:.4g}) m, speed {speed[i]:.4g} m/s. "
+            f"Time step {self.dt:.3g} s; limits: "
+            + ", ".join(f"{k} {v:.3g}" for k, v in self.model.time_step_limits().items())
+        )
+
+    def synchronized_velocity(self) -> np.ndarray:
+        """``v_n = v_{n-1/2} + (dt/2) F_n / m`` (m/s): the velocity at the same time as the
+        positions, for energy accounting (the state holds the half-step velocity)."""
+        return self.state.vel + 0.5 * self.dt * self.work.force / self.state.mass[:, None]
+
+    @property
+    def particle_steps_per_s(self) -> float:
+        return self.steps_run * self.model.n_particles / max(self.wall_time, 1e-12)

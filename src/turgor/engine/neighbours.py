@@ -1,0 +1,151 @@
+"""Neighbour search: a bin grid over the particles, then a Verlet list with a skin.
+
+The list is *full* (each pair appears from both sides, so every particle gathers its own
+forces without atomics) and stored CSR-style: the neighbours of ``i`` are
+``nbr_idx[nbr_start[i]:nbr_start[i+1]]``. A pair is listed only if it can interact:
+
+* fluid-fluid of the same cell within ``cut_ff + skin`` (``cut_ff = 2 s``);
+* any pair with a wall particle within ``cut_w + skin`` (``cut_w`` = largest LJ cutoff).
+
+Fluid of different cells never interacts (MODEL.md section 1), so it is never listed.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+FLUID = 0
+
+
+@njit(inline="always", cache=True)
+def pair_listed(ki: int, kj: int, ci: int, cj: int, r2: float, cff2: float, cw2: float) -> bool:
+    """Whether the pair (i, j) at squared distance ``r2`` belongs in the list."""
+    if ki == FLUID and kj == FLUID:
+        return ci == cj and r2 < cff2
+    return r2 < cw2
+
+
+@njit(cache=True)
+def bin_sort(pos: np.ndarray, bin_size: float):
+    """Counting sort of the particles into square bins of side ``bin_size``.
+
+    Returns ``(x_min, y_min, nbx, nby, bin_start, order)``: the particles of bin ``b``
+    are ``order[bin_start[b]:bin_start[b+1]]``, bin ``b = by * nbx + bx``.
+    """
+    n = pos.shape[0]
+    x_min, y_min = pos[0, 0], pos[0, 1]
+    x_max, y_max = x_min, y_min
+    for i in range(n):
+        x_min = min(x_min, pos[i, 0])
+        x_max = max(x_max, pos[i, 0])
+        y_min = min(y_min, pos[i, 1])
+        y_max = max(y_max, pos[i, 1])
+    nbx = int((x_max - x_min) / bin_size) + 1
+    nby = int((y_max - y_min) / bin_size) + 1
+    bin_of = np.empty(n, dtype=np.int64)
+    bin_start = np.zeros(nbx * nby + 1, dtype=np.int64)
+    for i in range(n):
+        bx = int((pos[i, 0] - x_min) / bin_size)
+        by = int((pos[i, 1] - y_min) / bin_size)
+        b = by * nbx + bx
+        bin_of[i] = b
+        bin_start[b + 1] += 1
+    for b in range(nbx * nby):
+        bin_start[b + 1] += bin_start[b]
+    cursor = bin_start[:-1].copy()
+    order = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        b = bin_of[i]
+        order[cursor[b]] = i
+        cursor[b] += 1
+    return x_min, y_min, nbx, nby, bin_start, order
+
+
+@njit(inline="always", cache=True)
+def _scan(
+    i, pos, kind, cell, x_min, y_min, nbx, nby, bin_size, bin_start, order, cff2, cw2, out, first
+):
+    """Visit the 3x3 bins around particle ``i``; count, or write from ``first`` if >= 0."""
+    xi, yi = pos[i, 0], pos[i, 1]
+    bx = int((xi - x_min) / bin_size)
+    by = int((yi - y_min) / bin_size)
+    ki, ci = kind[i], cell[i]
+    k = 0
+    for gy in range(max(by - 1, 0), min(by + 2, nby)):
+        for gx in range(max(bx - 1, 0), min(bx + 2, nbx)):
+            b = gy * nbx + gx
+            for t in range(bin_start[b], bin_start[b + 1]):
+                j = order[t]
+                if j == i:
+                    continue
+                dx = xi - pos[j, 0]
+                dy = yi - pos[j, 1]
+                if pair_listed(ki, kind[j], ci, cell[j], dx * dx + dy * dy, cff2, cw2):
+                    if first >= 0:
+                        out[first + k] = j
+                    k += 1
+    return k
+
+
+@njit(parallel=True, cache=True)
+def build_neighbour_list(pos, kind, cell, cut_ff: float, cut_w: float, skin: float):
+    """Full Verlet list (CSR) of the pairs that can interact, with a skin. See module."""
+    n = pos.shape[0]
+    bin_size = max(cut_ff, cut_w) + skin
+    x_min, y_min, nbx, nby, bin_start, order = bin_sort(pos, bin_size)
+    cff2 = (cut_ff + skin) ** 2
+    cw2 = (cut_w + skin) ** 2
+    counts = np.empty(n, dtype=np.int64)
+    dummy = np.empty(0, dtype=np.int32)
+    for i in prange(n):
+        counts[i] = _scan(
+            i,
+            pos,
+            kind,
+            cell,
+            x_min,
+            y_min,
+            nbx,
+            nby,
+            bin_size,
+            bin_start,
+            order,
+            cff2,
+            cw2,
+            dummy,
+            -1,
+        )
+    nbr_start = np.zeros(n + 1, dtype=np.int64)
+    for i in range(n):
+        nbr_start[i + 1] = nbr_start[i] + counts[i]
+    nbr_idx = np.empty(nbr_start[n], dtype=np.int32)
+    for i in prange(n):
+        _scan(
+            i,
+            pos,
+            kind,
+            cell,
+            x_min,
+            y_min,
+            nbx,
+            nby,
+            bin_size,
+            bin_start,
+            order,
+            cff2,
+            cw2,
+            nbr_idx,
+            nbr_start[i],
+        )
+    return nbr_start, nbr_idx
+
+
+def brute_force_pairs(pos, kind, cell, cut_ff: float, cut_w: float) -> set[tuple[int, int]]:
+    """All ordered pairs (i, j) the list must hold, by an O(N^2) NumPy scan (for tests)."""
+    d2 = ((pos[:, None, :] - pos[None, :, :]) ** 2).sum(-1)
+    both_fluid = (kind[:, None] == FLUID) & (kind[None, :] == FLUID)
+    same = cell[:, None] == cell[None, :]
+    ok = np.where(both_fluid, same & (d2 < cut_ff**2), d2 < cut_w**2)
+    np.fill_diagonal(ok, False)
+    return set(zip(*np.nonzero(ok), strict=True))

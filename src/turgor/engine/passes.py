@@ -1,0 +1,259 @@
+"""The per-step passes. The terms that share a loop are fused here, visibly:
+
+1. ``cell_geometry``  (loop over wall bonds): perimeter, area, depth h_c, surface A_c
+2. ``equation_of_state`` (loop over fluid): rho = rho*/h_c, P (eq 4)
+3. ``force_kick``     (loop over particles, one neighbour pass):
+   fluid i: pressure + viscosity (eq 3, same-cell fluid) + wall-fluid LJ (eq 9);
+   wall i: wall-fluid and wall-wall LJ (eq 9) + ring bonds (eq 15) + bond damping;
+   then the kick ``v_{n+1/2} = v_{n-1/2} + dt F / m`` into a second velocity buffer.
+4. ``continuity``     (loop over fluid, second neighbour pass, with ``v_{n+1/2}``):
+   d rho*/dt (eq 6 + mass term) and dm/dt (eq 7).
+5. ``drift``          (loop over particles): x, rho*, m advanced; stability check.
+
+Every loop gathers into its own particle (no scatter, no atomics), so it runs in
+parallel on a CPU and maps one thread per particle on a GPU.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from ..physics.contact import lj_force_over_r
+from ..physics.fluid import (
+    continuity_pair,
+    osmotic_mass_rate,
+    pressure_pair_coef,
+    tait_pressure,
+    viscous_pair_coef,
+)
+from ..physics.kernel import kernel_dwdr
+from ..physics.wall import cell_depth, wall_tension
+
+FLUID = 0
+WALL = 1
+
+
+@njit(cache=True)
+def cell_geometry(pos, topo, p, perimeter, area, depth, surface):
+    """Per-cell perimeter (m), area (m^2, shoelace), depth h_c (m) and surface A_c =
+    perimeter h_c + 2 area (m^2), from the wall rings."""
+    perimeter[:] = 0.0
+    area[:] = 0.0
+    for b in range(topo.bond_a.shape[0]):
+        i, j, c = topo.bond_a[b], topo.bond_b[b], topo.bond_cell[b]
+        dx = pos[j, 0] - pos[i, 0]
+        dy = pos[j, 1] - pos[i, 1]
+        perimeter[c] += math.sqrt(dx * dx + dy * dy)
+        area[c] += 0.5 * (pos[i, 0] * pos[j, 1] - pos[j, 0] * pos[i, 1])
+    for c in range(perimeter.shape[0]):
+        h = p.z0
+        if p.depth_closure and topo.cell_perimeter0[c] > 0.0:
+            h = cell_depth(p.z0, perimeter[c] / topo.cell_perimeter0[c], p.beta)
+        depth[c] = h
+        surface[c] = perimeter[c] * h + 2.0 * area[c]
+
+
+@njit(parallel=True, cache=True)
+def equation_of_state(rho_star, kind, cell, depth, p, rho, press):
+    """3D density ``rho = rho*/h_c`` (kg/m^3) and Tait pressure (eq 4, Pa) of fluid."""
+    for i in prange(rho_star.shape[0]):
+        if kind[i] == FLUID:
+            r = rho_star[i] / depth[cell[i]]
+            rho[i] = r
+            press[i] = tait_pressure(r, p.rho0, p.kappa, p.p0)
+        else:
+            rho[i] = 0.0
+            press[i] = 0.0
+
+
+@njit(inline="always", cache=True)
+def _bond_force(i, j, b, pos, vel, topo, p, alive):
+    """Tension (eq 15) plus damping of ring bond ``b`` between ``i`` and ``j``, on ``i``."""
+    if b < 0 or not alive[b]:
+        return 0.0, 0.0
+    dx = pos[i, 0] - pos[j, 0]
+    dy = pos[i, 1] - pos[j, 1]
+    r = math.sqrt(dx * dx + dy * dy)
+    t = wall_tension(r / topo.bond_l0[b], p.g, p.z0, p.t0, p.beta, p.a, p.b)
+    fx = -t * dx / r - p.gamma * (vel[i, 0] - vel[j, 0])
+    fy = -t * dy / r - p.gamma * (vel[i, 1] - vel[j, 1])
+    return fx, fy
+
+
+@njit(parallel=True, cache=True)
+def force_kick(
+    dt, pos, vel, mass, rho, press, depth, alive, topo, p, nbr_start, nbr_idx, force, vel_new
+):
+    """Total force on every particle (N) and the kick into ``vel_new`` (see module)."""
+    kind, cell = topo.particle_kind, topo.particle_cell
+    two_s2 = 4.0 * p.s * p.s
+    r0wf2 = p.r0_wf * p.r0_wf
+    for i in prange(pos.shape[0]):
+        xi, yi = pos[i, 0], pos[i, 1]
+        fx = 0.0
+        fy = 0.0
+        ci = cell[i]
+        if kind[i] == FLUID:
+            inv_h = 1.0 / depth[ci]
+            mi, ri, pi_ = mass[i], rho[i], press[i]
+            for k in range(nbr_start[i], nbr_start[i + 1]):
+                j = nbr_idx[k]
+                dx = xi - pos[j, 0]
+                dy = yi - pos[j, 1]
+                r2 = dx * dx + dy * dy
+                if kind[j] == FLUID:
+                    if r2 >= two_s2 or r2 == 0.0:
+                        continue
+                    r = math.sqrt(r2)
+                    g = kernel_dwdr(r, p.s) / r
+                    cp = pressure_pair_coef(mi, mass[j], pi_, ri, press[j], rho[j], inv_h, g)
+                    cv = viscous_pair_coef(mi, mass[j], p.mu, p.mu, ri, rho[j], inv_h, g)
+                    fx += cp * dx + cv * (vel[i, 0] - vel[j, 0])
+                    fy += cp * dy + cv * (vel[i, 1] - vel[j, 1])
+                elif r2 < r0wf2 and r2 > 0.0:
+                    f = lj_force_over_r(math.sqrt(r2), p.f0_wf, p.r0_wf)
+                    fx += f * dx
+                    fy += f * dy
+        else:
+            prev, nxt = topo.ring_prev[i], topo.ring_next[i]
+            bprev, bnext = topo.bond_prev[i], topo.bond_next[i]
+            for k in range(nbr_start[i], nbr_start[i + 1]):
+                j = nbr_idx[k]
+                dx = xi - pos[j, 0]
+                dy = yi - pos[j, 1]
+                r2 = dx * dx + dy * dy
+                if r2 == 0.0:
+                    continue
+                if kind[j] == FLUID:
+                    if r2 >= r0wf2:
+                        continue
+                    f = lj_force_over_r(math.sqrt(r2), p.f0_wf, p.r0_wf)
+                else:
+                    if (j == prev and alive[bprev]) or (j == nxt and alive[bnext]):
+                        continue
+                    if cell[j] == ci:
+                        r0, f0 = p.r0_ww, p.f0_ww
+                    else:
+                        r0, f0 = p.r0_cc, p.f0_cc
+                    if r2 >= r0 * r0:
+                        continue
+                    f = lj_force_over_r(math.sqrt(r2), f0, r0)
+                fx += f * dx
+                fy += f * dy
+            bx, by = _bond_force(i, nxt, bnext, pos, vel, topo, p, alive)
+            fx += bx
+            fy += by
+            bx, by = _bond_force(i, prev, bprev, pos, vel, topo, p, alive)
+            fx += bx
+            fy += by
+        force[i, 0] = fx
+        force[i, 1] = fy
+        vel_new[i, 0] = vel[i, 0] + dt * fx / mass[i]
+        vel_new[i, 1] = vel[i, 1] + dt * fy / mass[i]
+
+
+@njit(cache=True)
+def cell_means(kind, cell, press, rho, n_cells):
+    """Mean fluid pressure (Pa) and density (kg/m^3) of each cell."""
+    p_sum = np.zeros(n_cells)
+    r_sum = np.zeros(n_cells)
+    cnt = np.zeros(n_cells)
+    for i in range(kind.shape[0]):
+        if kind[i] == FLUID:
+            c = cell[i]
+            p_sum[c] += press[i]
+            r_sum[c] += rho[i]
+            cnt[c] += 1.0
+    for c in range(n_cells):
+        if cnt[c] > 0:
+            p_sum[c] /= cnt[c]
+            r_sum[c] /= cnt[c]
+    return p_sum, r_sum
+
+
+@njit(parallel=True, cache=True)
+def continuity(
+    pos,
+    vel_new,
+    mass,
+    rho,
+    press,
+    rho_star,
+    surface,
+    cell_p,
+    cell_rho,
+    topo,
+    p,
+    nbr_start,
+    nbr_idx,
+    drho_star,
+    dmass,
+):
+    """``d rho*_i/dt = sum_j m_j v_ij . grad W_ij + (rho*_i/m_i) dm_i/dt`` (eq 5-6, with
+    the half-step velocity) and ``dm_i/dt`` (eq 7), for the fluid particles."""
+    kind, cell = topo.particle_kind, topo.particle_cell
+    two_s2 = 4.0 * p.s * p.s
+    for i in prange(pos.shape[0]):
+        if kind[i] != FLUID:
+            drho_star[i] = 0.0
+            dmass[i] = 0.0
+            continue
+        xi, yi = pos[i, 0], pos[i, 1]
+        acc = 0.0
+        for k in range(nbr_start[i], nbr_start[i + 1]):
+            j = nbr_idx[k]
+            if kind[j] != FLUID:
+                continue
+            dx = xi - pos[j, 0]
+            dy = yi - pos[j, 1]
+            r2 = dx * dx + dy * dy
+            if r2 >= two_s2 or r2 == 0.0:
+                continue
+            r = math.sqrt(r2)
+            vdx = (vel_new[i, 0] - vel_new[j, 0]) * dx + (vel_new[i, 1] - vel_new[j, 1]) * dy
+            acc += continuity_pair(mass[j], vdx, kernel_dwdr(r, p.s) / r)
+        c = cell[i]
+        dm = 0.0
+        if p.lp > 0.0:
+            if p.osmosis_cell_mean:
+                dm = osmotic_mass_rate(
+                    surface[c],
+                    p.lp,
+                    cell_rho[c],
+                    cell_p[c],
+                    p.osmotic_potential,
+                    topo.cell_n_fluid[c],
+                )
+            else:
+                dm = osmotic_mass_rate(
+                    surface[c], p.lp, rho[i], press[i], p.osmotic_potential, topo.cell_n_fluid[c]
+                )
+        dmass[i] = dm
+        drho_star[i] = acc + rho_star[i] / mass[i] * dm
+
+
+@njit(parallel=True, cache=True)
+def drift(dt, pos, vel, vel_new, rho_star, mass, drho_star, dmass, pos_at_build, v_limit):
+    """``x += dt v_{n+1/2}``, ``rho* += dt drho*``, ``m += dt dm``; ``vel`` takes the new
+    half-step velocity. Returns (max squared displacement since the list was built,
+    number of particles with a non-finite or too-large velocity)."""
+    max_d2 = 0.0
+    bad = 0
+    lim2 = v_limit * v_limit
+    for i in prange(pos.shape[0]):
+        vx, vy = vel_new[i, 0], vel_new[i, 1]
+        vel[i, 0] = vx
+        vel[i, 1] = vy
+        pos[i, 0] += dt * vx
+        pos[i, 1] += dt * vy
+        rho_star[i] += dt * drho_star[i]
+        mass[i] += dt * dmass[i]
+        dx = pos[i, 0] - pos_at_build[i, 0]
+        dy = pos[i, 1] - pos_at_build[i, 1]
+        max_d2 = max(max_d2, dx * dx + dy * dy)
+        if not (vx * vx + vy * vy < lim2):
+            bad += 1
+    return max_d2, bad

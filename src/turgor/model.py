@@ -1,0 +1,156 @@
+"""Static model: parameters and topology. Nothing here changes during a run.
+
+Arrays are named by the entity they index (``particle_*``, ``bond_*``, ``cell_*``) and
+are plain NumPy arrays so that the compiled engine, tests and a later GPU backend all
+read the same layout. Time-varying quantities live in :mod:`turgor.state`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from .config import Scenario
+from .physics.contact import lj_stiffness
+from .physics.fluid import sound_speed
+from .physics.wall import bond_stiffness, damping_from_ratio
+
+FLUID = 0
+WALL = 1
+
+
+class Params(NamedTuple):
+    """Scalar parameters the compiled kernels read (SI units; see config for meaning)."""
+
+    rho0: float  # kg/m^3
+    kappa: float  # Pa
+    p0: float  # Pa
+    mu: float  # Pa s
+    s: float  # m, smoothing length
+    lp: float  # m/(Pa s), hydraulic conductivity in force now
+    osmotic_potential: float  # Pa (< 0)
+    g: float  # Pa, shear modulus E/3
+    t0: float  # m
+    z0: float  # m
+    beta: float
+    a: float
+    b: float
+    gamma: float  # N s/m
+    r0_wf: float  # m
+    f0_wf: float  # N m
+    r0_ww: float
+    f0_ww: float
+    r0_cc: float
+    f0_cc: float
+    depth_closure: bool
+    osmosis_cell_mean: bool
+
+
+class Topology(NamedTuple):
+    """Particle kinds, cell membership and the wall rings (index arrays, all int32)."""
+
+    particle_kind: np.ndarray  # (N,) int8, FLUID or WALL
+    particle_cell: np.ndarray  # (N,) int32
+    ring_prev: np.ndarray  # (N,) previous wall particle on the ring, -1 for fluid
+    ring_next: np.ndarray  # (N,) next wall particle on the ring, -1 for fluid
+    bond_prev: np.ndarray  # (N,) bond to ring_prev, -1 for fluid
+    bond_next: np.ndarray  # (N,) bond to ring_next, -1 for fluid
+    bond_a: np.ndarray  # (n_bonds,) first particle
+    bond_b: np.ndarray  # (n_bonds,) second particle (= ring_next of bond_a)
+    bond_l0: np.ndarray  # (n_bonds,) float64 rest length, m
+    bond_cell: np.ndarray  # (n_bonds,) cell of the bond
+    cell_perimeter0: np.ndarray  # (n_cells,) float64 initial perimeter, m
+    cell_n_fluid: np.ndarray  # (n_cells,) float64 fluid particles per cell
+
+
+@dataclass(frozen=True)
+class Model:
+    """Parameters + topology of one system (one cell or a tissue)."""
+
+    params: Params
+    topology: Topology
+    fluid_mass: float  # kg, initial mass of one fluid particle
+    wall_mass: float  # kg, mass of one wall particle
+
+    @property
+    def n_particles(self) -> int:
+        return len(self.topology.particle_kind)
+
+    @property
+    def n_cells(self) -> int:
+        return len(self.topology.cell_perimeter0)
+
+    @property
+    def n_bonds(self) -> int:
+        return len(self.topology.bond_a)
+
+    def with_params(self, **changes: float) -> Model:
+        """A copy with some parameters changed (protocols switch L_p, Pi, ...)."""
+        return Model(
+            self.params._replace(**changes), self.topology, self.fluid_mass, self.wall_mass
+        )
+
+    def wall_stiffness(self) -> float:
+        """Small-strain stiffness of the stiffest wall bond, N/m (eq 13)."""
+        p = self.params
+        return bond_stiffness(p.g, p.z0, p.t0, float(self.topology.bond_l0.min()), p.beta)
+
+    def time_step(self, v_max: float = 0.0, safety: float = 1.0) -> float:
+        """Stable explicit time step in s: the least of the acoustic, viscous and spring
+        limits of MODEL.md section 8 (each scaled by ``safety``)."""
+        return min(self.time_step_limits(v_max).values()) * safety
+
+    def time_step_limits(self, v_max: float = 0.0) -> dict[str, float]:
+        """Each time-step limit by name, s."""
+        p = self.params
+        c = sound_speed(p.kappa, p.rho0)
+        limits = {"acoustic": 0.25 * p.s / (c + v_max)}
+        if p.mu > 0:
+            limits["viscous"] = 0.125 * p.s * p.s * p.rho0 / p.mu
+        m_min = min(self.fluid_mass, self.wall_mass)
+        if self.n_bonds:
+            limits["wall"] = 0.2 * math.sqrt(self.wall_mass / self.wall_stiffness())
+        limits["contact_wall_fluid"] = 0.2 * math.sqrt(m_min / lj_stiffness(p.f0_wf, p.r0_wf))
+        limits["contact_wall_wall"] = 0.2 * math.sqrt(
+            self.wall_mass / lj_stiffness(p.f0_ww, p.r0_ww)
+        )
+        limits["contact_cross_cell"] = 0.2 * math.sqrt(
+            self.wall_mass / lj_stiffness(p.f0_cc, p.r0_cc)
+        )
+        return limits
+
+
+def params_from_scenario(sc: Scenario, wall_mass: float, l0: float) -> Params:
+    """Resolve a scenario into engine parameters (flaccid start, physical L_p)."""
+    g = sc.wall.youngs_modulus / 3.0
+    gamma = sc.wall.damping
+    if sc.wall.damping_ratio >= 0:
+        k_w = bond_stiffness(g, sc.cell.depth, sc.wall.thickness, l0, sc.wall.beta)
+        gamma = damping_from_ratio(sc.wall.damping_ratio, k_w, wall_mass)
+    return Params(
+        rho0=sc.fluid.density,
+        kappa=sc.fluid.compression_modulus,
+        p0=sc.fluid.initial_pressure,
+        mu=sc.fluid.viscosity,
+        s=sc.fluid.smoothing_length,
+        lp=sc.fluid.conductivity,
+        osmotic_potential=-sc.inflation.turgor,
+        g=g,
+        t0=sc.wall.thickness,
+        z0=sc.cell.depth,
+        beta=sc.wall.beta,
+        a=sc.wall.A,
+        b=sc.wall.B,
+        gamma=gamma,
+        r0_wf=sc.contact.r0_wall_fluid,
+        f0_wf=sc.contact.f0_wall_fluid,
+        r0_ww=sc.contact.r0_wall_wall,
+        f0_ww=sc.contact.f0_wall_wall,
+        r0_cc=sc.contact.r0_cross_cell,
+        f0_cc=sc.contact.f0_cross_cell,
+        depth_closure=sc.engine.depth_closure,
+        osmosis_cell_mean=sc.fluid.osmotic_mass == "cell",
+    )

@@ -1,0 +1,171 @@
+"""Observers: quantities read off a state, per cell from the start.
+
+Nothing here changes the state or is called by the engine; protocols and the run
+folder call these between engine chunks.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.path import Path as MplPath
+from numba import njit
+
+from .model import FLUID, Model
+from .physics.contact import lj_force_over_r, lj_potential
+from .physics.fluid import tait_specific_energy
+from .physics.wall import wall_tension
+from .state import State
+
+
+@njit(cache=True)
+def bond_stretch_tension(pos, topo, p):
+    """Stretch ``l/l0`` and tension (N, eq 15) of every wall bond."""
+    nb = topo.bond_a.shape[0]
+    lam = np.empty(nb)
+    ten = np.empty(nb)
+    for b in range(nb):
+        i, j = topo.bond_a[b], topo.bond_b[b]
+        d = np.sqrt((pos[i, 0] - pos[j, 0]) ** 2 + (pos[i, 1] - pos[j, 1]) ** 2)
+        lam[b] = d / topo.bond_l0[b]
+        ten[b] = wall_tension(lam[b], p.g, p.z0, p.t0, p.beta, p.a, p.b)
+    return lam, ten
+
+
+@njit(cache=True)
+def contact_load(pos, topo, p, nbr_start, nbr_idx, n_cells):
+    """Per cell, the outward normal force (N) its own fluid exerts on its wall through the
+    wall-fluid contact (eq 9), summed over the wall particles. The normal at a wall
+    particle is perpendicular to the chord from its ring predecessor to its successor
+    (rings run anticlockwise)."""
+    load = np.zeros(n_cells)
+    kind, cell = topo.particle_kind, topo.particle_cell
+    for i in range(pos.shape[0]):
+        if kind[i] == FLUID:
+            continue
+        a, b = topo.ring_prev[i], topo.ring_next[i]
+        tx, ty = pos[b, 0] - pos[a, 0], pos[b, 1] - pos[a, 1]
+        tn = np.sqrt(tx * tx + ty * ty)
+        nx, ny = ty / tn, -tx / tn
+        fx = 0.0
+        fy = 0.0
+        for k in range(nbr_start[i], nbr_start[i + 1]):
+            j = nbr_idx[k]
+            if kind[j] != FLUID or cell[j] != cell[i]:
+                continue
+            dx, dy = pos[i, 0] - pos[j, 0], pos[i, 1] - pos[j, 1]
+            r = np.sqrt(dx * dx + dy * dy)
+            if r < p.r0_wf:
+                f = lj_force_over_r(r, p.f0_wf, p.r0_wf)
+                fx += f * dx
+                fy += f * dy
+        load[cell[i]] += fx * nx + fy * ny
+    return load
+
+
+def ring_polygons(model: Model, pos: np.ndarray) -> list[np.ndarray]:
+    """Each cell's wall as a closed polygon, in ring order (n_w, 2)."""
+    t = model.topology
+    return [pos[t.bond_a[t.bond_cell == c]] for c in range(model.n_cells)]
+
+
+def leaked_fluid(model: Model, state: State) -> np.ndarray:
+    """Indices of fluid particles that are not inside their own cell's wall polygon."""
+    t = model.topology
+    leaked = []
+    for c, poly in enumerate(ring_polygons(model, state.pos)):
+        idx = np.flatnonzero((t.particle_kind == FLUID) & (t.particle_cell == c))
+        inside = MplPath(poly).contains_points(state.pos[idx])
+        leaked.append(idx[~inside])
+    return np.concatenate(leaked) if leaked else np.zeros(0, dtype=int)
+
+
+def kinetic_energy(state: State) -> float:
+    """``sum m v^2 / 2`` in J (with the stored half-step velocities)."""
+    return 0.5 * float(np.sum(state.mass * (state.vel**2).sum(axis=1)))
+
+
+def cell_table(model: Model, state: State, work, nbr_start, nbr_idx) -> dict[str, np.ndarray]:
+    """One row per cell: centroid x, y (m), area (m^2), perimeter (m), depth (m), mean
+    fluid pressure (Pa, the particles' equation-of-state pressure), wall load pressure
+    (Pa, :func:`contact_load` over perimeter x depth), mean wall tension (N) and max wall
+    stretch ``l/l0``. Pass the engine's neighbour list (``engine.nbr_start``, ``nbr_idx``)."""
+    t = model.topology
+    lam, ten = bond_stretch_tension(state.pos, t, model.params)
+    nc = model.n_cells
+    fluid = t.particle_kind == FLUID
+    n_f = np.bincount(t.particle_cell[fluid], minlength=nc)
+    p_mean = np.bincount(t.particle_cell[fluid], weights=work.press[fluid], minlength=nc)
+    alive = state.bond_alive
+    n_b = np.bincount(t.bond_cell[alive], minlength=nc)
+    ten_mean = np.bincount(t.bond_cell[alive], weights=ten[alive], minlength=nc)
+    max_lam = np.full(nc, -np.inf)
+    np.maximum.at(max_lam, t.bond_cell, lam)
+    cx, cy = np.zeros(nc), np.zeros(nc)
+    for c, poly in enumerate(ring_polygons(model, state.pos)):
+        x, y = poly[:, 0], poly[:, 1]
+        xn, yn = np.roll(x, -1), np.roll(y, -1)
+        cr = x * yn - xn * y
+        a = 0.5 * cr.sum()
+        cx[c] = ((x + xn) * cr).sum() / (6 * a)
+        cy[c] = ((y + yn) * cr).sum() / (6 * a)
+    return {
+        "cell": np.arange(nc),
+        "x": cx,
+        "y": cy,
+        "area": work.cell_area.copy(),
+        "perimeter": work.cell_perimeter.copy(),
+        "depth": work.cell_depth.copy(),
+        "pressure": p_mean / np.maximum(n_f, 1),
+        "wall_pressure": contact_load(state.pos, t, model.params, nbr_start, nbr_idx, nc)
+        / (work.cell_perimeter * work.cell_depth),
+        "wall_tension": ten_mean / np.maximum(n_b, 1),
+        "max_stretch": max_lam,
+    }
+
+
+def wall_energy(model: Model, state: State, order: int = 24) -> float:
+    """Elastic energy of the wall bonds, J: ``sum l0 int_1^lambda F_e(x) dx`` (eq 15), by
+    Gauss-Legendre quadrature of the force law itself."""
+    p, t = model.params, model.topology
+    lam, _ = bond_stretch_tension(state.pos, t, p)
+    xg, wg = np.polynomial.legendre.leggauss(order)
+    total = 0.0
+    for b in np.flatnonzero(state.bond_alive):
+        x = 1.0 + (lam[b] - 1.0) * (xg + 1.0) / 2.0
+        f = np.array([wall_tension(v, p.g, p.z0, p.t0, p.beta, p.a, p.b) for v in x])
+        total += t.bond_l0[b] * (lam[b] - 1.0) / 2.0 * float(f @ wg)
+    return total
+
+
+def contact_energy(model: Model, state: State) -> float:
+    """LJ energy (eq 9, shifted to zero at the cutoff) of the non-bonded pairs, J
+    (brute force: for tests and small systems)."""
+    p, t = model.params, model.topology
+    wall = np.flatnonzero(t.particle_kind != FLUID)
+    pos = state.pos
+    total = 0.0
+    for i in wall:
+        d = np.hypot(*(pos - pos[i]).T)
+        for j in np.flatnonzero((d < max(p.r0_wf, p.r0_ww, p.r0_cc)) & (d > 0)):
+            if t.particle_kind[j] == FLUID:
+                total += lj_potential(d[j], p.f0_wf, p.r0_wf, p.r0_wf)
+            elif j > i:
+                bonded = (j == t.ring_prev[i] and state.bond_alive[t.bond_prev[i]]) or (
+                    j == t.ring_next[i] and state.bond_alive[t.bond_next[i]]
+                )
+                if bonded:
+                    continue
+                same = t.particle_cell[j] == t.particle_cell[i]
+                r0, f0 = (p.r0_ww, p.f0_ww) if same else (p.r0_cc, p.f0_cc)
+                total += lj_potential(d[j], f0, r0, r0)
+    return total
+
+
+def fluid_energy(model: Model, state: State, depth: np.ndarray) -> float:
+    """Internal (compression) energy of the fluid, J: ``sum m_i e(rho_i)`` with ``e`` of
+    :func:`turgor.physics.fluid.tait_specific_energy`."""
+    p, t = model.params, model.topology
+    f = np.flatnonzero(t.particle_kind == FLUID)
+    rho = state.rho_star[f] / depth[t.particle_cell[f]]
+    e = np.array([tait_specific_energy(r, p.rho0, p.kappa, p.p0) for r in rho])
+    return float(np.sum(state.mass[f] * e))

@@ -1,0 +1,40 @@
+"""Excluded volume between non-bonded particles: the LJ(8,4) force of paper eq (9).
+
+MODEL.md section 4: ``f_k = f0 ((r0/r)^8 - (r0/r)^4) / r^2``, the force on ``i`` being
+``f_k (x_i - x_k)``; cut off at ``d_c`` (``d_c = r0``: repulsion only).
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+
+@njit(inline="always", cache=True)
+def lj_force_over_r(r: float, f0: float, r0: float) -> float:
+    """``f_k`` of eq (9) in N/m: multiply by ``x_i - x_k`` for the force on ``i``.
+
+    ``f0`` in N m, ``r0`` and ``r`` in m; positive (repulsive) for ``r < r0``.
+    """
+    x2 = (r0 / r) ** 2
+    x4 = x2 * x2
+    return f0 * (x4 * x4 - x4) / (r * r)
+
+
+@njit(inline="always", cache=True)
+def lj_potential(r: float, f0: float, r0: float, dc: float) -> float:
+    """Potential of eq (9) in J, shifted to zero at the cutoff ``d_c`` (0 beyond).
+
+    ``U(r) = f0 ((r0/r)^8 / 8 - (r0/r)^4 / 4) - U(d_c)``, so that ``-dU/dr`` is the
+    magnitude ``f_k r`` of eq (9).
+    """
+    if r >= dc:
+        return 0.0
+    x4 = (r0 / r) ** 4
+    y4 = (r0 / dc) ** 4
+    return f0 * ((x4 * x4 / 8.0 - x4 / 4.0) - (y4 * y4 / 8.0 - y4 / 4.0))
+
+
+@njit(inline="always", cache=True)
+def lj_stiffness(f0: float, r0: float) -> float:
+    """Contact stiffness ``-d(f_k r)/dr`` at ``r = r0``: ``4 f0 / r0^2`` in N/m."""
+    return 4.0 * f0 / (r0 * r0)

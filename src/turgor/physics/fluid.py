@@ -1,0 +1,94 @@
+"""Weakly compressible SPH cell fluid: paper eqs (3)-(7), MODEL.md section 2.
+
+Conventions: masses are 3D masses (kg) of a column of depth ``h`` (m); ``rho_star`` is
+the areal density (kg/m^2) and ``rho = rho_star / h`` the 3D density (kg/m^3).
+``dx_ij = x_i - x_j`` and ``v_ij = v_i - v_j``; ``grad_i W_ij = (dW/dr / r) dx_ij``.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+
+@njit(inline="always", cache=True)
+def tait_pressure(rho: float, rho0: float, kappa: float, p0: float) -> float:
+    """Equation of state, eq (4): ``P = P0 + kappa ((rho/rho0)^7 - 1)`` in Pa."""
+    x = rho / rho0
+    x2 = x * x
+    return p0 + kappa * (x2 * x2 * x2 * x - 1.0)
+
+
+@njit(inline="always", cache=True)
+def tait_specific_energy(rho: float, rho0: float, kappa: float, p0: float) -> float:
+    """Specific internal energy ``e(rho)`` in J/kg with ``de/drho = P/rho^2`` (eq 4).
+
+    ``e = kappa rho^6 / (6 rho0^7) + (kappa - P0) / rho``; zero-point arbitrary. Used
+    only for energy accounting (the fluid's elastic energy is ``sum m_i e(rho_i)``).
+    """
+    x = rho / rho0
+    x2 = x * x
+    return kappa * x2 * x2 * x2 / (6.0 * rho0) + (kappa - p0) / rho
+
+
+@njit(inline="always", cache=True)
+def sound_speed(kappa: float, rho0: float) -> float:
+    """Speed of sound in m/s from ``kappa = rho0 c^2 / 7`` (eq 4)."""
+    return math.sqrt(7.0 * kappa / rho0)
+
+
+@njit(inline="always", cache=True)
+def pressure_pair_coef(
+    m_i: float,
+    m_j: float,
+    p_i: float,
+    rho_i: float,
+    p_j: float,
+    rho_j: float,
+    inv_h: float,
+    dwdr_over_r: float,
+) -> float:
+    """Pressure term of eq (3), as the factor ``c`` of ``F_i = c dx_ij`` (N/m).
+
+    ``F_i = -m_i m_j (P_i/rho_i^2 + P_j/rho_j^2) (1/h) grad_i W_ij``. Written symmetric
+    in ``i, j`` so that the pair force is antisymmetric to the last bit.
+    """
+    return -(m_i * m_j) * (p_i / (rho_i * rho_i) + p_j / (rho_j * rho_j)) * inv_h * dwdr_over_r
+
+
+@njit(inline="always", cache=True)
+def viscous_pair_coef(
+    m_i: float,
+    m_j: float,
+    mu_i: float,
+    mu_j: float,
+    rho_i: float,
+    rho_j: float,
+    inv_h: float,
+    dwdr_over_r: float,
+) -> float:
+    """Viscous term of eq (3), as the factor ``c`` of ``F_i = c v_ij`` (N s/m).
+
+    ``F_i = m_i m_j ((mu_i + mu_j)/(rho_i rho_j)) (v_ij/h) (1/r) dW/dr``; ``dW/dr < 0`` so
+    the force opposes the relative velocity.
+    """
+    return (m_i * m_j) * (mu_i + mu_j) / (rho_i * rho_j) * inv_h * dwdr_over_r
+
+
+@njit(inline="always", cache=True)
+def continuity_pair(m_j: float, vdotdx: float, dwdr_over_r: float) -> float:
+    """One neighbour's share of eq (6) in kg/(m^2 s): ``m_j v_ij . grad_i W_ij``."""
+    return m_j * vdotdx * dwdr_over_r
+
+
+@njit(inline="always", cache=True)
+def osmotic_mass_rate(
+    area_c: float, lp: float, rho: float, p: float, osmotic_potential: float, n_f: float
+) -> float:
+    """Osmotic mass flux per fluid particle, eq (7), in kg/s.
+
+    ``dm_i/dt = -A_c L_p rho (P + Pi) / N_f`` with ``A_c`` the cell surface (m^2),
+    ``L_p`` the hydraulic conductivity (m/(Pa s)) and ``Pi < 0`` the osmotic potential.
+    """
+    return -area_c * lp * rho * (p + osmotic_potential) / n_f

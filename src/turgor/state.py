@@ -1,0 +1,34 @@
+"""Time-varying state: struct of arrays, SI units. The engine advances it in place."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class State:
+    """Everything that changes during a run.
+
+    ``vel`` is the leapfrog half-step velocity ``v_{n-1/2}`` between steps.
+    """
+
+    time: float  # s
+    step: int
+    pos: np.ndarray  # (N, 2) m
+    vel: np.ndarray  # (N, 2) m/s
+    rho_star: np.ndarray  # (N,) areal density rho* = rho h, kg/m^2 (fluid only)
+    mass: np.ndarray  # (N,) 3D particle mass, kg
+    bond_alive: np.ndarray  # (n_bonds,) bool
+
+    def copy(self) -> State:
+        return State(
+            self.time,
+            self.step,
+            self.pos.copy(),
+            self.vel.copy(),
+            self.rho_star.copy(),
+            self.mass.copy(),
+            self.bond_alive.copy(),
+        )

@@ -1,0 +1,43 @@
+"""Builders: counts, masses and the initial gap between fluid and wall."""
+
+import numpy as np
+import pytest
+
+from turgor.build import build_cell_grid, build_single_cell, polygon_area
+from turgor.model import FLUID, WALL
+
+
+@pytest.mark.parametrize("shape,size", [("square", 100e-6), ("circle", 112.8e-6)])
+def test_single_cell_layout(scenario, shape, size):
+    sc = scenario(cell={"shape": shape, "size": size})
+    model, state = build_single_cell(sc)
+    t = model.topology
+    wall, fluid = t.particle_kind == WALL, t.particle_kind == FLUID
+    assert wall.sum() == 100
+    assert abs(fluid.sum() - 500) <= 20
+    # wall holds 10 % of the mass (MODEL.md 1)
+    assert state.mass[wall].sum() / state.mass.sum() == pytest.approx(0.1, rel=1e-12)
+    # fluid holds the cell's volume at rho0
+    area = polygon_area(state.pos[wall])
+    assert state.mass[fluid].sum() == pytest.approx(1000 * area * 100e-6, rel=0.02)
+    # every fluid particle starts at least r0 = 3.5 um from every wall particle
+    d = np.hypot(*(state.pos[fluid][:, None] - state.pos[wall][None]).T)
+    assert d.min() >= 3.5e-6 * (1 - 1e-9)
+    # ring: consecutive, closed
+    assert np.all(t.ring_next[t.ring_prev[wall]] == np.flatnonzero(wall))
+    assert state.rho_star[fluid] == pytest.approx(1000 * 100e-6)
+
+
+def test_square_wall_spacing_is_4um(scenario):
+    model, _ = build_single_cell(scenario())
+    assert np.allclose(model.topology.bond_l0, 4e-6)
+    assert model.wall_mass == pytest.approx(1.1e-12, rel=0.05)  # MODEL.md 1
+
+
+def test_grid_keeps_cells_apart(scenario):
+    model, state = build_cell_grid(scenario(), 3, 2, gap=2e-6)
+    assert model.n_cells == 6
+    assert model.n_particles == 6 * 584
+    cells = model.topology.particle_cell
+    assert np.all(np.bincount(cells) == 584)
+    assert model.n_bonds == 600

@@ -1,0 +1,87 @@
+"""Scenario validation: every bad value is rejected at the boundary, naming the key."""
+
+import math
+
+import pytest
+
+from turgor.config import (
+    ConfigError,
+    Scenario,
+    apply_overrides,
+    dump_scenario,
+    load_scenario,
+    scenario_from_dict,
+)
+
+
+def test_defaults_are_table1():
+    sc = Scenario()
+    assert sc.cell.size == 100e-6 and sc.cell.wall_particles == 100
+    assert sc.wall.youngs_modulus == 2400e6 and sc.wall.thickness == 126e-9
+    assert (sc.wall.A, sc.wall.B, sc.wall.beta) == (15.0, 0.9, 0.5)
+    assert sc.fluid.compression_modulus == 10e6 and sc.fluid.viscosity == 1e-3
+    assert sc.inflation.turgor == 200e3
+
+
+@pytest.mark.parametrize(
+    "raw,key",
+    [
+        ({"fluid": {"viscosity": -1.0}}, "fluid.viscosity"),
+        ({"cell": {"fluid_particles": 0}}, "cell.fluid_particles"),
+        ({"cell": {"wall_particles": 12.5}}, "cell.wall_particles"),
+        ({"cell": {"shape": "hexagon"}}, "cell.shape"),
+        ({"cell": {"size": math.nan}}, "cell.size"),
+        ({"cell": {"size": "big"}}, "cell.size"),
+        ({"wall": {"B": 1.0}}, "wall.B"),
+        ({"wall": {"beta": 2}}, "wall.beta"),
+        ({"wall": {"stiffness": 3}}, "wall.stiffness"),
+        ({"fluid": {"density": math.inf}}, "fluid.density"),
+        ({"engine": {"depth_closure": "yes"}}, "engine.depth_closure"),
+        ({"inflation": {"tolerance": 1.5}}, "inflation.tolerance"),
+        ({"plates": {"speed": 5}}, "plates"),
+        ({"protocol": "smash"}, "protocol"),
+        ({"seed": "x"}, "seed"),
+        ({"cell": 5}, "cell"),
+    ],
+)
+def test_rejected_with_key_value_and_rule(raw, key):
+    with pytest.raises(ConfigError) as exc:
+        scenario_from_dict(raw)
+    msg = str(exc.value)
+    assert key in msg
+    assert "must" in msg or "unknown" in msg or "table" in msg
+
+
+def test_message_names_value_and_range():
+    with pytest.raises(
+        ConfigError, match=r"fluid\.viscosity = -1\.0: must be a finite number >= 0"
+    ):
+        scenario_from_dict({"fluid": {"viscosity": -1.0}})
+
+
+def test_integers_are_accepted_for_floats_and_integral_floats_for_ints():
+    sc = scenario_from_dict({"fluid": {"density": 1000}, "cell": {"wall_particles": 80.0}})
+    assert isinstance(sc.fluid.density, float) and sc.cell.wall_particles == 80
+
+
+def test_dump_then_load_round_trips(tmp_path):
+    sc = load_scenario("circle-inflate", ["fluid.viscosity=0.1", "seed=3"])
+    path = tmp_path / "s.toml"
+    path.write_text(dump_scenario(sc))
+    assert load_scenario(str(path)) == sc
+
+
+def test_overrides_parse_toml_values_and_bare_strings():
+    raw = apply_overrides(
+        {}, ["cell.shape=circle", "cell.size=50e-6", "engine.depth_closure=false"]
+    )
+    assert raw == {"cell": {"shape": "circle", "size": 50e-6}, "engine": {"depth_closure": False}}
+    with pytest.raises(ConfigError, match="section.key=value"):
+        apply_overrides({}, ["novalue"])
+    with pytest.raises(ConfigError, match="section.key"):
+        apply_overrides({}, ["a.b.c=1"])
+
+
+def test_unknown_scenario_lists_the_builtin_ones():
+    with pytest.raises(ConfigError, match="cell-inflate"):
+        load_scenario("no-such-scenario")

@@ -1,0 +1,129 @@
+"""The assembled engine: forces are minus the gradient of the energy, pair forces are
+antisymmetric (momentum), the integrator keeps energy, and the run stops on instability."""
+
+import numpy as np
+import pytest
+
+from turgor.build import build_single_cell
+from turgor.engine import Engine, SimulationUnstable
+from turgor.observe import contact_energy, fluid_energy, kinetic_energy, wall_energy
+
+QUIET = {
+    "wall": {"damping": 0.0},
+    "fluid": {"viscosity": 0.0, "conductivity": 0.0},
+    "engine": {"depth_closure": False},
+}
+
+
+def small_cell(scenario, **extra):
+    cfg = {k: dict(v) for k, v in QUIET.items()}
+    cfg["cell"] = {"shape": "circle", "size": 40e-6, "wall_particles": 32, "fluid_particles": 60}
+    for k, v in extra.items():
+        cfg.setdefault(k, {}).update(v)
+    return build_single_cell(scenario(**cfg))
+
+
+def potential(model, state):
+    return wall_energy(model, state) + contact_energy(model, state)
+
+
+def test_forces_are_minus_energy_gradient(scenario):
+    """At zero fluid pressure and zero velocity the only forces are wall bonds (eq 15)
+    and LJ contacts (eq 9): each must equal -dE/dx by central differences."""
+    model, state = small_cell(scenario)
+    rng = np.random.default_rng(3)
+    wall = model.topology.particle_kind == 1
+    # stretch the ring unevenly and push fluid into contact range of the wall
+    state.pos[wall] *= 1.0 + 0.04 * rng.random(wall.sum())[:, None]
+    fluid = ~wall
+    r = np.hypot(*state.pos[fluid].T)
+    state.pos[fluid] *= np.where(r > 8e-6, (r + 2.0e-6) / r, 1.0)[:, None]
+    eng = Engine(model, state)
+    f = eng.work.force.copy()
+    assert np.abs(eng.work.press).max() == 0.0
+    h = 1e-11
+    checked = 0
+    for i in np.flatnonzero(np.abs(f).max(axis=1) > 1e-7)[:25]:
+        for d in range(2):
+            state.pos[i, d] += h
+            ep = potential(model, state)
+            state.pos[i, d] -= 2 * h
+            em = potential(model, state)
+            state.pos[i, d] += h
+            assert f[i, d] == pytest.approx(-(ep - em) / (2 * h), rel=2e-4, abs=1e-9)
+            checked += 1
+    assert checked >= 20
+
+
+def test_momentum_conserved_to_round_off(scenario):
+    """Random velocities, pressurised fluid, viscosity and bond damping on: every pair
+    and bond force is antisymmetric, so total momentum stays at round-off."""
+    model, state = small_cell(scenario, fluid={"viscosity": 1e-1}, wall={"damping": 1e-5})
+    rng = np.random.default_rng(1)
+    state.vel[:] = rng.normal(0, 0.5, state.vel.shape)
+    state.vel -= (state.mass[:, None] * state.vel).sum(0) / state.mass.sum()
+    state.rho_star *= 1.002
+    eng = Engine(model, state)
+    scale = np.sum(state.mass * np.hypot(*state.vel.T))
+    eng.run(2000)
+    p = (state.mass[:, None] * state.vel).sum(0)
+    assert np.abs(p).max() < 1e-12 * scale
+    assert np.abs(state.vel).max() > 0.01  # it moved
+
+
+def total_energy(eng):
+    m, s = eng.model, eng.state
+    v = eng.synchronized_velocity()
+    ke = 0.5 * float(np.sum(s.mass * (v**2).sum(1)))
+    return ke, ke + potential(m, s) + fluid_energy(m, s, eng.work.cell_depth)
+
+
+def test_energy_bounded_without_dissipation(scenario):
+    """Inviscid, undamped, no osmosis, fixed depth: a pre-compressed cell rings for 4000
+    steps (5.2 us). Leapfrog is symplectic: its energy error oscillates with amplitude
+    ~ (omega dt)^2 / 8 (~0.5 % at omega dt = 0.2) of the energy in the fastest modes and
+    does not grow. Measured: 0.16 % of the peak kinetic energy (docs/validation.md);
+    the bound is 0.5 %, and the late error must not exceed the early one."""
+    model, state = small_cell(scenario)
+    state.rho_star *= 1.003  # P = 0.21 MPa at start
+    eng = Engine(model, state)
+    _, e0 = total_energy(eng)
+    ke_max, err = 0.0, []
+    for _ in range(40):
+        eng.run(100)
+        ke, e = total_energy(eng)
+        ke_max = max(ke_max, ke)
+        err.append(e - e0)
+    err = np.abs(err)
+    assert ke_max > 0
+    assert err.max() < 0.005 * ke_max
+    assert err[-10:].max() < 1.5 * err[:10].max()  # no secular growth
+
+
+def test_unstable_run_stops_with_diagnosis(scenario):
+    model, state = small_cell(scenario)
+    eng = Engine(model, state, dt=model.time_step() * 40)  # far beyond the spring limit
+    state.rho_star *= 1.01
+    with pytest.raises(SimulationUnstable, match=r"unstable at step \d+.*particle \d+"):
+        eng.run(5000)
+    assert eng.state.step < 5000
+
+
+def test_time_step_limits_are_computed(scenario):
+    model, _ = build_single_cell(scenario())
+    lim = model.time_step_limits()
+    assert lim["acoustic"] == pytest.approx(0.25 * 5e-6 / 264.575, rel=1e-4)
+    k_w = 4 * 800e6 * 100e-6 * 126e-9 / model.topology.bond_l0.min()
+    assert lim["wall"] == pytest.approx(0.2 * np.sqrt(model.wall_mass / k_w), rel=1e-9)
+    assert model.time_step() == min(lim.values())
+    # at 1000 mu0 the viscous limit (3.1 ns) does not bind; at 10 Pa s it does
+    assert lim["wall"] < 0.125 * 25e-12 * 1000 / 1.0
+    model2, _ = build_single_cell(scenario(fluid={"viscosity": 10.0}))
+    assert model2.time_step_limits()["viscous"] == pytest.approx(0.125 * 25e-12 * 1000 / 10.0)
+    assert model2.time_step() == model2.time_step_limits()["viscous"]
+
+
+def test_kinetic_energy_observer(scenario):
+    model, state = small_cell(scenario)
+    state.vel[:, 0] = 2.0
+    assert kinetic_energy(state) == pytest.approx(0.5 * state.mass.sum() * 4.0)

@@ -1,0 +1,56 @@
+"""The Verlet list equals a brute-force scan, on random and on lattice configurations."""
+
+import numpy as np
+import pytest
+
+from turgor.engine.neighbours import brute_force_pairs, build_neighbour_list
+
+
+def listed_pairs(pos, kind, cell, cut_ff, cut_w, skin):
+    start, idx = build_neighbour_list(pos, kind, cell, cut_ff, cut_w, skin)
+    return {(i, int(j)) for i in range(len(pos)) for j in idx[start[i] : start[i + 1]]}
+
+
+def mixed(pos, rng, n_cells=3):
+    kind = rng.integers(0, 2, len(pos)).astype(np.int8)
+    cell = rng.integers(0, n_cells, len(pos)).astype(np.int32)
+    return kind, cell
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+@pytest.mark.parametrize("skin", [0.0, 1e-6])
+def test_random_configuration(seed, skin):
+    rng = np.random.default_rng(seed)
+    pos = rng.uniform(0, 80e-6, (700, 2))
+    kind, cell = mixed(pos, rng)
+    got = listed_pairs(pos, kind, cell, 10e-6, 3.5e-6, skin)
+    assert got == brute_force_pairs(pos, kind, cell, 10e-6 + skin, 3.5e-6 + skin)
+
+
+def test_lattice_configuration_with_exact_distances():
+    """Lattice points sit at exact multiples of the spacing, cutoffs between them."""
+    dx = 4.5e-6
+    g = np.arange(20) * dx
+    xx, yy = np.meshgrid(g, g)
+    pos = np.ascontiguousarray(np.column_stack([xx.ravel(), yy.ravel()]))
+    rng = np.random.default_rng(5)
+    kind, cell = mixed(pos, rng, n_cells=2)
+    got = listed_pairs(pos, kind, cell, 10e-6, 3.5e-6, 0.5e-6)
+    want = brute_force_pairs(pos, kind, cell, 10.5e-6, 4e-6)
+    assert got == want
+    # pure fluid of one cell: every interior point has the same count (2s + skin = 10.5 um)
+    start, _ = build_neighbour_list(
+        pos, np.zeros(400, np.int8), np.zeros(400, np.int32), 10e-6, 3.5e-6, 0.5e-6
+    )
+    counts = np.diff(start).reshape(20, 20)
+    assert np.all(counts[5:15, 5:15] == counts[10, 10])
+    assert counts[10, 10] == 20  # lattice points within 10.5/4.5 = 2.33 spacings
+
+
+def test_fluid_of_other_cells_is_never_listed():
+    pos = np.array([[0.0, 0.0], [1e-6, 0.0]])
+    kind = np.zeros(2, np.int8)
+    start, idx = build_neighbour_list(pos, kind, np.array([0, 1], np.int32), 10e-6, 3.5e-6, 0)
+    assert len(idx) == 0
+    start, idx = build_neighbour_list(pos, kind, np.array([0, 0], np.int32), 10e-6, 3.5e-6, 0)
+    assert len(idx) == 2
