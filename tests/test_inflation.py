@@ -25,7 +25,7 @@ def inflated_circle():
     result = proto.run(
         eng, on_record=lambda rec: leaks.append(len(leaked_fluid(eng.model, eng.state)))
     )
-    cells = cell_table(eng.model, eng.state, eng.work, eng.nbr_start, eng.nbr_idx)
+    cells = cell_table(eng.model, eng.state, eng.work, eng.nl)
     return sc, eng, result, cells, leaks
 
 

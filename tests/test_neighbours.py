@@ -7,8 +7,14 @@ from turgor.engine.neighbours import brute_force_pairs, build_neighbour_list
 
 
 def listed_pairs(pos, kind, cell, cut_ff, cut_w, skin):
-    start, idx = build_neighbour_list(pos, kind, cell, cut_ff, cut_w, skin)
-    return {(i, int(j)) for i in range(len(pos)) for j in idx[start[i] : start[i + 1]]}
+    nl = build_neighbour_list(pos, kind, cell, cut_ff, cut_w, skin)
+    pairs = set()
+    for i in range(len(pos)):
+        seg = nl.idx[nl.start[i] : nl.start[i + 1]]
+        n_fluid = nl.split[i] - nl.start[i]
+        assert np.all(kind[seg[:n_fluid]] == 0) and np.all(kind[seg[n_fluid:]] == 1)
+        pairs |= {(i, int(j)) for j in seg}
+    return pairs
 
 
 def mixed(pos, rng, n_cells=3):
@@ -39,10 +45,10 @@ def test_lattice_configuration_with_exact_distances():
     want = brute_force_pairs(pos, kind, cell, 10.5e-6, 4e-6)
     assert got == want
     # pure fluid of one cell: every interior point has the same count (2s + skin = 10.5 um)
-    start, _ = build_neighbour_list(
+    nl = build_neighbour_list(
         pos, np.zeros(400, np.int8), np.zeros(400, np.int32), 10e-6, 3.5e-6, 0.5e-6
     )
-    counts = np.diff(start).reshape(20, 20)
+    counts = np.diff(nl.start).reshape(20, 20)
     assert np.all(counts[5:15, 5:15] == counts[10, 10])
     assert counts[10, 10] == 20  # lattice points within 10.5/4.5 = 2.33 spacings
 
@@ -50,7 +56,7 @@ def test_lattice_configuration_with_exact_distances():
 def test_fluid_of_other_cells_is_never_listed():
     pos = np.array([[0.0, 0.0], [1e-6, 0.0]])
     kind = np.zeros(2, np.int8)
-    start, idx = build_neighbour_list(pos, kind, np.array([0, 1], np.int32), 10e-6, 3.5e-6, 0)
-    assert len(idx) == 0
-    start, idx = build_neighbour_list(pos, kind, np.array([0, 0], np.int32), 10e-6, 3.5e-6, 0)
-    assert len(idx) == 2
+    nl = build_neighbour_list(pos, kind, np.array([0, 1], np.int32), 10e-6, 3.5e-6, 0)
+    assert len(nl.idx) == 0
+    nl = build_neighbour_list(pos, kind, np.array([0, 0], np.int32), 10e-6, 3.5e-6, 0)
+    assert len(nl.idx) == 2

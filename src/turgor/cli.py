@@ -63,7 +63,7 @@ def main(argv: list[str] | None = None) -> int:
     s.set_defaults(func=_cmd_scenarios)
     b = sub.add_parser("bench", help="particle-steps per second of the engine")
     b.add_argument("--case", choices=["fluid", "cells", "all"], default="all")
-    b.add_argument("--steps", type=int, default=300, help="timed steps per case")
+    b.add_argument("--steps", type=int, default=200, help="timed steps per repeat")
     b.add_argument("--stages", action="store_true", help="also time each stage")
     b.set_defaults(func=_cmd_bench)
     args = ap.parse_args(argv)

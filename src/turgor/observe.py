@@ -32,7 +32,7 @@ def bond_stretch_tension(pos, topo, p):
 
 
 @njit(cache=True)
-def contact_load(pos, topo, p, nbr_start, nbr_idx, n_cells):
+def contact_load(pos, topo, p, nl, n_cells):
     """Per cell, the outward normal force (N) its own fluid exerts on its wall through the
     wall-fluid contact (eq 9), summed over the wall particles. The normal at a wall
     particle is perpendicular to the chord from its ring predecessor to its successor
@@ -48,9 +48,9 @@ def contact_load(pos, topo, p, nbr_start, nbr_idx, n_cells):
         nx, ny = ty / tn, -tx / tn
         fx = 0.0
         fy = 0.0
-        for k in range(nbr_start[i], nbr_start[i + 1]):
-            j = nbr_idx[k]
-            if kind[j] != FLUID or cell[j] != cell[i]:
+        for k in range(nl.start[i], nl.split[i]):
+            j = nl.idx[k]
+            if cell[j] != cell[i]:
                 continue
             dx, dy = pos[i, 0] - pos[j, 0], pos[i, 1] - pos[j, 1]
             r = np.sqrt(dx * dx + dy * dy)
@@ -84,11 +84,11 @@ def kinetic_energy(state: State) -> float:
     return 0.5 * float(np.sum(state.mass * (state.vel**2).sum(axis=1)))
 
 
-def cell_table(model: Model, state: State, work, nbr_start, nbr_idx) -> dict[str, np.ndarray]:
+def cell_table(model: Model, state: State, work, nl) -> dict[str, np.ndarray]:
     """One row per cell: centroid x, y (m), area (m^2), perimeter (m), depth (m), mean
     fluid pressure (Pa, the particles' equation-of-state pressure), wall load pressure
     (Pa, :func:`contact_load` over perimeter x depth), mean wall tension (N) and max wall
-    stretch ``l/l0``. Pass the engine's neighbour list (``engine.nbr_start``, ``nbr_idx``)."""
+    stretch ``l/l0``. Pass the engine's neighbour list ``engine.nl``."""
     t = model.topology
     lam, ten = bond_stretch_tension(state.pos, t, model.params)
     nc = model.n_cells
@@ -116,7 +116,7 @@ def cell_table(model: Model, state: State, work, nbr_start, nbr_idx) -> dict[str
         "perimeter": work.cell_perimeter.copy(),
         "depth": work.cell_depth.copy(),
         "pressure": p_mean / np.maximum(n_f, 1),
-        "wall_pressure": contact_load(state.pos, t, model.params, nbr_start, nbr_idx, nc)
+        "wall_pressure": contact_load(state.pos, t, model.params, nl, nc)
         / (work.cell_perimeter * work.cell_depth),
         "wall_tension": ten_mean / np.maximum(n_b, 1),
         "max_stretch": max_lam,

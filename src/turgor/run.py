@@ -140,7 +140,7 @@ def run_scenario(sc: Scenario, out: Path, progress: bool | None = None) -> dict[
     prog.close()
     wall = time.perf_counter() - t0
 
-    cells = cell_table(eng.model, eng.state, eng.work, eng.nbr_start, eng.nbr_idx)
+    cells = cell_table(eng.model, eng.state, eng.work, eng.nl)
     lap_eos = laplace_error(cells, sc.cell.wall_particles, "pressure")
     lap_wall = laplace_error(cells, sc.cell.wall_particles, "wall_pressure")
     leaked = leaked_fluid(eng.model, eng.state)

@@ -40,6 +40,7 @@ class Work(NamedTuple):
     force: np.ndarray  # (N, 2) N
     rho: np.ndarray  # (N,) kg/m^3
     press: np.ndarray  # (N,) Pa
+    p_over_rho2: np.ndarray  # (N,) P / rho^2, Pa m^6/kg^2
     drho_star: np.ndarray  # (N,) kg/(m^2 s)
     dmass: np.ndarray  # (N,) kg/s
     pos_at_build: np.ndarray  # (N, 2) m, positions when the list was built
@@ -53,29 +54,38 @@ def make_work(n: int, n_cells: int) -> Work:
     z2 = lambda: np.zeros((n, 2))  # noqa: E731
     z1 = lambda: np.zeros(n)  # noqa: E731
     zc = lambda: np.zeros(n_cells)  # noqa: E731
-    return Work(z2(), z2(), z1(), z1(), z1(), z1(), z2(), zc(), zc(), zc(), zc())
+    return Work(z2(), z2(), z1(), z1(), z1(), z1(), z1(), z2(), zc(), zc(), zc(), zc())
 
 
 @njit(cache=True)
-def compute_forces(dt, pos, vel, rho_star, mass, alive, topo, p, w, nbr_start, nbr_idx):
+def compute_forces(dt, pos, vel, rho_star, mass, alive, topo, p, w, nl):
     """Stages 1-3: geometry, EOS, forces and kick (``w.force``, ``w.vel_new``)."""
     cell_geometry(pos, topo, p, w.cell_perimeter, w.cell_area, w.cell_depth, w.cell_surface)
     equation_of_state(
-        rho_star, topo.particle_kind, topo.particle_cell, w.cell_depth, p, w.rho, w.press
+        rho_star,
+        topo.particle_kind,
+        topo.particle_cell,
+        w.cell_depth,
+        p,
+        w.rho,
+        w.press,
+        w.p_over_rho2,
     )
     force_kick(
         dt,
+        nl.grad_w,
         pos,
         vel,
         mass,
         w.rho,
-        w.press,
+        w.p_over_rho2,
         w.cell_depth,
         alive,
         topo,
         p,
-        nbr_start,
-        nbr_idx,
+        nl.start,
+        nl.split,
+        nl.idx,
         w.force,
         w.vel_new,
     )
@@ -83,36 +93,21 @@ def compute_forces(dt, pos, vel, rho_star, mass, alive, topo, p, w, nbr_start, n
 
 @njit(cache=True)
 def advance(
-    n_steps,
-    dt,
-    pos,
-    vel,
-    rho_star,
-    mass,
-    alive,
-    topo,
-    p,
-    w,
-    nbr_start,
-    nbr_idx,
-    cut_ff,
-    cut_w,
-    skin,
-    v_limit,
+    n_steps, dt, pos, vel, rho_star, mass, alive, topo, p, w, nl, cut_ff, cut_w, skin, v_limit
 ):
-    """Run up to ``n_steps`` steps. Returns (status, steps done, nbr_start, nbr_idx,
-    list rebuilds). Stops early, with status UNSTABLE, at the first step that leaves a
+    """Run up to ``n_steps`` steps. Returns (status, steps done, neighbour list, list
+    rebuilds). Stops early, with status UNSTABLE, at the first step that leaves a
     non-finite or too-large velocity."""
     n_cells = w.cell_area.shape[0]
     half_skin2 = 0.25 * skin * skin
     rebuilds = 0
     for step in range(n_steps):
-        compute_forces(dt, pos, vel, rho_star, mass, alive, topo, p, w, nbr_start, nbr_idx)
+        compute_forces(dt, pos, vel, rho_star, mass, alive, topo, p, w, nl)
         cell_p, cell_rho = cell_means(
             topo.particle_kind, topo.particle_cell, w.press, w.rho, n_cells
         )
         continuity(
-            pos,
+            nl.grad_w,
             w.vel_new,
             mass,
             w.rho,
@@ -123,8 +118,9 @@ def advance(
             cell_rho,
             topo,
             p,
-            nbr_start,
-            nbr_idx,
+            nl.start,
+            nl.split,
+            nl.idx,
             w.drho_star,
             w.dmass,
         )
@@ -132,14 +128,14 @@ def advance(
             dt, pos, vel, w.vel_new, rho_star, mass, w.drho_star, w.dmass, w.pos_at_build, v_limit
         )
         if bad > 0:
-            return UNSTABLE, step + 1, nbr_start, nbr_idx, rebuilds
+            return UNSTABLE, step + 1, nl, rebuilds
         if max_d2 > half_skin2:
-            nbr_start, nbr_idx = build_neighbour_list(
+            nl = build_neighbour_list(
                 pos, topo.particle_kind, topo.particle_cell, cut_ff, cut_w, skin
             )
             w.pos_at_build[:] = pos
             rebuilds += 1
-    return OK, n_steps, nbr_start, nbr_idx, rebuilds
+    return OK, n_steps, nl, rebuilds
 
 
 class Engine:
@@ -178,7 +174,7 @@ class Engine:
 
     def _build_list(self) -> None:
         t = self.model.topology
-        self.nbr_start, self.nbr_idx = build_neighbour_list(
+        self.nl = build_neighbour_list(
             self.state.pos, t.particle_kind, t.particle_cell, self.cut_ff, self.cut_w, self.skin
         )
         self.work.pos_at_build[:] = self.state.pos
@@ -197,8 +193,7 @@ class Engine:
             self.model.topology,
             self.model.params,
             self.work,
-            self.nbr_start,
-            self.nbr_idx,
+            self.nl,
         )
 
     def run(self, n_steps: int) -> None:
@@ -206,7 +201,7 @@ class Engine:
         s = self.state
         numba.set_num_threads(self.threads)
         t0 = time.perf_counter()
-        status, done, self.nbr_start, self.nbr_idx, reb = advance(
+        status, done, self.nl, reb = advance(
             n_steps,
             self.dt,
             s.pos,
@@ -217,8 +212,7 @@ class Engine:
             self.model.topology,
             self.model.params,
             self.work,
-            self.nbr_start,
-            self.nbr_idx,
+            self.nl,
             self.cut_ff,
             self.cut_w,
             self.skin,

@@ -2,7 +2,9 @@
 
 The list is *full* (each pair appears from both sides, so every particle gathers its own
 forces without atomics) and stored CSR-style: the neighbours of ``i`` are
-``nbr_idx[nbr_start[i]:nbr_start[i+1]]``. A pair is listed only if it can interact:
+``nbr_idx[nbr_start[i]:nbr_start[i+1]]``, fluid ones first, in ascending order, up to
+``nbr_split[i]``, then wall ones (so the loops need no kind test per pair). A pair is
+listed only if it can interact:
 
 * fluid-fluid of the same cell within ``cut_ff + skin`` (``cut_ff = 2 s``);
 * any pair with a wall particle within ``cut_w + skin`` (``cut_w`` = largest LJ cutoff).
@@ -12,10 +14,22 @@ Fluid of different cells never interacts (MODEL.md section 1), so it is never li
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit, prange
 
 FLUID = 0
+
+
+class NeighbourList(NamedTuple):
+    """CSR neighbour list: ``idx[start[i]:split[i]]`` fluid, ``idx[split[i]:start[i+1]]``
+    wall neighbours of particle ``i``."""
+
+    start: np.ndarray  # (N+1,) int64
+    split: np.ndarray  # (N,) int64
+    idx: np.ndarray  # (n_pairs,) int32
+    grad_w: np.ndarray  # (n_pairs, 2) scratch: grad_i W_ij of each entry, written each step
 
 
 @njit(inline="always", cache=True)
@@ -120,6 +134,7 @@ def build_neighbour_list(pos, kind, cell, cut_ff: float, cut_w: float, skin: flo
     for i in range(n):
         nbr_start[i + 1] = nbr_start[i] + counts[i]
     nbr_idx = np.empty(nbr_start[n], dtype=np.int32)
+    nbr_split = np.empty(n, dtype=np.int64)
     for i in prange(n):
         _scan(
             i,
@@ -138,7 +153,27 @@ def build_neighbour_list(pos, kind, cell, cut_ff: float, cut_w: float, skin: flo
             nbr_idx,
             nbr_start[i],
         )
-    return nbr_start, nbr_idx
+        nbr_split[i] = _fluid_first(nbr_idx, nbr_start[i], nbr_start[i + 1], kind)
+    return NeighbourList(nbr_start, nbr_split, nbr_idx, np.zeros((nbr_idx.shape[0], 2)))
+
+
+@njit(inline="always", cache=True)
+def _fluid_first(idx, a, b, kind):
+    """Sort ``idx[a:b]`` ascending with fluid before wall; return where walls start."""
+    seg = idx[a:b]
+    seg.sort()
+    lo = a
+    buf = seg.copy()
+    for j in buf:
+        if kind[j] == FLUID:
+            idx[lo] = j
+            lo += 1
+    split = lo
+    for j in buf:
+        if kind[j] != FLUID:
+            idx[lo] = j
+            lo += 1
+    return split
 
 
 def brute_force_pairs(pos, kind, cell, cut_ff: float, cut_w: float) -> set[tuple[int, int]]:

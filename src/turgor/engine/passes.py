@@ -7,7 +7,8 @@
    wall i: wall-fluid and wall-wall LJ (eq 9) + ring bonds (eq 15) + bond damping;
    then the kick ``v_{n+1/2} = v_{n-1/2} + dt F / m`` into a second velocity buffer.
 4. ``continuity``     (loop over fluid, second neighbour pass, with ``v_{n+1/2}``):
-   d rho*/dt (eq 6 + mass term) and dm/dt (eq 7).
+   d rho*/dt (eq 6 + mass term) and dm/dt (eq 7). It reuses the kernel gradients that
+   the force pass stored per list entry (same positions x_n), so it evaluates no kernel.
 5. ``drift``          (loop over particles): x, rho*, m advanced; stability check.
 
 Every loop gathers into its own particle (no scatter, no atomics), so it runs in
@@ -57,16 +58,19 @@ def cell_geometry(pos, topo, p, perimeter, area, depth, surface):
 
 
 @njit(parallel=True, cache=True)
-def equation_of_state(rho_star, kind, cell, depth, p, rho, press):
-    """3D density ``rho = rho*/h_c`` (kg/m^3) and Tait pressure (eq 4, Pa) of fluid."""
+def equation_of_state(rho_star, kind, cell, depth, p, rho, press, p_over_rho2):
+    """3D density ``rho = rho*/h_c`` (kg/m^3), Tait pressure (eq 4, Pa) and ``P/rho^2``
+    (the per-particle factor of eq 3's pressure term) of the fluid."""
     for i in prange(rho_star.shape[0]):
         if kind[i] == FLUID:
             r = rho_star[i] / depth[cell[i]]
             rho[i] = r
             press[i] = tait_pressure(r, p.rho0, p.kappa, p.p0)
+            p_over_rho2[i] = press[i] / (r * r)
         else:
             rho[i] = 0.0
             press[i] = 0.0
+            p_over_rho2[i] = 0.0
 
 
 @njit(inline="always", cache=True)
@@ -83,72 +87,129 @@ def _bond_force(i, j, b, pos, vel, topo, p, alive):
     return fx, fy
 
 
+@njit(inline="always", cache=True)
+def _fluid_forces(
+    i, pos, vel, mass, rho, p_over_rho2, inv_h, p, nbr_start, nbr_split, nbr_idx, grad_w
+):
+    """Eq (3) on fluid ``i`` from its same-cell fluid neighbours, plus the LJ contacts
+    (eq 9) of the wall particles near it. Stores ``grad_i W_ij`` (1/m^3) of each fluid
+    list entry in ``grad_w`` (zero outside the support) for the continuity pass, which
+    works at the same positions."""
+    xi, yi = pos[i, 0], pos[i, 1]
+    vxi, vyi = vel[i, 0], vel[i, 1]
+    mi, ri, pri = mass[i], rho[i], p_over_rho2[i]
+    two_s2 = 4.0 * p.s * p.s
+    fx = 0.0
+    fy = 0.0
+    for k in range(nbr_start[i], nbr_split[i]):
+        j = nbr_idx[k]
+        dx = xi - pos[j, 0]
+        dy = yi - pos[j, 1]
+        r2 = dx * dx + dy * dy
+        if r2 >= two_s2 or r2 == 0.0:
+            grad_w[k, 0] = 0.0
+            grad_w[k, 1] = 0.0
+            continue
+        r = math.sqrt(r2)
+        g = kernel_dwdr(r, p.s) / r
+        grad_w[k, 0] = g * dx
+        grad_w[k, 1] = g * dy
+        cp = pressure_pair_coef(mi, mass[j], pri, p_over_rho2[j], inv_h, g)
+        cv = viscous_pair_coef(mi, mass[j], p.mu, p.mu, ri, rho[j], inv_h, g)
+        fx += cp * dx + cv * (vxi - vel[j, 0])
+        fy += cp * dy + cv * (vyi - vel[j, 1])
+    r0wf2 = p.r0_wf * p.r0_wf
+    for k in range(nbr_split[i], nbr_start[i + 1]):
+        j = nbr_idx[k]
+        dx = xi - pos[j, 0]
+        dy = yi - pos[j, 1]
+        r2 = dx * dx + dy * dy
+        if r2 < r0wf2 and r2 > 0.0:
+            f = lj_force_over_r(math.sqrt(r2), p.f0_wf, p.r0_wf)
+            fx += f * dx
+            fy += f * dy
+    return fx, fy
+
+
+@njit(inline="always", cache=True)
+def _wall_forces(i, pos, vel, cell, alive, topo, p, nbr_start, nbr_split, nbr_idx):
+    """LJ contacts (eq 9) on wall ``i`` from fluid and non-bonded wall particles, plus
+    its two ring bonds (eq 15 and damping)."""
+    xi, yi = pos[i, 0], pos[i, 1]
+    fx = 0.0
+    fy = 0.0
+    r0wf2 = p.r0_wf * p.r0_wf
+    for k in range(nbr_start[i], nbr_split[i]):
+        j = nbr_idx[k]
+        dx = xi - pos[j, 0]
+        dy = yi - pos[j, 1]
+        r2 = dx * dx + dy * dy
+        if r2 < r0wf2 and r2 > 0.0:
+            f = lj_force_over_r(math.sqrt(r2), p.f0_wf, p.r0_wf)
+            fx += f * dx
+            fy += f * dy
+    prev, nxt = topo.ring_prev[i], topo.ring_next[i]
+    bprev, bnext = topo.bond_prev[i], topo.bond_next[i]
+    ci = cell[i]
+    for k in range(nbr_split[i], nbr_start[i + 1]):
+        j = nbr_idx[k]
+        if (j == prev and alive[bprev]) or (j == nxt and alive[bnext]):
+            continue
+        dx = xi - pos[j, 0]
+        dy = yi - pos[j, 1]
+        r2 = dx * dx + dy * dy
+        if cell[j] == ci:
+            r0, f0 = p.r0_ww, p.f0_ww
+        else:
+            r0, f0 = p.r0_cc, p.f0_cc
+        if r2 < r0 * r0 and r2 > 0.0:
+            f = lj_force_over_r(math.sqrt(r2), f0, r0)
+            fx += f * dx
+            fy += f * dy
+    bx, by = _bond_force(i, nxt, bnext, pos, vel, topo, p, alive)
+    cx, cy = _bond_force(i, prev, bprev, pos, vel, topo, p, alive)
+    return fx + bx + cx, fy + by + cy
+
+
 @njit(parallel=True, cache=True)
 def force_kick(
-    dt, pos, vel, mass, rho, press, depth, alive, topo, p, nbr_start, nbr_idx, force, vel_new
+    dt,
+    grad_w,
+    pos,
+    vel,
+    mass,
+    rho,
+    p_over_rho2,
+    depth,
+    alive,
+    topo,
+    p,
+    nbr_start,
+    nbr_split,
+    nbr_idx,
+    force,
+    vel_new,
 ):
     """Total force on every particle (N) and the kick into ``vel_new`` (see module)."""
     kind, cell = topo.particle_kind, topo.particle_cell
-    two_s2 = 4.0 * p.s * p.s
-    r0wf2 = p.r0_wf * p.r0_wf
     for i in prange(pos.shape[0]):
-        xi, yi = pos[i, 0], pos[i, 1]
-        fx = 0.0
-        fy = 0.0
-        ci = cell[i]
         if kind[i] == FLUID:
-            inv_h = 1.0 / depth[ci]
-            mi, ri, pi_ = mass[i], rho[i], press[i]
-            for k in range(nbr_start[i], nbr_start[i + 1]):
-                j = nbr_idx[k]
-                dx = xi - pos[j, 0]
-                dy = yi - pos[j, 1]
-                r2 = dx * dx + dy * dy
-                if kind[j] == FLUID:
-                    if r2 >= two_s2 or r2 == 0.0:
-                        continue
-                    r = math.sqrt(r2)
-                    g = kernel_dwdr(r, p.s) / r
-                    cp = pressure_pair_coef(mi, mass[j], pi_, ri, press[j], rho[j], inv_h, g)
-                    cv = viscous_pair_coef(mi, mass[j], p.mu, p.mu, ri, rho[j], inv_h, g)
-                    fx += cp * dx + cv * (vel[i, 0] - vel[j, 0])
-                    fy += cp * dy + cv * (vel[i, 1] - vel[j, 1])
-                elif r2 < r0wf2 and r2 > 0.0:
-                    f = lj_force_over_r(math.sqrt(r2), p.f0_wf, p.r0_wf)
-                    fx += f * dx
-                    fy += f * dy
+            fx, fy = _fluid_forces(
+                i,
+                pos,
+                vel,
+                mass,
+                rho,
+                p_over_rho2,
+                1.0 / depth[cell[i]],
+                p,
+                nbr_start,
+                nbr_split,
+                nbr_idx,
+                grad_w,
+            )
         else:
-            prev, nxt = topo.ring_prev[i], topo.ring_next[i]
-            bprev, bnext = topo.bond_prev[i], topo.bond_next[i]
-            for k in range(nbr_start[i], nbr_start[i + 1]):
-                j = nbr_idx[k]
-                dx = xi - pos[j, 0]
-                dy = yi - pos[j, 1]
-                r2 = dx * dx + dy * dy
-                if r2 == 0.0:
-                    continue
-                if kind[j] == FLUID:
-                    if r2 >= r0wf2:
-                        continue
-                    f = lj_force_over_r(math.sqrt(r2), p.f0_wf, p.r0_wf)
-                else:
-                    if (j == prev and alive[bprev]) or (j == nxt and alive[bnext]):
-                        continue
-                    if cell[j] == ci:
-                        r0, f0 = p.r0_ww, p.f0_ww
-                    else:
-                        r0, f0 = p.r0_cc, p.f0_cc
-                    if r2 >= r0 * r0:
-                        continue
-                    f = lj_force_over_r(math.sqrt(r2), f0, r0)
-                fx += f * dx
-                fy += f * dy
-            bx, by = _bond_force(i, nxt, bnext, pos, vel, topo, p, alive)
-            fx += bx
-            fy += by
-            bx, by = _bond_force(i, prev, bprev, pos, vel, topo, p, alive)
-            fx += bx
-            fy += by
+            fx, fy = _wall_forces(i, pos, vel, cell, alive, topo, p, nbr_start, nbr_split, nbr_idx)
         force[i, 0] = fx
         force[i, 1] = fy
         vel_new[i, 0] = vel[i, 0] + dt * fx / mass[i]
@@ -176,7 +237,7 @@ def cell_means(kind, cell, press, rho, n_cells):
 
 @njit(parallel=True, cache=True)
 def continuity(
-    pos,
+    grad_w,
     vel_new,
     mass,
     rho,
@@ -188,49 +249,36 @@ def continuity(
     topo,
     p,
     nbr_start,
+    nbr_split,
     nbr_idx,
     drho_star,
     dmass,
 ):
     """``d rho*_i/dt = sum_j m_j v_ij . grad W_ij + (rho*_i/m_i) dm_i/dt`` (eq 5-6, with
-    the half-step velocity) and ``dm_i/dt`` (eq 7), for the fluid particles."""
+    the half-step velocity) and ``dm_i/dt`` (eq 7), for the fluid particles. ``grad_w``
+    holds ``grad_i W_ij`` per list entry, from the force pass at the same positions."""
     kind, cell = topo.particle_kind, topo.particle_cell
-    two_s2 = 4.0 * p.s * p.s
-    for i in prange(pos.shape[0]):
+    for i in prange(vel_new.shape[0]):
         if kind[i] != FLUID:
             drho_star[i] = 0.0
             dmass[i] = 0.0
             continue
-        xi, yi = pos[i, 0], pos[i, 1]
+        vxi, vyi = vel_new[i, 0], vel_new[i, 1]
         acc = 0.0
-        for k in range(nbr_start[i], nbr_start[i + 1]):
+        for k in range(nbr_start[i], nbr_split[i]):
             j = nbr_idx[k]
-            if kind[j] != FLUID:
-                continue
-            dx = xi - pos[j, 0]
-            dy = yi - pos[j, 1]
-            r2 = dx * dx + dy * dy
-            if r2 >= two_s2 or r2 == 0.0:
-                continue
-            r = math.sqrt(r2)
-            vdx = (vel_new[i, 0] - vel_new[j, 0]) * dx + (vel_new[i, 1] - vel_new[j, 1]) * dy
-            acc += continuity_pair(mass[j], vdx, kernel_dwdr(r, p.s) / r)
+            vg = (vxi - vel_new[j, 0]) * grad_w[k, 0] + (vyi - vel_new[j, 1]) * grad_w[k, 1]
+            acc += continuity_pair(mass[j], vg)
         c = cell[i]
         dm = 0.0
         if p.lp > 0.0:
             if p.osmosis_cell_mean:
-                dm = osmotic_mass_rate(
-                    surface[c],
-                    p.lp,
-                    cell_rho[c],
-                    cell_p[c],
-                    p.osmotic_potential,
-                    topo.cell_n_fluid[c],
-                )
+                r_c, p_c = cell_rho[c], cell_p[c]
             else:
-                dm = osmotic_mass_rate(
-                    surface[c], p.lp, rho[i], press[i], p.osmotic_potential, topo.cell_n_fluid[c]
-                )
+                r_c, p_c = rho[i], press[i]
+            dm = osmotic_mass_rate(
+                surface[c], p.lp, r_c, p_c, p.osmotic_potential, topo.cell_n_fluid[c]
+            )
         dmass[i] = dm
         drho_star[i] = acc + rho_star[i] / mass[i] * dm
 

@@ -42,19 +42,18 @@ def sound_speed(kappa: float, rho0: float) -> float:
 def pressure_pair_coef(
     m_i: float,
     m_j: float,
-    p_i: float,
-    rho_i: float,
-    p_j: float,
-    rho_j: float,
+    p_over_rho2_i: float,
+    p_over_rho2_j: float,
     inv_h: float,
     dwdr_over_r: float,
 ) -> float:
     """Pressure term of eq (3), as the factor ``c`` of ``F_i = c dx_ij`` (N/m).
 
-    ``F_i = -m_i m_j (P_i/rho_i^2 + P_j/rho_j^2) (1/h) grad_i W_ij``. Written symmetric
-    in ``i, j`` so that the pair force is antisymmetric to the last bit.
+    ``F_i = -m_i m_j (P_i/rho_i^2 + P_j/rho_j^2) (1/h) grad_i W_ij``, taking each
+    particle's ``P/rho^2`` (Pa m^6/kg^2). Symmetric in ``i, j`` so that the pair force is
+    antisymmetric to the last bit.
     """
-    return -(m_i * m_j) * (p_i / (rho_i * rho_i) + p_j / (rho_j * rho_j)) * inv_h * dwdr_over_r
+    return -(m_i * m_j) * (p_over_rho2_i + p_over_rho2_j) * inv_h * dwdr_over_r
 
 
 @njit(inline="always", cache=True)
@@ -77,9 +76,10 @@ def viscous_pair_coef(
 
 
 @njit(inline="always", cache=True)
-def continuity_pair(m_j: float, vdotdx: float, dwdr_over_r: float) -> float:
-    """One neighbour's share of eq (6) in kg/(m^2 s): ``m_j v_ij . grad_i W_ij``."""
-    return m_j * vdotdx * dwdr_over_r
+def continuity_pair(m_j: float, v_dot_grad_w: float) -> float:
+    """One neighbour's share of eq (6) in kg/(m^2 s): ``m_j v_ij . grad_i W_ij``, given
+    ``v_ij . grad_i W_ij`` in 1/(m^2 s)."""
+    return m_j * v_dot_grad_w
 
 
 @njit(inline="always", cache=True)

@@ -1,0 +1,148 @@
+"""``turgor bench``: particle-steps per second of the full step (binning, every SPH and
+DEM term, bonds, integration; no I/O).
+
+Cases:
+  fluid  SPH only: a free block of 190 x 190 = 36,100 fluid particles, spacing 4.5 um,
+         s = 5 um (comparable with other SPH codes)
+  cells  60 square cells side by side (6 x 10, walls 2 um apart; 35,040 particles),
+         inflating (osmosis on), with every term of the engine
+"""
+
+from __future__ import annotations
+
+import time
+
+import numba
+import numpy as np
+
+from .build import build_cell_grid, build_fluid_block
+from .config import Scenario
+from .engine import Engine
+from .engine.core import compute_forces
+from .engine.neighbours import build_neighbour_list
+from .engine.passes import cell_geometry, cell_means, continuity, drift, equation_of_state
+
+
+def make_case(case: str) -> Engine:
+    sc = Scenario()
+    if case == "fluid":
+        model, state = build_fluid_block(sc, 190, 4.5e-6)
+    elif case == "cells":
+        model, state = build_cell_grid(sc, 6, 10, gap=2e-6)
+        model = model.with_params(lp=sc.inflation.conductivity)
+    else:
+        raise ValueError(f"unknown bench case {case!r}")
+    return Engine(model, state, skin=sc.engine.skin)
+
+
+def measure(eng: Engine, steps: int, repeats: int = 5) -> tuple[float, float, float]:
+    """(median, min, max) particle-steps per second over ``repeats`` runs of ``steps``
+    steps each, after a warm-up. The spread is reported because a shared host makes
+    single runs vary by +-15 %."""
+    eng.run(20)  # compile (cached) and warm up
+    rates = []
+    for _ in range(repeats):
+        eng.wall_time, eng.steps_run = 0.0, 0
+        eng.run(steps)
+        rates.append(eng.particle_steps_per_s)
+    return float(np.median(rates)), min(rates), max(rates)
+
+
+def stage_times(eng: Engine, reps: int = 50) -> dict[str, float]:
+    """Seconds per step of each stage, each called ``reps`` times from Python."""
+    m, s, w = eng.model, eng.state, eng.work
+    t, p = m.topology, m.params
+    nl = eng.nl
+    cp, cr = cell_means(t.particle_kind, t.particle_cell, w.press, w.rho, m.n_cells)
+    vel_new, pos = w.vel_new.copy(), s.pos.copy()
+    stages = {
+        "cell_geometry": lambda: cell_geometry(
+            s.pos, t, p, w.cell_perimeter, w.cell_area, w.cell_depth, w.cell_surface
+        ),
+        "equation_of_state": lambda: equation_of_state(
+            s.rho_star,
+            t.particle_kind,
+            t.particle_cell,
+            w.cell_depth,
+            p,
+            w.rho,
+            w.press,
+            w.p_over_rho2,
+        ),
+        "forces_and_kick": lambda: compute_forces(
+            0.0, s.pos, s.vel, s.rho_star, s.mass, s.bond_alive, t, p, w, nl
+        ),
+        "cell_means": lambda: cell_means(
+            t.particle_kind, t.particle_cell, w.press, w.rho, m.n_cells
+        ),
+        "continuity": lambda: continuity(
+            nl.grad_w,
+            w.vel_new,
+            s.mass,
+            w.rho,
+            w.press,
+            s.rho_star,
+            w.cell_surface,
+            cp,
+            cr,
+            t,
+            p,
+            nl.start,
+            nl.split,
+            nl.idx,
+            w.drho_star,
+            w.dmass,
+        ),
+        "drift": lambda: drift(
+            0.0,
+            pos,
+            vel_new.copy(),
+            vel_new,
+            s.rho_star.copy(),
+            s.mass.copy(),
+            w.drho_star,
+            w.dmass,
+            w.pos_at_build,
+            1e9,
+        ),
+        "neighbour_list (per build)": lambda: build_neighbour_list(
+            s.pos, t.particle_kind, t.particle_cell, eng.cut_ff, eng.cut_w, eng.skin
+        ),
+    }
+    out = {}
+    for name, fn in stages.items():
+        fn()
+        t0 = time.perf_counter()
+        for _ in range(reps):
+            fn()
+        out[name] = (time.perf_counter() - t0) / reps
+    # forces_and_kick includes geometry and EOS; report the pair pass alone
+    out["forces_and_kick"] -= out["cell_geometry"] + out["equation_of_state"]
+    return out
+
+
+def main(case: str = "all", steps: int = 300, stages: bool = False) -> int:
+    cases = ["fluid", "cells"] if case == "all" else [case]
+    threads = numba.config.NUMBA_NUM_THREADS
+    for c in cases:
+        eng = make_case(c)
+        rate, lo, hi = measure(eng, steps)
+        n = eng.model.n_particles
+        nbr = len(eng.nl.idx) / n
+        print(
+            f"{c}: {rate:.3g} particle-steps/s (median of 5; {lo:.3g}-{hi:.3g})  "
+            f"(N = {n}, float64, {threads} threads, "
+            f"{nbr:.1f} listed neighbours/particle, {eng.rebuilds} list rebuilds in "
+            f"{eng.state.step} steps)"
+        )
+        if stages:
+            st = stage_times(eng)
+            per_step = eng.wall_time / max(eng.steps_run, 1)
+            for name, sec in st.items():
+                print(f"    {name:28s} {sec * 1e3:8.3f} ms")
+            print(f"    {'full step (measured)':28s} {per_step * 1e3:8.3f} ms")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main(stages=True))
