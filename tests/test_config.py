@@ -85,3 +85,12 @@ def test_overrides_parse_toml_values_and_bare_strings():
 def test_unknown_scenario_lists_the_builtin_ones():
     with pytest.raises(ConfigError, match="cell-inflate"):
         load_scenario("no-such-scenario")
+
+
+def test_docs_list_every_key():
+    from pathlib import Path
+
+    from turgor.config import reference_markdown
+
+    doc = (Path(__file__).parents[1] / "docs" / "config.md").read_text()
+    assert reference_markdown() in doc, "regenerate docs/config.md (see its header)"

@@ -290,3 +290,30 @@ def load_scenario(name_or_path: str, overrides: list[str] | None = None) -> Scen
     """Read, override and validate a scenario: the one entry point from outside."""
     raw = apply_overrides(read_scenario_file(name_or_path), overrides or [])
     return scenario_from_dict(raw)
+
+
+def reference_markdown() -> str:
+    """A Markdown table of every key: section.key, default, unit, allowed, meaning."""
+    lines = [
+        "| key | default | unit | allowed | meaning |",
+        "|---|---|---|---|---|",
+        "| `name` | `custom` | | string | scenario name |",
+        "| `description` | | | string | one line shown by `turgor scenarios` |",
+        "| `protocol` | `inflate` | | " + ", ".join(PROTOCOLS) + " | what the run does |",
+        "| `seed` | `0` | | integer | random seed for randomised layouts (single cells use none) |",
+    ]
+    for name, cls in _SECTION_TYPES.items():
+        for f in dataclasses.fields(cls):
+            m = f.metadata
+            if f.type in ("float", "int"):
+                allowed = _allowed(m).removeprefix("a finite number").split(" (")[0].strip()
+                allowed = allowed or "any"
+            elif f.type == "bool":
+                allowed = "true, false"
+            else:
+                allowed = ", ".join(m["choices"] or ())
+            default = f"{f.default:g}" if isinstance(f.default, float) else str(f.default)
+            lines.append(
+                f"| `{name}.{f.name}` | `{default}` | {m['unit']} | {allowed} | {m['doc']} |"
+            )
+    return "\n".join(lines) + "\n"
