@@ -127,3 +127,17 @@ def test_kinetic_energy_observer(scenario):
     model, state = small_cell(scenario)
     state.vel[:, 0] = 2.0
     assert kinetic_energy(state) == pytest.approx(0.5 * state.mass.sum() * 4.0)
+
+
+def test_runs_are_bitwise_reproducible(scenario):
+    """A run is a pure function of its scenario: parallel passes gather per particle and
+    every reduction that feeds the physics is serial."""
+    finals = []
+    for _ in range(2):
+        model, state = small_cell(scenario, fluid={"conductivity": 3e-6})
+        eng = Engine(model, state)
+        eng.run(1500)
+        finals.append(state.copy())
+    a, b = finals
+    assert np.array_equal(a.pos, b.pos) and np.array_equal(a.vel, b.vel)
+    assert np.array_equal(a.rho_star, b.rho_star) and np.array_equal(a.mass, b.mass)

@@ -171,6 +171,7 @@ class Engine:
         self.steps_run = 0
         self._build_list()
         self._refresh()
+        self.run(0)  # compile (or load from cache) now, so wall_time measures stepping only
 
     def _build_list(self) -> None:
         t = self.model.topology
