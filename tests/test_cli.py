@@ -85,3 +85,69 @@ def test_cell_inflate_writes_documented_outputs(tmp_path):
     assert float(rows[0]["pressure"]) == pytest.approx(200e3, rel=0.02)
     assert (out / "cell.png").stat().st_size > 10_000
     assert (out / "scenario.toml").read_text().count("[fluid]") == 1
+
+
+SMALL = [
+    "--set",
+    "cell.shape=circle",
+    "--set",
+    "cell.size=40e-6",
+    "--set",
+    "cell.wall_particles=32",
+    "--set",
+    "cell.fluid_particles=60",
+]
+
+
+def test_compress_run_writes_press_outputs_and_reuses_turgid_state(tmp_path, capsys):
+    first = tmp_path / "a"
+    args = [
+        "run",
+        "cell-compress",
+        *SMALL,
+        "--set",
+        "plates.max_strain=0.05",
+        "--set",
+        "plates.speed=1.0",
+        "--set",
+        "output.snapshot_strains=[0.02]",
+    ]
+    assert main([*args, "--out", str(first)]) == 0
+    rows = list(csv.DictReader((first / "timeseries.csv").open()))
+    for col in (
+        "time",
+        "strain",
+        "gap",
+        "force_top",
+        "force_bottom",
+        "stress",
+        "mean_turgor",
+        "kinetic_energy",
+        "ke_ratio",
+    ):
+        assert col in rows[0]
+    assert float(rows[-1]["strain"]) >= 0.05
+    tex = list(csv.DictReader((first / "texture.csv").open()))
+    assert float(tex[-1]["displacement_mm"]) == pytest.approx(
+        float(rows[-1]["strain"])
+        * json.loads((first / "summary.json").read_text())["initial_gap"]
+        * 1e3,
+        rel=1e-6,
+    )
+    for png in ("force_strain.png", "snapshot_002.0.png", "snapshot_final.png", "inflation.png"):
+        assert (first / png).stat().st_size > 10_000
+    summary = json.loads((first / "summary.json").read_text())
+    assert summary["status"] == "completed" and summary["max_strain"] >= 0.05
+    # second run from the first one's turgid state: no inflation
+    second = tmp_path / "b"
+    turgid = str(first / "turgid_state.npz")
+    assert main([*args, "--out", str(second), "--turgid", turgid]) == 0
+    s2 = json.loads((second / "summary.json").read_text())
+    assert s2["inflation"] == "reused" and not (second / "inflation.csv").exists()
+    assert s2["turgid_mean_turgor"] == pytest.approx(summary["turgid_mean_turgor"])
+    # a turgid state from other physics is refused with exit 2, before any output
+    third = tmp_path / "c"
+    bad = [*args, "--set", "wall.B=0", "--out", str(third), "--turgid", turgid]
+    capsys.readouterr()
+    assert main(bad) == 2
+    assert "--turgid" in capsys.readouterr().err and not third.exists()

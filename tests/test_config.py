@@ -38,7 +38,9 @@ def test_defaults_are_table1():
         ({"fluid": {"density": math.inf}}, "fluid.density"),
         ({"engine": {"depth_closure": "yes"}}, "engine.depth_closure"),
         ({"inflation": {"tolerance": 1.5}}, "inflation.tolerance"),
-        ({"plates": {"speed": 5}}, "plates"),
+        ({"plate": {"speed": 5}}, "plate"),
+        ({"plates": {"max_strain": 1.0}}, "plates.max_strain"),
+        ({"plates": {"speed": 0}}, "plates.speed"),
         ({"protocol": "smash"}, "protocol"),
         ({"seed": "x"}, "seed"),
         ({"cell": 5}, "cell"),
@@ -93,4 +95,4 @@ def test_docs_list_every_key():
     from turgor.config import reference_markdown
 
     doc = (Path(__file__).parents[1] / "docs" / "config.md").read_text()
-    assert reference_markdown() in doc, "regenerate docs/config.md (see its header)"
+    assert doc == reference_markdown(), "run: python -m turgor.config > docs/config.md"

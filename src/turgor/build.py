@@ -144,6 +144,7 @@ def build_cells(sc: Scenario, centres: np.ndarray) -> tuple[Model, State]:
         rho_star=np.where(kind_arr == FLUID, sc.fluid.density * sc.cell.depth, 0.0),
         mass=np.where(kind_arr == FLUID, m_f, m_w),
         bond_alive=np.ones(len(bond_a), dtype=np.bool_),
+        plate_y=np.array([-np.inf, np.inf]),
     )
     return model, state
 
@@ -194,5 +195,6 @@ def build_fluid_block(sc: Scenario, n_side: int, spacing: float) -> tuple[Model,
         np.full(n, sc.fluid.density * sc.cell.depth),
         np.full(n, m_f),
         np.zeros(0, dtype=np.bool_),
+        np.array([-np.inf, np.inf]),
     )
     return model, state

@@ -20,19 +20,34 @@ def _cmd_run(args: argparse.Namespace) -> int:
         return 2
     from .run import run_scenario
 
-    summary = run_scenario(sc, Path(args.out))
+    try:
+        summary = run_scenario(sc, Path(args.out), turgid=args.turgid and Path(args.turgid))
+    except ConfigError as exc:
+        print(f"turgor: error: {exc}", file=sys.stderr)
+        return 2
     status = summary["status"]
     if status == "failed":
         print(f"turgor: run failed: {summary['diagnosis']}", file=sys.stderr)
         return 1
+    parts = [
+        f"{summary['n_steps']} steps ({summary['time'] * 1e6:.1f} us simulated, "
+        f"{summary['wall_time_s']:.1f} s)",
+        f"mean turgor {summary['mean_turgor'] / 1e3:.1f} kPa",
+    ]
+    if "laplace_relative_error" in summary:
+        parts.append(f"Laplace error {summary['laplace_relative_error'] * 100:+.2f} %")
+    if "max_strain" in summary:
+        parts.append(
+            f"strain {summary['max_strain'] * 100:.1f} %, peak force "
+            f"{summary['peak_force_top'] * 1e3:.3g} mN"
+        )
+    parts.append(f"leaked {summary['leaked_fluid_particles']}")
     print(
-        f"{sc.name}: {status} after {summary['n_steps']} steps "
-        f"({summary['time'] * 1e6:.1f} us simulated, {summary['wall_time_s']:.1f} s), "
-        f"mean turgor {summary['mean_turgor'] / 1e3:.1f} kPa, "
-        f"Laplace error {summary['laplace_relative_error'] * 100:+.2f} %, "
-        f"leaked {summary['leaked_fluid_particles']}; "
+        f"{sc.name}: {status} after " + ", ".join(parts) + f"; "
         f"{summary['particle_steps_per_s']:.3g} particle-steps/s -> {args.out}"
     )
+    for note in summary.get("notes", []):
+        print(f"note: {note}")
     return 0 if status == "completed" else 1
 
 
@@ -57,6 +72,9 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--out", required=True, help="run folder to write")
     r.add_argument(
         "--set", action="append", default=[], metavar="KEY=VALUE", help="e.g. fluid.viscosity=0.1"
+    )
+    r.add_argument(
+        "--turgid", metavar="FILE", help="start from this turgid_state.npz (skip inflation)"
     )
     r.set_defaults(func=_cmd_run)
     s = sub.add_parser("scenarios", help="list the built-in scenarios")

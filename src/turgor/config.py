@@ -102,6 +102,25 @@ class InflationConfig:
 
 
 @dataclass(frozen=True)
+class PlatesConfig:
+    speed: float = spec(
+        0.2, "m/s", "top plate speed (impact scenarios set 5; quasi-static: see docs)", gt=0
+    )
+    max_strain: float = spec(0.25, "", "stop at this plate strain dX/X", gt=0, lt=1)
+    stiffness: float = spec(5000.0, "N/m", "plate contact stiffness k_plate", gt=0)
+    record_strain: float = spec(0.0025, "", "strain between records", gt=0, lt=1)
+
+
+@dataclass(frozen=True)
+class OutputConfig:
+    snapshot_strains: tuple[float, ...] = spec(
+        (), "", "plate strains at which to save a particle snapshot (PNG)", ge=0, lt=1
+    )
+    trajectory: bool = spec(False, "", "write VTU frames (ParaView, OVITO) at every record")
+    movie: bool = spec(False, "", "write an animated GIF of the press at the end")
+
+
+@dataclass(frozen=True)
 class EngineConfig:
     skin: float = spec(1e-6, "m", "Verlet-list skin", gt=0)
     dt_safety: float = spec(1.0, "", "multiplies every time-step limit", gt=0, le=1)
@@ -123,10 +142,13 @@ class Scenario:
     fluid: FluidConfig = FluidConfig()
     contact: ContactConfig = ContactConfig()
     inflation: InflationConfig = InflationConfig()
+    plates: PlatesConfig = PlatesConfig()
+    output: OutputConfig = OutputConfig()
     engine: EngineConfig = EngineConfig()
 
 
-PROTOCOLS = ("inflate",)
+PROTOCOLS = ("inflate", "compress", "impact")
+IMPACT_SPEED = 5.0  # m/s, paper 3.2
 _TOP_SCALARS = {"name": str, "description": str, "protocol": str, "seed": int}
 _SECTION_TYPES = {
     "cell": CellConfig,
@@ -134,6 +156,8 @@ _SECTION_TYPES = {
     "fluid": FluidConfig,
     "contact": ContactConfig,
     "inflation": InflationConfig,
+    "plates": PlatesConfig,
+    "output": OutputConfig,
     "engine": EngineConfig,
 }
 
@@ -195,8 +219,14 @@ def _build_section(name: str, cls: type, raw: Any) -> Any:
         )
     values = {}
     for k, f in fields.items():
+        key, value = f"{name}.{k}", raw.get(k, f.default)
+        if f.type == "tuple[float, ...]":
+            if not isinstance(value, list | tuple):
+                raise ConfigError(f"{key} = {value!r}: must be a list of numbers")
+            values[k] = tuple(sorted(_check_value(key, v, float, f.metadata) for v in value))
+            continue
         ftype = {"str": str, "int": int, "float": float, "bool": bool}[f.type]
-        values[k] = _check_value(f"{name}.{k}", raw.get(k, f.default), ftype, f.metadata)
+        values[k] = _check_value(key, value, ftype, f.metadata)
     return cls(**values)
 
 
@@ -219,6 +249,11 @@ def scenario_from_dict(raw: dict[str, Any]) -> Scenario:
         raise ConfigError(
             f"protocol = {top['protocol']!r}: must be one of " + ", ".join(map(repr, PROTOCOLS))
         )
+    raw_plates = raw.get("plates", {})
+    if isinstance(raw_plates, dict) and "speed" not in raw_plates:
+        # the protocol sets the default plate speed: impact 5 m/s, else the quasi-static
+        speed = IMPACT_SPEED if top.get("protocol") == "impact" else PlatesConfig().speed
+        raw = {**raw, "plates": {**raw_plates, "speed": speed}}
     sections = {n: _build_section(n, c, raw.get(n, {})) for n, c in _SECTION_TYPES.items()}
     return Scenario(**top, **sections)
 
@@ -295,6 +330,12 @@ def load_scenario(name_or_path: str, overrides: list[str] | None = None) -> Scen
 def reference_markdown() -> str:
     """A Markdown table of every key: section.key, default, unit, allowed, meaning."""
     lines = [
+        "# Scenario keys",
+        "",
+        "Every key a scenario file or `--set` accepts (SI units). Generated from the schema",
+        "in `src/turgor/config.py`: `python -m turgor.config > docs/config.md` (a test",
+        "checks that this file is current).",
+        "",
         "| key | default | unit | allowed | meaning |",
         "|---|---|---|---|---|",
         "| `name` | `custom` | | string | scenario name |",
@@ -310,10 +351,17 @@ def reference_markdown() -> str:
                 allowed = allowed or "any"
             elif f.type == "bool":
                 allowed = "true, false"
+            elif f.type == "tuple[float, ...]":
+                allowed = "list of numbers " + _allowed(m).removeprefix("a finite number ")
             else:
                 allowed = ", ".join(m["choices"] or ())
             default = f"{f.default:g}" if isinstance(f.default, float) else str(f.default)
+            default = "[]" if f.default == () else default
             lines.append(
                 f"| `{name}.{f.name}` | `{default}` | {m['unit']} | {allowed} | {m['doc']} |"
             )
     return "\n".join(lines) + "\n"
+
+
+if __name__ == "__main__":
+    print(reference_markdown(), end="")

@@ -47,6 +47,9 @@ class Params(NamedTuple):
     f0_cc: float
     depth_closure: bool
     osmosis_cell_mean: bool
+    plates: bool  # plates act on wall particles
+    plate_k: float  # N/m
+    plate_v: float  # m/s, velocity of the top plate (negative: moving down)
 
 
 class Topology(NamedTuple):
@@ -120,6 +123,7 @@ class Model:
         limits["contact_cross_cell"] = 0.2 * math.sqrt(
             self.wall_mass / lj_stiffness(p.f0_cc, p.r0_cc)
         )
+        limits["plate"] = 0.2 * math.sqrt(self.wall_mass / p.plate_k)
         return limits
 
 
@@ -153,4 +157,7 @@ def params_from_scenario(sc: Scenario, wall_mass: float, l0: float) -> Params:
         f0_cc=sc.contact.f0_cross_cell,
         depth_closure=sc.engine.depth_closure,
         osmosis_cell_mean=sc.fluid.osmotic_mass == "cell",
+        plates=False,
+        plate_k=sc.plates.stiffness,
+        plate_v=0.0,
     )

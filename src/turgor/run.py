@@ -1,6 +1,8 @@
 """Run a scenario into a run folder: the Python API behind ``turgor run``.
 
-A run is a pure function of its resolved scenario. The folder holds (units in
+A run is a pure function of its resolved scenario (and, with ``turgid``, of the turgid
+state it starts from). The scenario composes the protocols: inflate to turgor, then,
+for ``compress`` and ``impact``, press between plates. The folder holds (units in
 ``docs/outputs.md``): ``scenario.toml`` (resolved, rerunnable), ``summary.json`` (written
 first with status "running", last with "completed", "not_converged" or "failed"),
 ``cells.csv``, ``timeseries.csv``, ``turgid_state.npz`` and PNG figures.
@@ -9,6 +11,7 @@ first with status "running", last with "completed", "not_converged" or "failed")
 from __future__ import annotations
 
 import csv
+import hashlib
 import json
 import math
 import os
@@ -20,12 +23,13 @@ from typing import Any
 import numpy as np
 
 from .build import build_single_cell
-from .config import Scenario, dump_scenario
+from .config import ConfigError, Scenario, dump_scenario, scenario_to_dict
 from .engine import Engine, SimulationUnstable
 from .model import FLUID
 from .observe import cell_table, leaked_fluid
-from .protocols import Inflate
-from .viz import plot_cells, plot_inflation
+from .protocols import Inflate, Press
+from .trajectory import TrajectoryWriter
+from .viz import plot_cells, plot_force_strain, plot_inflation, plot_snapshot, write_movie
 
 UNITS = {
     "time": "s",
@@ -39,6 +43,11 @@ UNITS = {
     "laplace_relative_error": "",
     "laplace_relative_error_eos_pressure": "",
     "kinetic_energy": "J",
+    "max_strain": "",
+    "peak_force_top": "N",
+    "final_force_top": "N",
+    "final_force_bottom": "N",
+    "plate_speed": "m/s",
 }
 
 
@@ -97,14 +106,52 @@ def laplace_error(cells: dict[str, np.ndarray], n_wall: int, pressure: str) -> n
     return cells["wall_tension"] / expected - 1.0
 
 
-def run_scenario(sc: Scenario, out: Path, progress: bool | None = None) -> dict[str, Any]:
-    """Run ``sc`` and write its folder ``out``; returns the summary. Raises nothing for a
-    physical failure: an unstable run ends with status "failed" and a diagnosis."""
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "scenario.toml").write_text(dump_scenario(sc))
-    summary: dict[str, Any] = {"status": "running", "scenario": sc.name, "protocol": sc.protocol}
-    _write_json(out / "summary.json", summary)
+def turgid_fingerprint(sc: Scenario) -> str:
+    """Hash of everything that shapes the turgid state (not plates, output, protocol)."""
+    d = scenario_to_dict(sc)
+    keep = {k: d[k] for k in ("cell", "wall", "fluid", "contact", "inflation", "engine")}
+    return hashlib.sha256(json.dumps(keep, sort_keys=True).encode()).hexdigest()[:16]
 
+
+def load_turgid(path: Path, sc: Scenario, eng: Engine) -> np.ndarray:
+    """Put a saved turgid state into ``eng``; returns the turgid bond lengths. Raises
+    ConfigError if the file was made from a scenario with other inflation physics."""
+    try:
+        data = np.load(path)
+    except (OSError, ValueError) as exc:
+        raise ConfigError(f"--turgid {str(path)!r}: cannot read ({exc})") from None
+    if str(data.get("fingerprint", "")) != turgid_fingerprint(sc):
+        raise ConfigError(
+            f"--turgid {str(path)!r}: made from a scenario with other cell, wall, fluid, "
+            "contact, inflation or engine settings; inflate again or use the matching file"
+        )
+    s = eng.state
+    s.pos[:], s.vel[:], s.rho_star[:] = data["pos"], data["vel"], data["rho_star"]
+    s.mass[:], s.bond_alive[:] = data["mass"], data["bond_alive"]
+    s.time = float(data["time"])
+    eng.model = eng.model.with_params(lp=sc.fluid.conductivity)
+    eng.rebuild()
+    return data["turgid_lengths"]
+
+
+def _fail(out: Path, summary: dict, exc: Exception, eng: Engine, t0: float) -> dict:
+    summary.update(
+        status="failed",
+        diagnosis=str(exc),
+        n_steps=eng.state.step,
+        wall_time_s=time.perf_counter() - t0,
+        units=UNITS,
+    )
+    _write_json(out / "summary.json", summary)
+    return summary
+
+
+def run_scenario(
+    sc: Scenario, out: Path, progress: bool | None = None, turgid: Path | None = None
+) -> dict[str, Any]:
+    """Run ``sc`` and write its folder ``out``; returns the summary. A physical failure
+    raises nothing: an unstable run ends with status "failed" and a diagnosis. With
+    ``turgid`` (a ``turgid_state.npz`` of an earlier run), inflation is skipped."""
     model, state = build_single_cell(sc)
     eng = Engine(
         model,
@@ -113,6 +160,12 @@ def run_scenario(sc: Scenario, out: Path, progress: bool | None = None) -> dict[
         skin=sc.engine.skin,
         threads=sc.engine.threads,
     )
+    turgid_lengths = load_turgid(turgid, sc, eng) if turgid is not None else None
+
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "scenario.toml").write_text(dump_scenario(sc))
+    summary: dict[str, Any] = {"status": "running", "scenario": sc.name, "protocol": sc.protocol}
+    _write_json(out / "summary.json", summary)
     summary.update(
         n_particles=model.n_particles,
         n_fluid=int((model.topology.particle_kind == FLUID).sum()),
@@ -121,41 +174,57 @@ def run_scenario(sc: Scenario, out: Path, progress: bool | None = None) -> dict[
         dt=eng.dt,
         dt_limits=model.time_step_limits(),
     )
-    prog = Progress(sc.name, progress)
-    proto = Inflate(sc.inflation, sc.fluid.conductivity, sc.engine.output_interval)
     t0 = time.perf_counter()
-    try:
-        result = proto.run(eng, on_record=prog)
-    except SimulationUnstable as exc:
+    inflation_status = "reused" if turgid is not None else None
+    if turgid is None:
+        prog = Progress(f"{sc.name} inflate", progress)
+        proto = Inflate(sc.inflation, sc.fluid.conductivity, sc.engine.output_interval)
+        try:
+            result = proto.run(eng, on_record=prog)
+        except SimulationUnstable as exc:
+            prog.close()
+            return _fail(out, summary, exc, eng, t0)
         prog.close()
-        summary.update(
-            status="failed",
-            diagnosis=str(exc),
-            n_steps=eng.state.step,
-            wall_time_s=time.perf_counter() - t0,
-            units=UNITS,
+        inflation_status = result.status
+        turgid_lengths = result.turgid_lengths
+        _write_csv(
+            out / ("timeseries.csv" if sc.protocol == "inflate" else "inflation.csv"),
+            result.records,
         )
-        _write_json(out / "summary.json", summary)
-        return summary
-    prog.close()
-    wall = time.perf_counter() - t0
+        plot_inflation(result.records, sc.inflation.turgor, out / "inflation.png")
+        summary["inflation_time"] = result.time
+        np.savez_compressed(
+            out / "turgid_state.npz",
+            pos=eng.state.pos,
+            vel=eng.state.vel,
+            rho_star=eng.state.rho_star,
+            mass=eng.state.mass,
+            bond_alive=eng.state.bond_alive,
+            turgid_lengths=turgid_lengths,
+            time=eng.state.time,
+            fingerprint=turgid_fingerprint(sc),
+        )
+    turgid_cells = cell_table(eng.model, eng.state, eng.work, eng.nl)
+    summary.update(
+        inflation=inflation_status,
+        turgid_mean_turgor=float(turgid_cells["pressure"].mean()),
+        turgid_mean_wall_pressure=float(turgid_cells["wall_pressure"].mean()),
+        turgid_mean_stretch=float(np.mean(turgid_lengths / eng.model.topology.bond_l0)),
+    )
 
+    if sc.protocol in ("compress", "impact"):
+        try:
+            press = _press(sc, eng, out, progress)
+        except SimulationUnstable as exc:
+            return _fail(out, summary, exc, eng, t0)
+        summary.update(press)
+
+    wall = time.perf_counter() - t0
     cells = cell_table(eng.model, eng.state, eng.work, eng.nl)
     lap_eos = laplace_error(cells, sc.cell.wall_particles, "pressure")
     lap_wall = laplace_error(cells, sc.cell.wall_particles, "wall_pressure")
     leaked = leaked_fluid(eng.model, eng.state)
     _write_csv(out / "cells.csv", cells)
-    _write_csv(out / "timeseries.csv", result.records)
-    np.savez_compressed(
-        out / "turgid_state.npz",
-        pos=eng.state.pos,
-        vel=eng.state.vel,
-        rho_star=eng.state.rho_star,
-        mass=eng.state.mass,
-        bond_alive=eng.state.bond_alive,
-        turgid_lengths=result.turgid_lengths,
-        time=eng.state.time,
-    )
     plot_cells(
         eng.model,
         eng.state,
@@ -164,25 +233,93 @@ def run_scenario(sc: Scenario, out: Path, progress: bool | None = None) -> dict[
         title=f"{sc.name}: t = {eng.state.time * 1e6:.1f} us, "
         f"mean turgor {cells['pressure'].mean() / 1e3:.1f} kPa",
     )
-    plot_inflation(result.records, sc.inflation.turgor, out / "inflation.png")
+    converged = inflation_status in ("converged", "reused")
     summary.update(
-        status="completed" if result.status == "converged" else "not_converged",
-        inflation=result.status,
+        status="completed" if converged else "not_converged",
         n_steps=eng.state.step,
         time=eng.state.time,
-        inflation_time=result.time,
         wall_time_s=wall,
         particle_steps_per_s=eng.particle_steps_per_s,
         neighbour_rebuilds=eng.rebuilds,
         mean_turgor=float(cells["pressure"].mean()),
-        target_turgor=sc.inflation.turgor,
-        mean_stretch=float(np.mean(result.turgid_lengths / eng.model.topology.bond_l0)),
-        max_stretch=float(cells["max_stretch"].max()),
         mean_wall_pressure=float(cells["wall_pressure"].mean()),
-        laplace_relative_error=float(lap_wall.mean()),
-        laplace_relative_error_eos_pressure=float(lap_eos.mean()),
+        target_turgor=sc.inflation.turgor,
+        mean_stretch=float(np.mean(turgid_lengths / eng.model.topology.bond_l0)),
+        max_stretch=float(cells["max_stretch"].max()),
         leaked_fluid_particles=int(len(leaked)),
         units=UNITS,
     )
+    if sc.protocol == "inflate":
+        summary.update(
+            laplace_relative_error=float(lap_wall.mean()),
+            laplace_relative_error_eos_pressure=float(lap_eos.mean()),
+        )
     _write_json(out / "summary.json", summary)
     return summary
+
+
+def _press(sc: Scenario, eng: Engine, out: Path, progress: bool | None) -> dict[str, Any]:
+    """The plate stage of a compress or impact run: records, figures, trajectory."""
+    prog = Progress(f"{sc.name} {sc.protocol}", progress)
+    traj = TrajectoryWriter(out / "trajectory", eng.model) if sc.output.trajectory else None
+    frames: list = []
+
+    def on_record(rec: dict) -> None:
+        prog(rec)
+        if traj is not None:
+            traj.write(eng.state, eng.work.press)
+        if sc.output.movie:
+            frames.append(
+                (eng.state.pos.copy(), eng.work.press.copy(), f"strain {rec['strain'] * 100:.1f} %")
+            )
+
+    def on_snapshot(strain: float, e: Engine) -> None:
+        plot_snapshot(
+            e.model,
+            e.state,
+            e.work.press,
+            out / f"snapshot_{strain * 100:05.1f}.png",
+            title=f"{sc.name}: strain {strain * 100:.1f} %, plate {sc.plates.speed:g} m/s",
+            plate_y=tuple(e.state.plate_y),
+            quiver=True,
+        )
+
+    result = Press(sc.plates, sc.output.snapshot_strains).run(eng, on_record, on_snapshot)
+    prog.close()
+    recs = result.records
+    _write_csv(out / "timeseries.csv", recs)
+    _write_csv(
+        out / "texture.csv",
+        [{"displacement_mm": r["displacement"] * 1e3, "force_N": r["force_top"]} for r in recs],
+    )
+    strain = np.array([r["strain"] for r in recs])
+    plot_force_strain(
+        {
+            "top plate": (strain, np.array([r["force_top"] for r in recs])),
+            "bottom plate (transmitted)": (strain, np.array([r["force_bottom"] for r in recs])),
+        },
+        out / "force_strain.png",
+        title=f"{sc.name}: plate at {sc.plates.speed:g} m/s",
+    )
+    plot_snapshot(
+        eng.model,
+        eng.state,
+        eng.work.press,
+        out / "snapshot_final.png",
+        title=f"{sc.name}: strain {strain[-1] * 100:.1f} %",
+        plate_y=tuple(eng.state.plate_y),
+        quiver=True,
+    )
+    if sc.output.movie and frames:
+        write_movie(eng.model, frames, out / "movie.gif")
+    return {
+        "max_strain": float(strain[-1]),
+        "plate_speed": sc.plates.speed,
+        "initial_gap": result.gap0,
+        "initial_width": result.width0,
+        "peak_force_top": float(max(r["force_top"] for r in recs)),
+        "final_force_top": recs[-1]["force_top"],
+        "final_force_bottom": recs[-1]["force_bottom"],
+        "final_ke_ratio": recs[-1]["ke_ratio"],
+        "notes": result.notes,
+    }

@@ -21,6 +21,7 @@ class State:
     rho_star: np.ndarray  # (N,) areal density rho* = rho h, kg/m^2 (fluid only)
     mass: np.ndarray  # (N,) 3D particle mass, kg
     bond_alive: np.ndarray  # (n_bonds,) bool
+    plate_y: np.ndarray  # (2,) heights of the bottom and top plate, m (used if plates on)
 
     def copy(self) -> State:
         return State(
@@ -31,4 +32,5 @@ class State:
             self.rho_star.copy(),
             self.mass.copy(),
             self.bond_alive.copy(),
+            self.plate_y.copy(),
         )

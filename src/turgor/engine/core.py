@@ -58,8 +58,9 @@ def make_work(n: int, n_cells: int) -> Work:
 
 
 @njit(cache=True)
-def compute_forces(dt, pos, vel, rho_star, mass, alive, topo, p, w, nl):
-    """Stages 1-3: geometry, EOS, forces and kick (``w.force``, ``w.vel_new``)."""
+def compute_forces(dt, pos, vel, rho_star, mass, alive, plate_y, topo, p, w, nl):
+    """Stages 1-3: geometry, EOS, forces and kick (``w.force``, ``w.vel_new``).
+    Returns the compressive force on the (top, bottom) plate, N."""
     cell_geometry(pos, topo, p, w.cell_perimeter, w.cell_area, w.cell_depth, w.cell_surface)
     equation_of_state(
         rho_star,
@@ -71,7 +72,7 @@ def compute_forces(dt, pos, vel, rho_star, mass, alive, topo, p, w, nl):
         w.press,
         w.p_over_rho2,
     )
-    force_kick(
+    return force_kick(
         dt,
         nl.grad_w,
         pos,
@@ -86,6 +87,7 @@ def compute_forces(dt, pos, vel, rho_star, mass, alive, topo, p, w, nl):
         nl.start,
         nl.split,
         nl.idx,
+        plate_y,
         w.force,
         w.vel_new,
     )
@@ -93,16 +95,38 @@ def compute_forces(dt, pos, vel, rho_star, mass, alive, topo, p, w, nl):
 
 @njit(cache=True)
 def advance(
-    n_steps, dt, pos, vel, rho_star, mass, alive, topo, p, w, nl, cut_ff, cut_w, skin, v_limit
+    n_steps,
+    dt,
+    pos,
+    vel,
+    rho_star,
+    mass,
+    alive,
+    plate_y,
+    topo,
+    p,
+    w,
+    nl,
+    cut_ff,
+    cut_w,
+    skin,
+    v_limit,
 ):
     """Run up to ``n_steps`` steps. Returns (status, steps done, neighbour list, list
-    rebuilds). Stops early, with status UNSTABLE, at the first step that leaves a
-    non-finite or too-large velocity."""
+    rebuilds, mean force on the top plate, on the bottom plate). Stops early, with
+    status UNSTABLE, at the first step that leaves a non-finite or too-large velocity.
+    The top plate moves by ``p.plate_v dt`` per step."""
     n_cells = w.cell_area.shape[0]
     half_skin2 = 0.25 * skin * skin
     rebuilds = 0
+    sum_top = 0.0
+    sum_bottom = 0.0
     for step in range(n_steps):
-        compute_forces(dt, pos, vel, rho_star, mass, alive, topo, p, w, nl)
+        f_top, f_bottom = compute_forces(
+            dt, pos, vel, rho_star, mass, alive, plate_y, topo, p, w, nl
+        )
+        sum_top += f_top
+        sum_bottom += f_bottom
         cell_p, cell_rho = cell_means(
             topo.particle_kind, topo.particle_cell, w.press, w.rho, n_cells
         )
@@ -127,15 +151,18 @@ def advance(
         max_d2, bad = drift(
             dt, pos, vel, w.vel_new, rho_star, mass, w.drho_star, w.dmass, w.pos_at_build, v_limit
         )
+        if p.plates:
+            plate_y[1] += dt * p.plate_v
         if bad > 0:
-            return UNSTABLE, step + 1, nl, rebuilds
+            return UNSTABLE, step + 1, nl, rebuilds, sum_top / (step + 1), sum_bottom / (step + 1)
         if max_d2 > half_skin2:
             nl = build_neighbour_list(
                 pos, topo.particle_kind, topo.particle_cell, cut_ff, cut_w, skin
             )
             w.pos_at_build[:] = pos
             rebuilds += 1
-    return OK, n_steps, nl, rebuilds
+    n = max(n_steps, 1)
+    return OK, n_steps, nl, rebuilds, sum_top / n, sum_bottom / n
 
 
 class Engine:
@@ -167,11 +194,18 @@ class Engine:
         self.threads = threads or numba.config.NUMBA_NUM_THREADS
         self.work = make_work(model.n_particles, model.n_cells)
         self.rebuilds = 0
+        self.plate_force_top = 0.0  # N, mean over the last run() call
+        self.plate_force_bottom = 0.0
         self.wall_time = 0.0
         self.steps_run = 0
         self._build_list()
         self._refresh()
         self.run(0)  # compile (or load from cache) now, so wall_time measures stepping only
+
+    def rebuild(self) -> None:
+        """Rebuild the neighbour list and derived buffers after the state was replaced."""
+        self._build_list()
+        self._refresh()
 
     def _build_list(self) -> None:
         t = self.model.topology
@@ -191,6 +225,7 @@ class Engine:
             s.rho_star,
             s.mass,
             s.bond_alive,
+            s.plate_y,
             self.model.topology,
             self.model.params,
             self.work,
@@ -202,7 +237,7 @@ class Engine:
         s = self.state
         numba.set_num_threads(self.threads)
         t0 = time.perf_counter()
-        status, done, self.nl, reb = advance(
+        status, done, self.nl, reb, self.plate_force_top, self.plate_force_bottom = advance(
             n_steps,
             self.dt,
             s.pos,
@@ -210,6 +245,7 @@ class Engine:
             s.rho_star,
             s.mass,
             s.bond_alive,
+            s.plate_y,
             self.model.topology,
             self.model.params,
             self.work,

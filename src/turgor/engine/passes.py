@@ -4,7 +4,8 @@
 2. ``equation_of_state`` (loop over fluid): rho = rho*/h_c, P (eq 4)
 3. ``force_kick``     (loop over particles, one neighbour pass):
    fluid i: pressure + viscosity (eq 3, same-cell fluid) + wall-fluid LJ (eq 9);
-   wall i: wall-fluid and wall-wall LJ (eq 9) + ring bonds (eq 15) + bond damping;
+   wall i: wall-fluid and wall-wall LJ (eq 9) + ring bonds (eq 15) + bond damping
+   + plate contacts (MODEL.md 7), whose reactions are summed per plate;
    then the kick ``v_{n+1/2} = v_{n-1/2} + dt F / m`` into a second velocity buffer.
 4. ``continuity``     (loop over fluid, second neighbour pass, with ``v_{n+1/2}``):
    d rho*/dt (eq 6 + mass term) and dm/dt (eq 7). It reuses the kernel gradients that
@@ -22,7 +23,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ..physics.contact import lj_force_over_r
+from ..physics.contact import lj_force_over_r, plate_force
 from ..physics.fluid import (
     continuity_pair,
     osmotic_mass_rate,
@@ -171,6 +172,13 @@ def _wall_forces(i, pos, vel, cell, alive, topo, p, nbr_start, nbr_split, nbr_id
     return fx + bx + cx, fy + by + cy
 
 
+@njit(inline="always", cache=True)
+def _plate_forces(yi, plate_y, k_plate):
+    """(push from the bottom plate, push from the top plate) on a wall particle at
+    height ``yi``, both >= 0 (N); the first acts upwards, the second downwards."""
+    return plate_force(plate_y[0] - yi, k_plate), plate_force(yi - plate_y[1], k_plate)
+
+
 @njit(parallel=True, cache=True)
 def force_kick(
     dt,
@@ -187,11 +195,15 @@ def force_kick(
     nbr_start,
     nbr_split,
     nbr_idx,
+    plate_y,
     force,
     vel_new,
 ):
-    """Total force on every particle (N) and the kick into ``vel_new`` (see module)."""
+    """Total force on every particle (N) and the kick into ``vel_new`` (see module).
+    Returns the compressive force on the (top, bottom) plate, N (0 without plates)."""
     kind, cell = topo.particle_kind, topo.particle_cell
+    f_top = 0.0
+    f_bottom = 0.0
     for i in prange(pos.shape[0]):
         if kind[i] == FLUID:
             fx, fy = _fluid_forces(
@@ -210,10 +222,16 @@ def force_kick(
             )
         else:
             fx, fy = _wall_forces(i, pos, vel, cell, alive, topo, p, nbr_start, nbr_split, nbr_idx)
+            if p.plates:
+                up, down = _plate_forces(pos[i, 1], plate_y, p.plate_k)
+                fy += up - down
+                f_bottom += up
+                f_top += down
         force[i, 0] = fx
         force[i, 1] = fy
         vel_new[i, 0] = vel[i, 0] + dt * fx / mass[i]
         vel_new[i, 1] = vel[i, 1] + dt * fy / mass[i]
+    return f_top, f_bottom
 
 
 @njit(cache=True)

@@ -38,3 +38,10 @@ def lj_potential(r: float, f0: float, r0: float, dc: float) -> float:
 def lj_stiffness(f0: float, r0: float) -> float:
     """Contact stiffness ``-d(f_k r)/dr`` at ``r = r0``: ``4 f0 / r0^2`` in N/m."""
     return 4.0 * f0 / (r0 * r0)
+
+
+@njit(inline="always", cache=True)
+def plate_force(overlap: float, k_plate: float) -> float:
+    """Plate contact (MODEL.md section 7), N: ``k_plate * overlap`` along the plate normal
+    for a wall particle ``overlap`` (m) past the plate, 0 when not touching."""
+    return k_plate * overlap if overlap > 0.0 else 0.0

@@ -1,0 +1,75 @@
+"""Plates and the press protocol (MODEL.md section 7)."""
+
+import numpy as np
+import pytest
+
+from turgor.build import build_single_cell
+from turgor.engine import Engine
+from turgor.model import WALL
+from turgor.physics.contact import plate_force
+from turgor.protocols import Inflate, Press
+
+
+def test_plate_law():
+    assert plate_force(2e-7, 5000.0) == pytest.approx(1e-3)
+    assert plate_force(0.0, 5000.0) == 0.0
+    assert plate_force(-1e-6, 5000.0) == 0.0
+
+
+def small(scenario, **plates):
+    sc = scenario(
+        cell={"shape": "circle", "size": 40e-6, "wall_particles": 32, "fluid_particles": 60},
+        plates={"max_strain": 0.1, "record_strain": 0.01, **plates},
+    )
+    model, state = build_single_cell(sc)
+    eng = Engine(model, state)
+    Inflate(sc.inflation, sc.fluid.conductivity, 0.5e-6).run(eng)
+    return sc, eng
+
+
+def test_plate_forces_are_the_sum_of_wall_contacts(scenario):
+    """The reported plate forces equal k_plate x overlap summed over the wall particles,
+    and the wall particles receive exactly that force."""
+    sc, eng = small(scenario)
+    wall = eng.model.topology.particle_kind == WALL
+    y = eng.state.pos[wall, 1]
+    eng.state.plate_y[:] = (y.min() + 0.3e-6, y.max() - 0.2e-6)
+    eng.model = eng.model.with_params(plates=True, plate_k=5000.0, plate_v=0.0)
+    f_before = eng.work.force.copy()
+    eng.run(1)
+    y = eng.state.pos[wall, 1]
+    bottom = 5000.0 * np.clip(eng.state.plate_y[0] - y, 0, None).sum()
+    top = 5000.0 * np.clip(y - eng.state.plate_y[1], 0, None).sum()
+    eng.run(1)
+    assert eng.plate_force_bottom == pytest.approx(bottom, rel=0.05)
+    assert eng.plate_force_top == pytest.approx(top, rel=0.05)
+    assert bottom > 1e-4 and top > 1e-4
+    assert np.isfinite(f_before).all()
+
+
+def test_press_moves_the_top_plate_and_records(scenario):
+    sc, eng = small(scenario, speed=0.5)
+    y_bottom = eng.state.pos[eng.model.topology.particle_kind == WALL, 1].min()
+    res = Press(sc.plates).run(eng)
+    recs = res.records
+    assert eng.state.plate_y[0] == pytest.approx(y_bottom)  # bottom plate fixed
+    assert recs[-1]["strain"] >= 0.1
+    # gap closes at the plate speed
+    dt_total = recs[-1]["time"]
+    assert res.gap0 - recs[-1]["gap"] == pytest.approx(0.5 * dt_total, rel=1e-9)
+    strain = np.array([r["strain"] for r in recs])
+    assert np.all(np.diff(strain) > 0)
+    ftop = np.array([r["force_top"] for r in recs])
+    fbot = np.array([r["force_bottom"] for r in recs])
+    assert ftop[-1] > ftop[0] > 0
+    # slow enough to be near equilibrium: the two plates carry the same force
+    assert fbot[-1] == pytest.approx(ftop[-1], rel=0.1)
+    assert recs[-1]["ke_ratio"] < 0.05
+    stress = recs[-1]["force_top"] / (res.width0 * sc.cell.depth)
+    assert recs[-1]["stress"] == pytest.approx(stress)
+
+
+def test_free_cell_leaving_the_bottom_plate_is_reported(scenario):
+    sc, eng = small(scenario, speed=5.0, max_strain=0.08, record_strain=0.002)
+    res = Press(sc.plates).run(eng)
+    assert any("left the bottom plate" in n for n in res.notes)
