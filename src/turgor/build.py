@@ -198,3 +198,43 @@ def build_fluid_block(sc: Scenario, n_side: int, spacing: float) -> tuple[Model,
         np.array([-np.inf, np.inf]),
     )
     return model, state
+
+
+def build_wall_strip(sc: Scenario, n_bonds: int, spacing: float) -> tuple[Model, State]:
+    """An open chain of ``n_bonds`` wall bonds along x (a strip of wall of depth z0 and
+    thickness t0, no fluid), for uniaxial-stretch tests: a ring of ``n_bonds + 1``
+    particles whose closing bond starts broken."""
+    n = n_bonds + 1
+    pos = np.ascontiguousarray(np.column_stack([np.arange(n) * spacing, np.zeros(n)]))
+    idx = np.arange(n, dtype=np.int32)
+    bond_a, bond_b = idx, np.roll(idx, -1).astype(np.int32)
+    l0 = np.full(n, spacing)
+    m_w = sc.fluid.density * spacing * spacing * sc.cell.depth * 0.1
+    topo = Topology(
+        particle_kind=np.full(n, WALL, dtype=np.int8),
+        particle_cell=np.zeros(n, dtype=np.int32),
+        ring_prev=np.roll(idx, 1).astype(np.int32),
+        ring_next=bond_b.copy(),
+        bond_prev=np.roll(idx, 1).astype(np.int32),
+        bond_next=idx.copy(),
+        bond_a=bond_a,
+        bond_b=bond_b,
+        bond_l0=l0,
+        bond_cell=np.zeros(n, dtype=np.int32),
+        cell_perimeter0=np.array([l0.sum()]),
+        cell_n_fluid=np.zeros(1),
+    )
+    params = params_from_scenario(sc, m_w, spacing)._replace(lp=0.0, depth_closure=False)
+    alive = np.ones(n, dtype=np.bool_)
+    alive[-1] = False  # the closing bond: an open strip
+    state = State(
+        0.0,
+        0,
+        pos,
+        np.zeros((n, 2)),
+        np.zeros(n),
+        np.full(n, m_w),
+        alive,
+        np.array([-np.inf, np.inf]),
+    )
+    return Model(params, topo, fluid_mass=m_w, wall_mass=m_w), state

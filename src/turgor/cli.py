@@ -58,6 +58,24 @@ def _cmd_scenarios(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_figure(args: argparse.Namespace) -> int:
+    from .experiments.registry import FIGURES
+
+    if args.name == "list" or args.name not in FIGURES:
+        for name, (_, desc) in FIGURES.items():
+            print(f"{name:12s} {desc}")
+        if args.name == "list":
+            return 0
+        print(f"turgor: error: figure {args.name!r}: not one of the above", file=sys.stderr)
+        return 2
+    fn, _ = FIGURES[args.name]
+    results = fn(Path(args.out))
+    print(f"{args.name}: written to {args.out}")
+    for k, v in results.items():
+        print(f"  {k}: {v}")
+    return 0
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
     from .bench import main as bench_main
 
@@ -79,12 +97,18 @@ def main(argv: list[str] | None = None) -> int:
     r.set_defaults(func=_cmd_run)
     s = sub.add_parser("scenarios", help="list the built-in scenarios")
     s.set_defaults(func=_cmd_scenarios)
+    f = sub.add_parser("figure", help="run one of the paper's experiments ('list' lists them)")
+    f.add_argument("name")
+    f.add_argument("--out", default=None, help="folder to write (default runs/NAME)")
+    f.set_defaults(func=_cmd_figure)
     b = sub.add_parser("bench", help="particle-steps per second of the engine")
     b.add_argument("--case", choices=["fluid", "cells", "all"], default="all")
     b.add_argument("--steps", type=int, default=200, help="timed steps per repeat")
     b.add_argument("--stages", action="store_true", help="also time each stage")
     b.set_defaults(func=_cmd_bench)
     args = ap.parse_args(argv)
+    if getattr(args, "command", None) == "figure" and args.out is None:
+        args.out = f"runs/{args.name}"
     return args.func(args)
 
 

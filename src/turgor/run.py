@@ -107,9 +107,13 @@ def laplace_error(cells: dict[str, np.ndarray], n_wall: int, pressure: str) -> n
 
 
 def turgid_fingerprint(sc: Scenario) -> str:
-    """Hash of everything that shapes the turgid state (not plates, output, protocol)."""
+    """Hash of everything that shapes the turgid state. Not plates, output, protocol,
+    nor the dissipation (fluid viscosity, wall damping): they do not change the static
+    equilibrium, so one inflated state serves runs at every viscosity, as in the paper."""
     d = scenario_to_dict(sc)
     keep = {k: d[k] for k in ("cell", "wall", "fluid", "contact", "inflation", "engine")}
+    keep["fluid"] = {k: v for k, v in keep["fluid"].items() if k != "viscosity"}
+    keep["wall"] = {k: v for k, v in keep["wall"].items() if k not in ("damping", "damping_ratio")}
     return hashlib.sha256(json.dumps(keep, sort_keys=True).encode()).hexdigest()[:16]
 
 

@@ -126,7 +126,7 @@ def plot_snapshot(
     ax.set_xlabel("x (um)")
     ax.set_ylabel("y (um)")
     if title:
-        ax.set_title(title, fontsize=9)
+        ax.set_title(title, fontsize=8, loc="left")
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)

@@ -1,0 +1,63 @@
+"""Shared pieces of the single-cell experiments."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..build import build_single_cell
+from ..config import Scenario, scenario_from_dict
+from ..engine import Engine
+from ..protocols import Inflate, Press
+
+CIRCLE = {"shape": "circle", "size": 112.8e-6}  # same area as the paper's 100 um square
+
+
+def circle_scenario(**sections) -> Scenario:
+    """The circular single cell with some sections overridden (nested dicts)."""
+    raw = {"cell": dict(CIRCLE)}
+    for k, v in sections.items():
+        raw.setdefault(k, {}).update(v) if isinstance(v, dict) else raw.__setitem__(k, v)
+    return scenario_from_dict(raw)
+
+
+def inflated(sc: Scenario) -> Engine:
+    """A fresh engine on the scenario's cell, inflated to turgor (physical L_p after)."""
+    model, state = build_single_cell(sc)
+    eng = Engine(model, state, skin=sc.engine.skin, threads=sc.engine.threads)
+    res = Inflate(sc.inflation, sc.fluid.conductivity, sc.engine.output_interval).run(eng)
+    if res.status != "converged":
+        raise RuntimeError(f"inflation did not converge within {sc.inflation.max_time} s")
+    return eng
+
+
+def fork(eng: Engine, sc: Scenario) -> Engine:
+    """A new engine from a copy of ``eng``'s state, with ``sc``'s dissipation (viscosity,
+    damping) but the same turgid state."""
+    model, _ = build_single_cell(sc)
+    model = model.with_params(lp=sc.fluid.conductivity)
+    return Engine(model, eng.state.copy(), skin=sc.engine.skin, threads=sc.engine.threads)
+
+
+def press_curve(eng: Engine, sc: Scenario, on_snapshot=None) -> dict[str, np.ndarray]:
+    """Press ``eng`` with ``sc.plates``; arrays of strain, force_top, force_bottom, ..."""
+    res = Press(sc.plates, sc.output.snapshot_strains).run(eng, on_snapshot=on_snapshot)
+    keys = res.records[0].keys()
+    out = {k: np.array([r[k] for r in res.records]) for k in keys}
+    out["gap0"] = np.array(res.gap0)
+    return out
+
+
+def write_results(folder: Path, results: dict) -> None:
+    (folder / "results.json").write_text(json.dumps(results, indent=2, default=float) + "\n")
+
+
+def write_curves(path: Path, curves: dict[str, dict[str, np.ndarray]], keys: list[str]) -> None:
+    """Long-format CSV: one row per (curve, record)."""
+    with path.open("w") as fh:
+        fh.write("curve," + ",".join(keys) + "\n")
+        for name, c in curves.items():
+            for row in zip(*(c[k] for k in keys), strict=True):
+                fh.write(name + "," + ",".join(f"{v:.9g}" for v in row) + "\n")

@@ -1,0 +1,64 @@
+"""The paper's single-cell experiments: each figure's physics, checked on its data.
+Fig 2a is fast and always runs; the others are marked slow (pytest -m slow)."""
+
+import numpy as np
+import pytest
+
+from turgor.config import builtin_scenarios, load_scenario
+from turgor.experiments import single_cell, wall_stretch
+
+
+def test_every_builtin_scenario_validates():
+    names = builtin_scenarios()
+    assert {"cell-inflate", "circle-inflate", "cell-compress", "cell-impact"} <= set(names)
+    for name in names:
+        sc = load_scenario(name)
+        assert sc.name == name and sc.description
+
+
+def test_fig2a_strip_follows_eq15_and_the_yield_parameters(tmp_path):
+    """Simulated strip force = eq (15) (the strip stays uniform); B lowers the force
+    after yield, a larger A brings yield on sooner (paper Fig 2a)."""
+    res = wall_stretch.run(tmp_path)
+    assert (tmp_path / "fig2a.png").exists() and (tmp_path / "fig2a.csv").exists()
+    f = {k: v["force_at_1.5_N"] for k, v in res.items()}
+    for v in res.values():
+        assert v["max_rel_error_vs_eq15"] < 1e-6
+    assert f["A=15,B=0"] > f["A=15,B=0.5"] > f["A=15,B=0.9"]
+    assert f["A=5,B=0.9"] > f["A=15,B=0.9"] > f["A=40,B=0.9"]
+
+
+@pytest.mark.slow
+def test_fig2b_uniphasic_overestimates_beyond_20_percent(tmp_path):
+    """Uni- and bi-phasic walls agree at small strain; beyond 20-25 % the uni-phasic
+    cell is much stiffer (paper 2.3 and Fig 2b). Measured: 0.548 vs 0.534 mN at 10 %,
+    20.1 vs 6.4 mN at 45 %."""
+    res = single_cell.fig2b(tmp_path)
+    uni, bi = res["uni-phasic (B = 0)"], res["bi-phasic (A = 15, B = 0.9)"]
+    assert uni["force_at_10pct_mN"] == pytest.approx(bi["force_at_10pct_mN"], rel=0.1)
+    assert uni["force_at_40pct_mN"] > 2 * bi["force_at_40pct_mN"]
+    for r in (uni, bi):
+        assert r["final_ke_ratio"] < 0.01  # quasi-static
+        forces = [r[f"force_at_{p}pct_mN"] for p in (10, 20, 30, 40, 45)]
+        assert np.all(np.diff(forces) > 0)
+
+
+@pytest.mark.slow
+def test_fig7_viscosity_calms_the_impact_flow(tmp_path):
+    """At 7 % strain of a 5 m/s impact the fluid flows down from the plate in both
+    cases; at 100 mu0 the velocity field is smoother (lower peak and spread)."""
+    res = single_cell.fig7(tmp_path)
+    lo, hi = res["mu0"], res["100mu0"]
+    assert lo["v_mean_y"] < 0 and hi["v_mean_y"] < 0
+    assert hi["v_max"] < lo["v_max"]
+    assert hi["v_rms_relative"] < lo["v_rms_relative"]
+    assert (tmp_path / "fig7_mu0.png").exists() and (tmp_path / "fig7_100mu0_velocity.csv").exists()
+
+
+@pytest.mark.slow
+def test_quasi_static_protocol_converges_in_plate_speed(tmp_path):
+    """The accelerated quasi-static compression (plates at 0.2 m/s, 200x the paper's
+    1 mm/s) gives the force-strain curve of a 4x slower run within 3 %."""
+    res = single_cell.rate_check(tmp_path, speeds=(0.2, 0.05))
+    assert res["max_abs_relative_difference_from_10pct"] < 0.03
+    assert res["max_abs_difference_over_peak_force"] < 0.03
