@@ -151,3 +151,29 @@ def test_compress_run_writes_press_outputs_and_reuses_turgid_state(tmp_path, cap
     capsys.readouterr()
     assert main(bad) == 2
     assert "--turgid" in capsys.readouterr().err and not third.exists()
+
+
+def test_cavity_run_writes_normalised_centrelines(tmp_path):
+    out = tmp_path / "cav"
+    code = main(
+        [
+            "run",
+            "cavity-re1",
+            "--out",
+            str(out),
+            "--set",
+            "cavity.duration=0.3",
+            "--set",
+            "cavity.average_from=0.5",
+        ]
+    )
+    assert code == 0
+    u = list(csv.DictReader((out / "centerline_u.csv").open()))
+    v = list(csv.DictReader((out / "centerline_v.csv").open()))
+    assert list(u[0]) == ["y", "u"] and list(v[0]) == ["x", "v"]
+    ys = [float(r["y"]) for r in u]
+    assert min(ys) > 0 and max(ys) < 1 and len(ys) == 22
+    assert float(u[-1]["u"]) > 0.3  # the lid drags the top layer
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["leaked_fluid_particles"] == 0 and summary["samples"] > 0
+    assert (out / "cavity.png").exists()

@@ -62,3 +62,21 @@ def test_quasi_static_protocol_converges_in_plate_speed(tmp_path):
     res = single_cell.rate_check(tmp_path, speeds=(0.2, 0.05))
     assert res["max_abs_relative_difference_from_10pct"] < 0.03
     assert res["max_abs_difference_over_peak_force"] < 0.03
+
+
+@pytest.mark.slow
+def test_cavity_re1_against_finite_differences(tmp_path):
+    """The LJ wall drags the fluid (near no-slip) and the SPH cavity reproduces the
+    finite-difference vortex. Measured (docs/validation.md): return-flow minimum
+    -0.200 U vs -0.207 U, centreline RMS error 0.125 U (u) and 0.102 U (v) on 22^2
+    particles; bounds 0.15 U and 10 % on the minimum."""
+    import json
+
+    from turgor.config import load_scenario
+    from turgor.run import run_scenario
+
+    s = run_scenario(load_scenario("cavity-re1"), tmp_path)
+    assert s["leaked_fluid_particles"] == 0
+    assert s["u_min_sph"] == pytest.approx(s["u_min_fd"], rel=0.10)
+    assert s["rms_error_u"] < 0.15 and s["rms_error_v"] < 0.15
+    assert json.loads((tmp_path / "summary.json").read_text())["status"] == "completed"

@@ -16,6 +16,8 @@ from .config import Scenario
 from .model import FLUID, WALL, Model, Topology, params_from_scenario
 from .state import State
 
+KINEMATIC_MASS_FACTOR = 1e30  # boundary particles that keep their prescribed velocity
+
 
 def square_wall(side: float, n_wall: int) -> np.ndarray:
     """``n_wall`` points evenly spaced anticlockwise on a square centred at the origin."""
@@ -238,3 +240,79 @@ def build_wall_strip(sc: Scenario, n_bonds: int, spacing: float) -> tuple[Model,
         np.array([-np.inf, np.inf]),
     )
     return Model(params, topo, fluid_mass=m_w, wall_mass=m_w), state
+
+
+def build_cavity(
+    sc: Scenario, n_side: int, size: float, lid_speed: float, lid_travel: float
+) -> tuple[Model, State]:
+    """The shear-driven cavity of paper 2.4: ``n_side^2`` fluid particles filling a box
+    of side ``size`` (lattice spacing ``dx = size / n_side``), bounded by unbonded wall
+    particles at spacing ``dx`` (the paper's "same resolution"). Each boundary fluid
+    particle starts seated in the dimple between two wall particles, exactly at the
+    contact radius ``r0`` from both (so the wall line lies ``sqrt(r0^2 - dx^2/4)`` from
+    the first fluid layer): a fluid held at a background pressure then stays in
+    contact. The walls are kinematic (KINEMATIC_MASS_FACTOR times heavier than the
+    fluid: no force changes their velocity by more than 1e-20 m/s a step); the lid is a
+    row moving at ``lid_speed`` along +x, long enough to cover the box after travelling
+    ``lid_travel``. Particles: lid first, then the other walls, then fluid."""
+    dx = size / n_side
+    r0 = sc.contact.r0_wall_fluid
+    if r0 <= dx / 2:
+        raise ValueError("contact radius r0 must exceed half the particle spacing")
+    g = np.sqrt(r0 * r0 - dx * dx / 4) - dx / 2  # wall line outside the box edge
+    xs = (np.arange(n_side) + 0.5) * dx
+    ks = np.arange(n_side + 1) * dx  # wall particles between fluid columns
+    n_lid = int(np.ceil((lid_travel + size + 4 * dx) / dx)) + 1
+    lid = np.column_stack([size + 2 * dx - np.arange(n_lid) * dx, np.full(n_lid, size + g)])
+    # side walls from one spacing up to one spacing below the lid, plus a corner seal
+    # exactly r0_ww below the lid line: every gap is under 2 r0 (sealed, also where the
+    # lid drags fluid into the corner) and no two wall particles are within LJ range
+    side = ks[1:-1]
+    seal_y = size + g - sc.contact.r0_wall_wall
+    walls = np.vstack(
+        [
+            lid,
+            np.column_stack([ks, np.full(len(ks), -g)]),
+            np.column_stack([np.full(len(side), -g), side]),
+            np.column_stack([np.full(len(side), size + g), side]),
+            [[-g, seal_y], [size + g, seal_y]],
+        ]
+    )
+    xx, yy = np.meshgrid(xs, xs, indexing="ij")
+    fluid = np.column_stack([xx.ravel(), yy.ravel()])
+    pos = np.ascontiguousarray(np.vstack([walls, fluid]))
+    n_w, n_f = len(walls), len(fluid)
+    n = n_w + n_f
+    m_f = sc.fluid.density * dx * dx * sc.cell.depth
+    kind = np.concatenate([np.full(n_w, WALL), np.full(n_f, FLUID)]).astype(np.int8)
+    none = np.full(n, -1, dtype=np.int32)
+    empty = np.zeros(0, dtype=np.int32)
+    topo = Topology(
+        particle_kind=kind,
+        particle_cell=np.zeros(n, dtype=np.int32),
+        ring_prev=none,
+        ring_next=none.copy(),
+        bond_prev=none.copy(),
+        bond_next=none.copy(),
+        bond_a=empty,
+        bond_b=empty,
+        bond_l0=np.zeros(0),
+        bond_cell=empty,
+        cell_perimeter0=np.zeros(1),
+        cell_n_fluid=np.array([float(n_f)]),
+    )
+    params = params_from_scenario(sc, m_f, dx)._replace(lp=0.0, depth_closure=False)
+    vel = np.zeros((n, 2))
+    vel[:n_lid, 0] = lid_speed
+    mass = np.where(kind == FLUID, m_f, KINEMATIC_MASS_FACTOR * m_f)
+    state = State(
+        0.0,
+        0,
+        pos,
+        vel,
+        np.full(n, sc.fluid.density * sc.cell.depth),
+        mass,
+        np.zeros(0, dtype=np.bool_),
+        np.array([-np.inf, np.inf]),
+    )
+    return Model(params, topo, fluid_mass=m_f, wall_mass=m_f), state

@@ -32,14 +32,20 @@ def _cmd_run(args: argparse.Namespace) -> int:
     parts = [
         f"{summary['n_steps']} steps ({summary['time'] * 1e6:.1f} us simulated, "
         f"{summary['wall_time_s']:.1f} s)",
-        f"mean turgor {summary['mean_turgor'] / 1e3:.1f} kPa",
     ]
+    if "mean_turgor" in summary:
+        parts.append(f"mean turgor {summary['mean_turgor'] / 1e3:.1f} kPa")
     if "laplace_relative_error" in summary:
         parts.append(f"Laplace error {summary['laplace_relative_error'] * 100:+.2f} %")
     if "max_strain" in summary:
         parts.append(
             f"strain {summary['max_strain'] * 100:.1f} %, peak force "
             f"{summary['peak_force_top'] * 1e3:.3g} mN"
+        )
+    if "rms_error_u" in summary:
+        parts.append(
+            f"centreline RMS error vs finite differences: u {summary['rms_error_u']:.3f}, "
+            f"v {summary['rms_error_v']:.3f} (lid-speed units)"
         )
     parts.append(f"leaked {summary['leaked_fluid_particles']}")
     print(

@@ -112,6 +112,21 @@ class PlatesConfig:
 
 
 @dataclass(frozen=True)
+class CavityConfig:
+    reynolds: float = spec(1.0, "", "Reynolds number U L rho / mu (sets the viscosity)", gt=0)
+    resolution: int = spec(22, "", "fluid particles per side of the box", ge=4)
+    size: float = spec(100e-6, "m", "side L of the box", gt=0)
+    lid_speed: float = spec(5.0, "m/s", "lid speed U (Mach U/c = 0.02 at 5 m/s)", gt=0)
+    pressure: float = spec(
+        200e3, "Pa", "background pressure P0: presses the fluid on the walls, as turgor", ge=0
+    )
+    duration: float = spec(20.0, "L/U", "simulated time, in box-traversal times", gt=0)
+    average_from: float = spec(
+        0.75, "", "average the velocities from this fraction of the run on", ge=0, lt=1
+    )
+
+
+@dataclass(frozen=True)
 class OutputConfig:
     snapshot_strains: tuple[float, ...] = spec(
         (), "", "plate strains at which to save a particle snapshot (PNG)", ge=0, lt=1
@@ -143,11 +158,12 @@ class Scenario:
     contact: ContactConfig = ContactConfig()
     inflation: InflationConfig = InflationConfig()
     plates: PlatesConfig = PlatesConfig()
+    cavity: CavityConfig = CavityConfig()
     output: OutputConfig = OutputConfig()
     engine: EngineConfig = EngineConfig()
 
 
-PROTOCOLS = ("inflate", "compress", "impact")
+PROTOCOLS = ("inflate", "compress", "impact", "cavity")
 IMPACT_SPEED = 5.0  # m/s, paper 3.2
 _TOP_SCALARS = {"name": str, "description": str, "protocol": str, "seed": int}
 _SECTION_TYPES = {
@@ -157,6 +173,7 @@ _SECTION_TYPES = {
     "contact": ContactConfig,
     "inflation": InflationConfig,
     "plates": PlatesConfig,
+    "cavity": CavityConfig,
     "output": OutputConfig,
     "engine": EngineConfig,
 }

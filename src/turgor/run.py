@@ -22,14 +22,23 @@ from typing import Any
 
 import numpy as np
 
-from .build import build_single_cell
+from .build import build_cavity, build_single_cell
 from .config import ConfigError, Scenario, dump_scenario, scenario_to_dict
 from .engine import Engine, SimulationUnstable
+from .experiments.cavity_fd import solve_cavity
 from .model import FLUID
 from .observe import cell_table, leaked_fluid
 from .protocols import Inflate, Press
+from .protocols.cavity import Cavity
 from .trajectory import TrajectoryWriter
-from .viz import plot_cells, plot_force_strain, plot_inflation, plot_snapshot, write_movie
+from .viz import (
+    plot_cavity,
+    plot_cells,
+    plot_force_strain,
+    plot_inflation,
+    plot_snapshot,
+    write_movie,
+)
 
 UNITS = {
     "time": "s",
@@ -156,6 +165,10 @@ def run_scenario(
     """Run ``sc`` and write its folder ``out``; returns the summary. A physical failure
     raises nothing: an unstable run ends with status "failed" and a diagnosis. With
     ``turgid`` (a ``turgid_state.npz`` of an earlier run), inflation is skipped."""
+    if sc.protocol == "cavity":
+        if turgid is not None:
+            raise ConfigError("--turgid: the cavity protocol has no cell to inflate")
+        return run_cavity(sc, out, progress)
     model, state = build_single_cell(sc)
     eng = Engine(
         model,
@@ -327,3 +340,70 @@ def _press(sc: Scenario, eng: Engine, out: Path, progress: bool | None) -> dict[
         "final_ke_ratio": recs[-1]["ke_ratio"],
         "notes": result.notes,
     }
+
+
+def run_cavity(sc: Scenario, out: Path, progress: bool | None = None) -> dict[str, Any]:
+    """The shear-driven cavity (paper 2.4) against the project's finite-difference
+    solution: centreline profiles, normalised by box size and lid speed."""
+    c = sc.cavity
+    mu = sc.fluid.density * c.lid_speed * c.size / c.reynolds
+    model, state = build_cavity(sc, c.resolution, c.size, c.lid_speed, c.duration * c.size)
+    model = model.with_params(mu=mu, p0=c.pressure)
+    eng = Engine(model, state, skin=sc.engine.skin, threads=sc.engine.threads)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "scenario.toml").write_text(dump_scenario(sc))
+    summary: dict[str, Any] = {"status": "running", "scenario": sc.name, "protocol": "cavity"}
+    _write_json(out / "summary.json", summary)
+    summary.update(
+        n_particles=model.n_particles,
+        dt=eng.dt,
+        dt_limits=model.time_step_limits(),
+        viscosity=mu,
+        reynolds=c.reynolds,
+    )
+    prog = Progress(f"{sc.name} cavity", progress)
+    t0 = time.perf_counter()
+    try:
+        res = Cavity(c).run(eng, on_record=prog)
+    except SimulationUnstable as exc:
+        prog.close()
+        return _fail(out, summary, exc, eng, t0)
+    prog.close()
+    wall = time.perf_counter() - t0
+    x_fd, u_fd, v_fd = solve_cavity(c.reynolds, n=65)
+    _write_csv(out / "centerline_u.csv", {"y": res.y, "u": res.u})
+    _write_csv(out / "centerline_v.csv", {"x": res.x, "v": res.v})
+    _write_csv(out / "centerline_fd.csv", {"s": x_fd, "u_of_y": u_fd, "v_of_x": v_fd})
+    # containment: fluid beyond the wall lines (bottom and side walls, lid row)
+    walls = eng.model.topology.particle_kind != FLUID
+    wp, fp = eng.state.pos[walls], eng.state.pos[~walls]
+    lid_y = wp[:, 1].max()
+    x_lo, x_hi = wp[wp[:, 1] < lid_y, 0].min(), wp[wp[:, 1] < lid_y, 0].max()
+    escaped = (fp[:, 0] < x_lo) | (fp[:, 0] > x_hi) | (fp[:, 1] < wp[:, 1].min())
+    escaped |= fp[:, 1] > lid_y
+    du = res.u - np.interp(res.y, x_fd, u_fd)
+    dv = res.v - np.interp(res.x, x_fd, v_fd)
+    plot_cavity(
+        res,
+        (x_fd, u_fd, v_fd),
+        out / "cavity.png",
+        title=f"{sc.name}: Re = {c.reynolds:g}, {c.resolution}^2 particles",
+    )
+    summary.update(
+        status="completed",
+        n_steps=eng.state.step,
+        time=eng.state.time,
+        wall_time_s=wall,
+        particle_steps_per_s=eng.particle_steps_per_s,
+        samples=res.samples,
+        rms_error_u=float(np.sqrt(np.nanmean(du**2))),
+        rms_error_v=float(np.sqrt(np.nanmean(dv**2))),
+        max_error_u=float(np.nanmax(np.abs(du))),
+        max_error_v=float(np.nanmax(np.abs(dv))),
+        u_min_sph=float(np.nanmin(res.u)),
+        u_min_fd=float(u_fd.min()),
+        leaked_fluid_particles=int(escaped.sum()),
+        units={**UNITS, "rms_error_u": "lid speed", "rms_error_v": "lid speed"},
+    )
+    _write_json(out / "summary.json", summary)
+    return summary

@@ -187,3 +187,26 @@ def write_movie(model: Model, frames: list[tuple[np.ndarray, np.ndarray, str]], 
     anim = FuncAnimation(fig, update, frames=len(frames))
     anim.save(path, writer=PillowWriter(fps=10))
     plt.close(fig)
+
+
+def plot_cavity(res, fd, path: Path, title: str = ""):
+    """Centreline velocities of the SPH cavity (points) against the finite-difference
+    solution (lines), in box-size and lid-speed units."""
+    x_fd, u_fd, v_fd = fd
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(8, 3.8), dpi=150)
+    a1.plot(u_fd, x_fd, "-", label="finite differences")
+    a1.plot(res.u, res.y, "o", ms=3, label="SPH + LJ wall")
+    a1.set_xlabel("u / U on x = L/2")
+    a1.set_ylabel("y / L")
+    a2.plot(x_fd, v_fd, "-", label="finite differences")
+    a2.plot(res.x, res.v, "o", ms=3, label="SPH + LJ wall")
+    a2.set_xlabel("x / L")
+    a2.set_ylabel("v / U on y = L/2")
+    a1.legend(fontsize=8)
+    for a in (a1, a2):
+        a.grid(alpha=0.3)
+    if title:
+        fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
