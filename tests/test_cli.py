@@ -18,6 +18,13 @@ BROKEN = [
     "[wal]\nB = 0.5\n",
     "[cell]\nsize = 1e-6\nwall_particles = 100\nfluid_particles = [1]\n",
     "this is = not toml [",
+    "[plates]\nmax_strain = 1.5\n",
+    'protocol = "impact"\n[plates]\nspeed = -5.0\n',
+    '[output]\nsnapshot_strains = "0.1"\n',
+    "[output]\nsnapshot_strains = [0.1, 2.0]\n",
+    'protocol = "cavity"\n[cavity]\nresolution = 2\n',
+    'protocol = "crush"\n',
+    "seed = 1.5\n",
 ]
 
 
@@ -177,3 +184,17 @@ def test_cavity_run_writes_normalised_centrelines(tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["leaked_fluid_particles"] == 0 and summary["samples"] > 0
     assert (out / "cavity.png").exists()
+
+
+def test_progress_line_only_on_a_terminal(capsys):
+    from turgor.run import Progress
+
+    quiet = Progress("x", enabled=False, target=0.25)
+    quiet({"time": 1e-6, "step": 10, "strain": 0.1})
+    assert capsys.readouterr().err == ""
+    loud = Progress("press", enabled=True, target=0.25)
+    loud({"time": 0.0, "step": 0, "strain": 0.0})
+    loud.last = -1.0
+    loud({"time": 2e-6, "step": 1000, "strain": 0.1, "mean_turgor": 2e5})
+    err = capsys.readouterr().err
+    assert "strain  10.0 %" in err and "ETA" in err and "turgor  200.0 kPa" in err

@@ -96,3 +96,21 @@ def test_docs_list_every_key():
 
     doc = (Path(__file__).parents[1] / "docs" / "config.md").read_text()
     assert doc == reference_markdown(), "run: python -m turgor.config > docs/config.md"
+
+
+def test_strings_with_units_are_converted_to_si():
+    sc = scenario_from_dict(
+        {
+            "cell": {"size": "100 um"},
+            "plates": {"speed": "5 m/s"},
+            "fluid": {"viscosity": "1 mPa s", "density": "1 g/cm^3"},
+        }
+    )
+    assert sc.cell.size == 1e-4 and sc.plates.speed == 5.0
+    assert sc.fluid.viscosity == 1e-3 and sc.fluid.density == 1000.0
+    with pytest.raises(ConfigError, match=r"cell\.size = '5 m/s': must be a number or a quan"):
+        scenario_from_dict({"cell": {"size": "5 m/s"}})
+    with pytest.raises(ConfigError, match=r"fluid\.viscosity = '-1 mPa s' \(= -0.001 Pa s\): must"):
+        scenario_from_dict({"fluid": {"viscosity": "-1 mPa s"}})
+    with pytest.raises(ConfigError, match="cavity.duration"):
+        scenario_from_dict({"cavity": {"duration": "3 s"}})

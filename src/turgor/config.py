@@ -1,8 +1,9 @@
 """Scenario configuration: a typed schema of every key, validated once at the boundary.
 
 A scenario is a TOML file (or a dict) of sections; every key has a type, a unit, a
-default (the paper's Table 1 through MODEL.md) and an allowed range. ``load_scenario``
-rejects unknown keys, wrong types, NaN and out-of-range values with a
+default (the paper's Table 1 through MODEL.md) and an allowed range. Numbers are SI;
+a string with a unit (``"5 m/s"``, ``"100 um"``, ``"1 mPa s"``) is converted with pint.
+``load_scenario`` rejects unknown keys, wrong types, NaN and out-of-range values with a
 :class:`ConfigError` that names the key, the value and what is allowed.
 """
 
@@ -190,8 +191,34 @@ def _allowed(meta: dict) -> str:
     return ("a finite number " + " and ".join(parts) if parts else "a finite number") + unit
 
 
+_UNITS = None
+
+
+def _to_si(key: str, text: str, unit: str) -> float:
+    """``"100 um"`` -> 1e-4 for a field in m (pint); ConfigError if it does not parse or
+    has the wrong dimension."""
+    global _UNITS
+    import pint
+
+    if _UNITS is None:
+        _UNITS = pint.UnitRegistry()
+    if unit == "L/U":
+        raise ConfigError(f"{key} = {text!r}: must be a number (in box-traversal times L/U)")
+    try:
+        q = _UNITS.Quantity(text)
+        value = q.to(unit).magnitude if unit else q.to("dimensionless").magnitude
+    except (pint.errors.PintError, ValueError, TypeError, AttributeError, AssertionError) as e:
+        shown = unit or "dimensionless"
+        raise ConfigError(
+            f"{key} = {text!r}: must be a number or a quantity in {shown}; not a quantity "
+            f"in {shown} ({e})"
+        ) from None
+    return float(f"{float(value):.15g}")
+
+
 def _check_value(key: str, value: Any, ftype: type, meta: dict) -> Any:
     """Coerce and check one value; raise ConfigError naming key, value and the rule."""
+    shown = None
     if ftype is bool:
         if not isinstance(value, bool):
             raise ConfigError(f"{key} = {value!r}: must be true or false")
@@ -209,6 +236,10 @@ def _check_value(key: str, value: Any, ftype: type, meta: dict) -> Any:
             else:
                 raise ConfigError(f"{key} = {value!r}: must be an integer, {_allowed(meta)}")
     elif ftype is float:
+        if isinstance(value, str):
+            text = value
+            value = _to_si(key, value, meta.get("unit", ""))
+            shown = f"{text!r} (= {value:g} {meta.get('unit', '')})".replace(" )", ")")
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise ConfigError(f"{key} = {value!r}: must be {_allowed(meta)}")
         value = float(value)
@@ -221,7 +252,7 @@ def _check_value(key: str, value: Any, ftype: type, meta: dict) -> Any:
         or (meta.get("le") is not None and not value <= meta["le"])
     )
     if bad:
-        raise ConfigError(f"{key} = {value!r}: must be {_allowed(meta)}")
+        raise ConfigError(f"{key} = {shown or repr(value)}: must be {_allowed(meta)}")
     return value
 
 

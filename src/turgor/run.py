@@ -61,25 +61,46 @@ UNITS = {
 
 
 class Progress:
-    """One status line on stderr, rewritten in place; silent when not on a terminal."""
+    """One status line on stderr, rewritten in place; silent when not on a terminal.
 
-    def __init__(self, label: str, enabled: bool | None = None):
+    Shows simulated time, strain (for presses) with an ETA from the strain rate, the
+    mean turgor and steps per second. ``target_strain`` enables the ETA."""
+
+    def __init__(
+        self,
+        label: str,
+        enabled: bool | None = None,
+        target: float | None = None,
+        key: str = "strain",
+    ):
         self.label = label
         self.enabled = sys.stderr.isatty() if enabled is None else enabled
+        self.target = target
+        self.key = key
         self.t0 = time.perf_counter()
+        self.step0: int | None = None
         self.last = 0.0
 
     def __call__(self, rec: dict) -> None:
         now = time.perf_counter()
+        if self.step0 is None:
+            self.step0 = rec["step"]
         if not self.enabled or now - self.last < 0.5:
             return
         self.last = now
-        rate = rec["step"] / max(now - self.t0, 1e-9)
-        sys.stderr.write(
-            f"\r{self.label}: t = {rec['time'] * 1e6:7.2f} us, mean turgor "
-            f"{rec['mean_turgor'] / 1e3:6.1f} kPa, max stretch {rec['max_stretch']:.3f}, "
-            f"{rate:,.0f} steps/s   "
-        )
+        elapsed = max(now - self.t0, 1e-9)
+        rate = (rec["step"] - self.step0) / elapsed
+        parts = [f"t = {rec['time'] * 1e6:8.2f} us"]
+        if "strain" in rec:
+            parts.append(f"strain {rec['strain'] * 100:5.1f} %")
+        if "mean_turgor" in rec:
+            parts.append(f"turgor {rec['mean_turgor'] / 1e3:6.1f} kPa")
+        parts.append(f"{rate:,.0f} steps/s")
+        done = rec.get(self.key)
+        if self.target and done:
+            eta = elapsed * max(self.target - done, 0.0) / done
+            parts.append(f"ETA {eta:4.0f} s")
+        sys.stderr.write(f"\r{self.label}: " + ", ".join(parts) + "   ")
         sys.stderr.flush()
 
     def close(self) -> None:
@@ -277,7 +298,7 @@ def run_scenario(
 
 def _press(sc: Scenario, eng: Engine, out: Path, progress: bool | None) -> dict[str, Any]:
     """The plate stage of a compress or impact run: records, figures, trajectory."""
-    prog = Progress(f"{sc.name} {sc.protocol}", progress)
+    prog = Progress(f"{sc.name} {sc.protocol}", progress, target=sc.plates.max_strain)
     traj = TrajectoryWriter(out / "trajectory", eng.model) if sc.output.trajectory else None
     frames: list = []
 
@@ -361,7 +382,9 @@ def run_cavity(sc: Scenario, out: Path, progress: bool | None = None) -> dict[st
         viscosity=mu,
         reynolds=c.reynolds,
     )
-    prog = Progress(f"{sc.name} cavity", progress)
+    prog = Progress(
+        f"{sc.name} cavity", progress, target=c.duration * c.size / c.lid_speed, key="time"
+    )
     t0 = time.perf_counter()
     try:
         res = Cavity(c).run(eng, on_record=prog)

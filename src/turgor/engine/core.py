@@ -193,6 +193,9 @@ class Engine:
         self.v_limit = v_limit if v_limit is not None else 0.5 * sound_speed(p.kappa, p.rho0)
         self.threads = threads or numba.config.NUMBA_NUM_THREADS
         self.work = make_work(model.n_particles, model.n_cells)
+        lo, hi = state.pos.min(axis=0), state.pos.max(axis=0)
+        # a particle this far from the start box has escaped (checked after each run)
+        self.escape_box = (lo - 10 * (hi - lo).max(), hi + 10 * (hi - lo).max())
         self.rebuilds = 0
         self.plate_force_top = 0.0  # N, mean over the last run() call
         self.plate_force_bottom = 0.0
@@ -201,6 +204,7 @@ class Engine:
         self._build_list()
         self._refresh()
         self.run(0)  # compile (or load from cache) now, so wall_time measures stepping only
+        self.wall_time = 0.0
 
     def rebuild(self) -> None:
         """Rebuild the neighbour list and derived buffers after the state was replaced."""
@@ -262,23 +266,37 @@ class Engine:
         s.time += done * self.dt
         if status != OK:
             raise SimulationUnstable(self.diagnose())
+        out = np.any((s.pos < self.escape_box[0]) | (s.pos > self.escape_box[1]), axis=1)
+        if out.any():
+            i = int(np.flatnonzero(out)[0])
+            raise SimulationUnstable(
+                f"unstable at step {s.step} (t = {s.time:.4g} s): {int(out.sum())} particle(s) "
+                f"escaped far from the system (more than 10 system sizes); first: particle "
+                f"{i} ({self._describe(i)}) at ({s.pos[i, 0]:.4g}, {s.pos[i, 1]:.4g}) m"
+            )
         self._refresh()
 
     def diagnose(self) -> str:
         """Describe the worst particle of an unstable state."""
-        s, t = self.state, self.model.topology
+        s = self.state
         speed = np.hypot(s.vel[:, 0], s.vel[:, 1])
         bad = ~np.isfinite(speed) | (speed >= self.v_limit)
         i = int(np.flatnonzero(bad)[0]) if bad.any() else int(np.nanargmax(speed))
-        kind = "fluid" if t.particle_kind[i] == FLUID else "wall"
+        v = float(speed[i]) if np.isfinite(speed[i]) else float("inf")
+        acoustic = self.model.time_step_limits(v_max=min(v, 1e30))["acoustic"]
         return (
             f"unstable at step {s.step} (t = {s.time:.4g} s): {int(bad.sum())} particle(s) "
             f"with a non-finite speed or one above the limit {self.v_limit:.3g} m/s; first: "
-            f"particle {i} ({kind}, cell {int(t.particle_cell[i])}) at "
-            f"({s.pos[i, 0]:.4g}, {s.pos[i, 1]:.4g}) m, speed {speed[i]:.4g} m/s. "
-            f"Time step {self.dt:.3g} s; limits: "
+            f"particle {i} ({self._describe(i)}) at ({s.pos[i, 0]:.4g}, {s.pos[i, 1]:.4g}) m, "
+            f"speed {speed[i]:.4g} m/s, at which the acoustic time-step limit is "
+            f"{acoustic:.3g} s. Time step {self.dt:.3g} s; limits at rest: "
             + ", ".join(f"{k} {v:.3g}" for k, v in self.model.time_step_limits().items())
         )
+
+    def _describe(self, i: int) -> str:
+        t = self.model.topology
+        kind = "fluid" if t.particle_kind[i] == FLUID else "wall"
+        return f"{kind}, cell {int(t.particle_cell[i])}"
 
     def synchronized_velocity(self) -> np.ndarray:
         """``v_n = v_{n-1/2} + (dt/2) F_n / m`` (m/s): the velocity at the same time as the
