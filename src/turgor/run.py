@@ -33,7 +33,6 @@ from .protocols.cavity import Cavity
 from .trajectory import TrajectoryWriter
 from .viz import (
     plot_cavity,
-    plot_cells,
     plot_force_strain,
     plot_inflation,
     plot_snapshot,
@@ -263,7 +262,7 @@ def run_scenario(
     lap_wall = laplace_error(cells, sc.cell.wall_particles, "wall_pressure")
     leaked = leaked_fluid(eng.model, eng.state)
     _write_csv(out / "cells.csv", cells)
-    plot_cells(
+    plot_snapshot(
         eng.model,
         eng.state,
         eng.work.press,

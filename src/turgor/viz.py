@@ -15,38 +15,6 @@ from .observe import ring_polygons  # noqa: E402
 from .state import State  # noqa: E402
 
 
-def plot_cells(model: Model, state: State, pressure: np.ndarray, path: Path, title: str = ""):
-    """Fluid particles coloured by pressure (kPa), walls as closed green rings (um)."""
-    t = model.topology
-    fluid = t.particle_kind == FLUID
-    um = 1e6
-    fig, ax = plt.subplots(figsize=(5.5, 4.8), dpi=150)
-    lo, hi = np.percentile(pressure[fluid] / 1e3, [2, 98]) if fluid.any() else (0.0, 1.0)
-    sc = ax.scatter(
-        state.pos[fluid, 0] * um,
-        state.pos[fluid, 1] * um,
-        c=pressure[fluid] / 1e3,
-        s=6,
-        cmap="viridis",
-        vmin=lo,
-        vmax=hi,
-        linewidths=0,
-    )
-    for poly in ring_polygons(model, state.pos):
-        closed = np.vstack([poly, poly[:1]]) * um
-        ax.plot(closed[:, 0], closed[:, 1], "-", color="forestgreen", lw=0.8)
-        ax.plot(poly[:, 0] * um, poly[:, 1] * um, ".", color="darkgreen", ms=2)
-    fig.colorbar(sc, ax=ax, label="fluid pressure (kPa, 2-98 % range)")
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (um)")
-    ax.set_ylabel("y (um)")
-    if title:
-        ax.set_title(title, fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
-
-
 def plot_inflation(records: list[dict], target: float, path: Path):
     """Mean cell pressure and max wall stretch against time during inflation."""
     time = np.array([r["time"] for r in records]) * 1e6
@@ -81,8 +49,9 @@ def plot_snapshot(
     plate_y: tuple[float, float] | None = None,
     quiver: bool = False,
 ):
-    """Particles (fluid coloured by pressure, walls green), the plates as grey bars and,
-    if ``quiver``, the fluid velocity field as arrows (m/s, scale in the legend)."""
+    """Particles (fluid coloured by pressure, walls green) in um, the plates as grey bars
+    if given and, if ``quiver``, the fluid velocity field as arrows (m/s, scale in the
+    legend)."""
     t = model.topology
     fluid = t.particle_kind == FLUID
     um = 1e6
@@ -102,7 +71,6 @@ def plot_snapshot(
         closed = np.vstack([poly, poly[:1]]) * um
         ax.plot(closed[:, 0], closed[:, 1], "-", color="forestgreen", lw=0.8)
     if plate_y is not None:
-        x0, x1 = ax.get_xlim()
         for y in plate_y:
             ax.axhline(y * um, color="0.4", lw=2.5)
     if quiver:
