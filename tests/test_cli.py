@@ -10,32 +10,34 @@ import pytest
 
 from turgor.cli import main
 
-BROKEN = [
-    'protocol = "inflate"\n[fluid]\nviscosity = -1.0\n',
-    "[cell]\nfluid_particles = 0\n",
-    '[cell]\nshape = "triangle"\n',
-    "[wall]\nB = nan\n",
-    "[wal]\nB = 0.5\n",
-    "[cell]\nsize = 1e-6\nwall_particles = 100\nfluid_particles = [1]\n",
-    "this is = not toml [",
-    "[plates]\nmax_strain = 1.5\n",
-    'protocol = "impact"\n[plates]\nspeed = -5.0\n',
-    '[output]\nsnapshot_strains = "0.1"\n',
-    "[output]\nsnapshot_strains = [0.1, 2.0]\n",
-    'protocol = "cavity"\n[cavity]\nresolution = 2\n',
-    'protocol = "crush"\n',
-    "seed = 1.5\n",
+BROKEN = [  # (file text, what the message must name)
+    ('protocol = "inflate"\n[fluid]\nviscosity = -1.0\n', "fluid.viscosity"),
+    ("[cell]\nfluid_particles = 0\n", "cell.fluid_particles"),
+    ('[cell]\nshape = "triangle"\n', "cell.shape"),
+    ("[wall]\nB = nan\n", "wall.B"),
+    ("[wal]\nB = 0.5\n", "wal"),
+    ("[cell]\nsize = 1e-6\nwall_particles = 100\nfluid_particles = [1]\n", "cell.fluid_particles"),
+    ("this is = not toml [", "not valid TOML"),
+    ("[plates]\nmax_strain = 1.5\n", "plates.max_strain"),
+    ('protocol = "impact"\n[plates]\nspeed = -5.0\n', "plates.speed"),
+    ('[output]\nsnapshot_strains = "0.1"\n', "output.snapshot_strains"),
+    ("[output]\nsnapshot_strains = [0.1, 2.0]\n", "output.snapshot_strains"),
+    ('protocol = "cavity"\n[cavity]\nresolution = 2\n', "cavity.resolution"),
+    ('protocol = "crush"\n', "protocol"),
+    ("seed = 1.5\n", "seed"),
+    ('[cell]\nsize = "5 m/s"\n', "cell.size"),
 ]
 
 
-@pytest.mark.parametrize("text", BROKEN)
-def test_broken_scenario_exits_2_and_writes_nothing(tmp_path, capsys, text):
+@pytest.mark.parametrize("text,key", BROKEN)
+def test_broken_scenario_exits_2_and_writes_nothing(tmp_path, capsys, text, key):
     f = tmp_path / "bad.toml"
     f.write_text(text)
     out = tmp_path / "run"
     assert main(["run", str(f), "--out", str(out)]) == 2
     err = capsys.readouterr().err
     assert err.startswith("turgor: error: ") and "Traceback" not in err
+    assert key in err
     assert not out.exists()
 
 

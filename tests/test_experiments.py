@@ -80,3 +80,21 @@ def test_cavity_re1_against_finite_differences(tmp_path):
     assert s["u_min_sph"] == pytest.approx(s["u_min_fd"], rel=0.10)
     assert s["rms_error_u"] < 0.15 and s["rms_error_v"] < 0.15
     assert json.loads((tmp_path / "summary.json").read_text())["status"] == "completed"
+
+
+@pytest.mark.slow
+def test_cavity_re100_lid_drives_the_vortex(tmp_path):
+    """At Re = 100 the LJ wall still drags the fluid and the vortex turns the right way,
+    but it is about 25 % weaker than the finite-difference one because the top layer
+    slips on the lid (measured: u_min -0.162 U vs -0.211 U, RMS error u 0.080 U, v 0.076
+    U; docs/validation.md). Pinned: containment, drag, sense, and the RMS level."""
+    import csv
+
+    from turgor.config import load_scenario
+    from turgor.run import run_scenario
+
+    s = run_scenario(load_scenario("cavity-re100"), tmp_path)
+    assert s["leaked_fluid_particles"] == 0
+    u = [float(r["u"]) for r in csv.DictReader((tmp_path / "centerline_u.csv").open())]
+    assert u[-1] > 0.6 and min(u) < -0.1
+    assert s["rms_error_u"] < 0.10 and s["rms_error_v"] < 0.10
