@@ -167,16 +167,8 @@ class Scenario:
 PROTOCOLS = ("inflate", "compress", "impact", "cavity")
 IMPACT_SPEED = 5.0  # m/s, paper 3.2
 _TOP_SCALARS = {"name": str, "description": str, "protocol": str, "seed": int}
-_SECTION_TYPES = {
-    "cell": CellConfig,
-    "wall": WallConfig,
-    "fluid": FluidConfig,
-    "contact": ContactConfig,
-    "inflation": InflationConfig,
-    "plates": PlatesConfig,
-    "cavity": CavityConfig,
-    "output": OutputConfig,
-    "engine": EngineConfig,
+_SECTION_TYPES = {  # section name -> its dataclass, in the order of Scenario's fields
+    f.name: type(f.default) for f in dataclasses.fields(Scenario) if f.name not in _TOP_SCALARS
 }
 
 
