@@ -241,15 +241,15 @@ def run_scenario(
             time=eng.state.time,
             fingerprint=turgid_fingerprint(sc),
         )
-    turgid_cells = cell_table(eng.model, eng.state, eng.work, eng.nl)
-    summary.update(
-        inflation=inflation_status,
-        turgid_mean_turgor=float(turgid_cells["pressure"].mean()),
-        turgid_mean_wall_pressure=float(turgid_cells["wall_pressure"].mean()),
-        turgid_mean_stretch=float(np.mean(turgid_lengths / eng.model.topology.bond_l0)),
-    )
+    summary["inflation"] = inflation_status
 
     if sc.protocol in ("compress", "impact"):
+        turgid_cells = cell_table(eng.model, eng.state, eng.work, eng.nl)
+        summary.update(
+            turgid_mean_turgor=float(turgid_cells["pressure"].mean()),
+            turgid_mean_wall_pressure=float(turgid_cells["wall_pressure"].mean()),
+            turgid_mean_stretch=float(np.mean(turgid_lengths / eng.model.topology.bond_l0)),
+        )
         try:
             press = _press(sc, eng, out, progress)
         except SimulationUnstable as exc:

@@ -119,8 +119,19 @@ def _fluid_forces(
         cv = viscous_pair_coef(mi, mass[j], p.mu, p.mu, ri, rho[j], inv_h, g)
         fx += cp * dx + cv * (vxi - vel[j, 0])
         fy += cp * dy + cv * (vyi - vel[j, 1])
+    cx, cy = _wall_fluid_contacts(i, pos, p, nbr_idx, nbr_split[i], nbr_start[i + 1])
+    return fx + cx, fy + cy
+
+
+@njit(inline="always", cache=True)
+def _wall_fluid_contacts(i, pos, p, nbr_idx, first, last):
+    """Wall-fluid LJ contacts (eq 9) on ``i`` from list entries ``first:last`` (the
+    other kind's segment of its list), N."""
+    xi, yi = pos[i, 0], pos[i, 1]
     r0wf2 = p.r0_wf * p.r0_wf
-    for k in range(nbr_split[i], nbr_start[i + 1]):
+    fx = 0.0
+    fy = 0.0
+    for k in range(first, last):
         j = nbr_idx[k]
         dx = xi - pos[j, 0]
         dy = yi - pos[j, 1]
@@ -137,18 +148,7 @@ def _wall_forces(i, pos, vel, cell, alive, topo, p, nbr_start, nbr_split, nbr_id
     """LJ contacts (eq 9) on wall ``i`` from fluid and non-bonded wall particles, plus
     its two ring bonds (eq 15 and damping)."""
     xi, yi = pos[i, 0], pos[i, 1]
-    fx = 0.0
-    fy = 0.0
-    r0wf2 = p.r0_wf * p.r0_wf
-    for k in range(nbr_start[i], nbr_split[i]):
-        j = nbr_idx[k]
-        dx = xi - pos[j, 0]
-        dy = yi - pos[j, 1]
-        r2 = dx * dx + dy * dy
-        if r2 < r0wf2 and r2 > 0.0:
-            f = lj_force_over_r(math.sqrt(r2), p.f0_wf, p.r0_wf)
-            fx += f * dx
-            fy += f * dy
+    fx, fy = _wall_fluid_contacts(i, pos, p, nbr_idx, nbr_start[i], nbr_split[i])
     prev, nxt = topo.ring_prev[i], topo.ring_next[i]
     bprev, bnext = topo.bond_prev[i], topo.bond_next[i]
     ci = cell[i]
