@@ -164,6 +164,28 @@ def build_cell_grid(sc: Scenario, nx: int, ny: int, gap: float) -> tuple[Model, 
     return build_cells(sc, centres)
 
 
+def unbonded_topology(kind: np.ndarray) -> Topology:
+    """One 'cell' of particles of the given kinds with no wall bonds (a free fluid block,
+    or kinematic boundary walls around a fluid)."""
+    n = len(kind)
+    none = np.full(n, -1, dtype=np.int32)
+    empty = np.zeros(0, dtype=np.int32)
+    return Topology(
+        particle_kind=kind.astype(np.int8),
+        particle_cell=np.zeros(n, dtype=np.int32),
+        ring_prev=none,
+        ring_next=none.copy(),
+        bond_prev=none.copy(),
+        bond_next=none.copy(),
+        bond_a=empty,
+        bond_b=empty.copy(),
+        bond_l0=np.zeros(0),
+        bond_cell=empty.copy(),
+        cell_perimeter0=np.zeros(1),
+        cell_n_fluid=np.array([float(np.sum(kind == FLUID))]),
+    )
+
+
 def build_fluid_block(sc: Scenario, n_side: int, spacing: float) -> tuple[Model, State]:
     """A free square block of ``n_side^2`` fluid particles (one 'cell', no wall): the
     SPH-only benchmark case."""
@@ -172,21 +194,7 @@ def build_fluid_block(sc: Scenario, n_side: int, spacing: float) -> tuple[Model,
     pos = np.ascontiguousarray(np.column_stack([xx.ravel(), yy.ravel()]))
     n = len(pos)
     m_f = sc.fluid.density * spacing * spacing * sc.cell.depth
-    empty = np.zeros(0, dtype=np.int32)
-    topo = Topology(
-        particle_kind=np.zeros(n, dtype=np.int8),
-        particle_cell=np.zeros(n, dtype=np.int32),
-        ring_prev=np.full(n, -1, dtype=np.int32),
-        ring_next=np.full(n, -1, dtype=np.int32),
-        bond_prev=np.full(n, -1, dtype=np.int32),
-        bond_next=np.full(n, -1, dtype=np.int32),
-        bond_a=empty,
-        bond_b=empty,
-        bond_l0=np.zeros(0),
-        bond_cell=empty,
-        cell_perimeter0=np.zeros(1),
-        cell_n_fluid=np.array([float(n)]),
-    )
+    topo = unbonded_topology(np.full(n, FLUID, dtype=np.int8))
     params = params_from_scenario(sc, m_f, spacing)._replace(depth_closure=False, lp=0.0)
     model = Model(params, topo, fluid_mass=m_f, wall_mass=m_f)
     state = State(
@@ -285,22 +293,7 @@ def build_cavity(
     n = n_w + n_f
     m_f = sc.fluid.density * dx * dx * sc.cell.depth
     kind = np.concatenate([np.full(n_w, WALL), np.full(n_f, FLUID)]).astype(np.int8)
-    none = np.full(n, -1, dtype=np.int32)
-    empty = np.zeros(0, dtype=np.int32)
-    topo = Topology(
-        particle_kind=kind,
-        particle_cell=np.zeros(n, dtype=np.int32),
-        ring_prev=none,
-        ring_next=none.copy(),
-        bond_prev=none.copy(),
-        bond_next=none.copy(),
-        bond_a=empty,
-        bond_b=empty,
-        bond_l0=np.zeros(0),
-        bond_cell=empty,
-        cell_perimeter0=np.zeros(1),
-        cell_n_fluid=np.array([float(n_f)]),
-    )
+    topo = unbonded_topology(kind)
     params = params_from_scenario(sc, m_f, dx)._replace(lp=0.0, depth_closure=False)
     vel = np.zeros((n, 2))
     vel[:n_lid, 0] = lid_speed
