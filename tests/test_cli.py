@@ -70,8 +70,9 @@ def test_cell_inflate_writes_documented_outputs(tmp_path):
         "dt",
         "wall_time_s",
         "particle_steps_per_s",
-        "mean_turgor",
+        "final_mean_turgor",
         "leaked_fluid_particles",
+        "provenance",
     ):
         assert key in summary
     assert summary["status"] == "completed"
@@ -188,15 +189,28 @@ def test_cavity_run_writes_normalised_centrelines(tmp_path):
     assert (out / "cavity.png").exists()
 
 
-def test_progress_line_only_on_a_terminal(capsys):
-    from turgor.run import Progress
+def test_run_log_lines_on_a_terminal_and_off_it(tmp_path):
+    """On a terminal: a status line rewritten in place; off it: plain lines, in run.log
+    too."""
+    import io
 
-    quiet = Progress("x", enabled=False, target=0.25)
-    quiet({"time": 1e-6, "step": 10, "strain": 0.1})
-    assert capsys.readouterr().err == ""
-    loud = Progress("press", enabled=True, target=0.25)
-    loud({"time": 0.0, "step": 0, "strain": 0.0})
-    loud.last = -1.0
-    loud({"time": 2e-6, "step": 1000, "strain": 0.1, "mean_turgor": 2e5})
-    err = capsys.readouterr().err
-    assert "strain  10.0 %" in err and "ETA" in err and "turgor  200.0 kPa" in err
+    from turgor.config import PlatesConfig
+    from turgor.output.writers import RunLog
+    from turgor.protocols.press import Press
+
+    stage = Press(PlatesConfig(max_strain=0.25))
+    stage.records = [{"strain": 0.1}]
+    rec = {"time": 2e-6, "step": 1000, "strain": 0.1, "mean_turgor": 2e5}
+    tty = io.StringIO()
+    loud = RunLog(None, "x", interactive=True, every=3600, stream=tty)
+    loud.live.seconds = 0.0
+    loud.record(stage, {**rec, "step": 0}, None)
+    loud.record(stage, rec, None)
+    text = tty.getvalue()
+    assert "\r" in text and "strain  10.0 %" in text and "ETA" in text and "200.0 kPa" in text
+    plain = io.StringIO()
+    log = RunLog(tmp_path / "run.log", "x", interactive=False, every=0.0, stream=plain)
+    log.record(stage, rec, None)
+    log.close()
+    assert "\r" not in plain.getvalue() and "strain  10.0 %" in plain.getvalue()
+    assert "strain  10.0 %" in (tmp_path / "run.log").read_text()

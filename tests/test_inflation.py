@@ -7,9 +7,8 @@ import pytest
 
 from turgor.build import build_single_cell
 from turgor.engine import Engine
-from turgor.observe import cell_table, leaked_fluid
+from turgor.observe import cell_table, laplace_error, leaked_fluid
 from turgor.protocols import Inflate
-from turgor.run import laplace_error
 
 
 @pytest.fixture(scope="module")

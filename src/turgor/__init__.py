@@ -11,4 +11,8 @@ Lower level: :func:`turgor.build.build_single_cell` gives a model and a state,
 the inflation and :mod:`turgor.observe` reads per-cell quantities.
 """
 
-__version__ = "0.1.0"
+from .provenance import __version__, configure_kernel_cache
+
+configure_kernel_cache()  # before any kernel module is imported: see turgor.provenance
+
+__all__ = ["__version__"]

@@ -15,24 +15,28 @@ import time
 import numba
 import numpy as np
 
-from .build import build_cell_grid, build_fluid_block
-from .config import Scenario
+from .build import build_cell_grid, build_fluid_block, build_single_cell
+from .config import Scenario, scenario_from_dict
 from .engine import Engine
 from .engine.core import compute_forces
 from .engine.neighbours import build_neighbour_list
 from .engine.passes import cell_geometry, cell_means, continuity, drift, equation_of_state
 
 
-def make_case(case: str) -> Engine:
+def make_case(case: str, threads: int = 0) -> Engine:
     sc = Scenario()
-    if case == "fluid":
+    if case == "cell":
+        sc = scenario_from_dict({"cell": {"shape": "circle", "size": 112.8e-6}})
+        model, state = build_single_cell(sc)
+        model = model.with_params(lp=sc.inflation.conductivity)
+    elif case == "fluid":
         model, state = build_fluid_block(sc, 190, 4.5e-6)
-    elif case == "cells":
+    elif case in ("cells", "tissue"):
         model, state = build_cell_grid(sc, 6, 10, gap=2e-6)
         model = model.with_params(lp=sc.inflation.conductivity)
     else:
         raise ValueError(f"unknown bench case {case!r}")
-    return Engine(model, state, skin=sc.engine.skin)
+    return Engine(model, state, skin=sc.engine.skin, threads=threads)
 
 
 def measure(eng: Engine, steps: int, repeats: int = 5) -> tuple[float, float, float]:

@@ -1,6 +1,7 @@
 """Command line: a thin layer over :mod:`turgor.run` and :mod:`turgor.bench`.
 
-Exit status: 0 completed, 1 the run failed or did not converge, 2 bad input.
+Exit status: 0 completed, 1 the run failed or did not converge, 2 bad input, 130 / 143
+interrupted by SIGINT / SIGTERM (a checkpoint was written: continue with --resume).
 """
 
 from __future__ import annotations
@@ -12,16 +13,53 @@ from pathlib import Path
 from .config import ConfigError, builtin_scenarios, load_scenario, read_scenario_file
 
 
+def _headline(sc_name: str, summary: dict, out: str) -> str:
+    """One line naming each figure for what it is (times per stage, not summed)."""
+    parts = []
+    if "inflation_steps" in summary:
+        parts.append(
+            f"inflation {summary['inflation_steps']:,} steps "
+            f"({summary['inflation_time'] * 1e6:.1f} us simulated, {summary['inflation']})"
+        )
+    elif summary.get("inflation") == "reused":
+        parts.append(f"inflation reused from {summary.get('turgid_source')}")
+    if "press_steps" in summary:
+        parts.append(
+            f"press {summary['press_steps']:,} steps ({summary['press_time'] * 1e6:.1f} us "
+            f"simulated) to strain {summary['max_strain'] * 100:.1f} %, peak force "
+            f"{summary['peak_force_top'] * 1e3:.3g} mN"
+        )
+    if "final_mean_turgor" in summary:
+        parts.append(f"final mean turgor {summary['final_mean_turgor'] / 1e3:.1f} kPa")
+    if "laplace_relative_error" in summary:
+        parts.append(f"Laplace error {summary['laplace_relative_error'] * 100:+.2f} %")
+    if "rms_error_u" in summary:
+        parts.append(
+            f"{summary['steps_run']:,} steps; centreline RMS error vs finite differences: "
+            f"u {summary['rms_error_u']:.3f}, v {summary['rms_error_v']:.3f} (lid-speed units)"
+        )
+    if "leaked_fluid_particles" in summary:
+        parts.append(f"leaked {summary['leaked_fluid_particles']}")
+    return (
+        f"{sc_name}: {summary['status']}: "
+        + "; ".join(parts)
+        + f"; {summary['wall_time_s']:.1f} s "
+        f"wall, {summary['particle_steps_per_s']:.3g} particle-steps/s -> {out}"
+    )
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
-    try:
-        sc = load_scenario(args.scenario, args.set)
-    except ConfigError as exc:
-        print(f"turgor: error: {exc}", file=sys.stderr)
-        return 2
     from .run import run_scenario
 
     try:
-        summary = run_scenario(sc, Path(args.out), turgid=args.turgid and Path(args.turgid))
+        sc = load_scenario(args.scenario, args.set)
+        summary = run_scenario(
+            sc,
+            Path(args.out),
+            turgid=args.turgid and Path(args.turgid),
+            resume=args.resume,
+            overwrite=args.overwrite,
+        )
     except ConfigError as exc:
         print(f"turgor: error: {exc}", file=sys.stderr)
         return 2
@@ -29,29 +67,15 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if status == "failed":
         print(f"turgor: run failed: {summary['diagnosis']}", file=sys.stderr)
         return 1
-    parts = [
-        f"{summary['n_steps']} steps ({summary['time'] * 1e6:.1f} us simulated, "
-        f"{summary['wall_time_s']:.1f} s)",
-    ]
-    if "mean_turgor" in summary:
-        parts.append(f"mean turgor {summary['mean_turgor'] / 1e3:.1f} kPa")
-    if "laplace_relative_error" in summary:
-        parts.append(f"Laplace error {summary['laplace_relative_error'] * 100:+.2f} %")
-    if "max_strain" in summary:
-        parts.append(
-            f"strain {summary['max_strain'] * 100:.1f} %, peak force "
-            f"{summary['peak_force_top'] * 1e3:.3g} mN"
+    if status == "interrupted":
+        print(
+            f"turgor: interrupted by {summary['signal']} at step {summary['interrupted_at_step']}; "
+            f"checkpoint {summary['checkpoint']}; continue with: turgor run {args.scenario} "
+            f"--out {args.out} --resume",
+            file=sys.stderr,
         )
-    if "rms_error_u" in summary:
-        parts.append(
-            f"centreline RMS error vs finite differences: u {summary['rms_error_u']:.3f}, "
-            f"v {summary['rms_error_v']:.3f} (lid-speed units)"
-        )
-    parts.append(f"leaked {summary['leaked_fluid_particles']}")
-    print(
-        f"{sc.name}: {status} after " + ", ".join(parts) + f"; "
-        f"{summary['particle_steps_per_s']:.3g} particle-steps/s -> {args.out}"
-    )
+        return int(summary.get("exit_status", 1))
+    print(_headline(sc.name, summary, args.out))
     for note in summary.get("notes", []):
         print(f"note: {note}")
     return 0 if status == "completed" else 1
@@ -89,7 +113,10 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from .provenance import version_string
+
     ap = argparse.ArgumentParser(prog="turgor", description=__doc__.splitlines()[0])
+    ap.add_argument("--version", action="version", version=version_string())
     sub = ap.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="run a built-in scenario (by name) or a TOML file")
     r.add_argument("scenario", help="built-in name (see 'turgor scenarios') or path")
@@ -99,6 +126,12 @@ def main(argv: list[str] | None = None) -> int:
     )
     r.add_argument(
         "--turgid", metavar="FILE", help="start from this turgid_state.npz (skip inflation)"
+    )
+    r.add_argument(
+        "--resume", action="store_true", help="continue the run in --out from its last checkpoint"
+    )
+    r.add_argument(
+        "--overwrite", action="store_true", help="clear the run that --out holds, then run"
     )
     r.set_defaults(func=_cmd_run)
     s = sub.add_parser("scenarios", help="list the built-in scenarios")

@@ -34,19 +34,39 @@ def spec(
     lt: float | None = None,
     le: float | None = None,
     choices: tuple[str, ...] | None = None,
+    plausible: tuple[float, float] | None = None,
 ) -> Any:
-    """A dataclass field carrying its unit, meaning and allowed range."""
-    meta = {"unit": unit, "doc": doc, "gt": gt, "ge": ge, "lt": lt, "le": le, "choices": choices}
+    """A dataclass field carrying its unit, meaning and allowed range. ``plausible``
+    bounds what a plant-tissue run can mean (and a machine can hold); a value outside
+    is refused with its own message."""
+    meta = {
+        "unit": unit,
+        "doc": doc,
+        "gt": gt,
+        "ge": ge,
+        "lt": lt,
+        "le": le,
+        "choices": choices,
+        "plausible": plausible,
+    }
     return field(default=default, metadata=meta)
 
 
 @dataclass(frozen=True)
 class CellConfig:
     shape: str = spec("square", "", "initial cell shape", choices=("square", "circle"))
-    size: float = spec(100e-6, "m", "side of the square or diameter of the circle", gt=0)
-    depth: float = spec(100e-6, "m", "initial cell depth z0 (out of plane)", gt=0)
-    wall_particles: int = spec(100, "", "wall particles on the perimeter, N_w", ge=8)
-    fluid_particles: int = spec(500, "", "target number of fluid particles, N_f", ge=1)
+    size: float = spec(
+        100e-6, "m", "side of the square or diameter of the circle", gt=0, plausible=(1e-6, 1e-2)
+    )
+    depth: float = spec(
+        100e-6, "m", "initial cell depth z0 (out of plane)", gt=0, plausible=(1e-6, 1e-2)
+    )
+    wall_particles: int = spec(
+        100, "", "wall particles on the perimeter, N_w", ge=8, plausible=(8, 100_000)
+    )
+    fluid_particles: int = spec(
+        500, "", "target number of fluid particles, N_f", ge=1, plausible=(1, 1_000_000)
+    )
     wall_mass_fraction: float = spec(0.1, "", "share of the cell's mass in its wall", gt=0, lt=1)
 
 
@@ -68,7 +88,9 @@ class FluidConfig:
     density: float = spec(1000.0, "kg/m^3", "reference density rho0", gt=0)
     compression_modulus: float = spec(10e6, "Pa", "kappa = rho0 c^2 / 7, eq (4)", gt=0)
     viscosity: float = spec(1e-3, "Pa s", "dynamic viscosity mu", ge=0)
-    smoothing_length: float = spec(5e-6, "m", "SPH smoothing length s (support 2s)", gt=0)
+    smoothing_length: float = spec(
+        5e-6, "m", "SPH smoothing length s (support 2s)", gt=0, plausible=(1e-8, 1e-3)
+    )
     initial_pressure: float = spec(0.0, "Pa", "P0 of eq (4); 0 = flaccid start")
     conductivity: float = spec(1e-12, "m/(Pa s)", "physical hydraulic conductivity L_p", ge=0)
     osmotic_mass: str = spec(
@@ -115,8 +137,8 @@ class PlatesConfig:
 @dataclass(frozen=True)
 class CavityConfig:
     reynolds: float = spec(1.0, "", "Reynolds number U L rho / mu (sets the viscosity)", gt=0)
-    resolution: int = spec(22, "", "fluid particles per side of the box", ge=4)
-    size: float = spec(100e-6, "m", "side L of the box", gt=0)
+    resolution: int = spec(22, "", "fluid particles per side of the box", ge=4, plausible=(4, 3000))
+    size: float = spec(100e-6, "m", "side L of the box", gt=0, plausible=(1e-6, 1e-2))
     lid_speed: float = spec(5.0, "m/s", "lid speed U (Mach U/c = 0.02 at 5 m/s)", gt=0)
     pressure: float = spec(
         200e3, "Pa", "background pressure P0: presses the fluid on the walls, as turgor", ge=0
@@ -132,8 +154,20 @@ class OutputConfig:
     snapshot_strains: tuple[float, ...] = spec(
         (), "", "plate strains at which to save a particle snapshot (PNG)", ge=0, lt=1
     )
-    trajectory: bool = spec(False, "", "write VTU frames (ParaView, OVITO) at every record")
-    movie: bool = spec(False, "", "write an animated GIF of the press at the end")
+    trajectory: bool = spec(
+        False,
+        "",
+        "write VTU frames and trajectory.pvd (ParaView) at every trajectory_every-th record",
+    )
+    trajectory_every: int = spec(1, "", "records between trajectory frames", ge=1)
+    movie: bool = spec(False, "", "write an animated GIF of the run (every stage)")
+    movie_every: int = spec(1, "", "records between movie frames", ge=1)
+    checkpoint_interval: float = spec(
+        300.0,
+        "s",
+        "wall time between checkpoints (0: at every record); also at an interrupt",
+        ge=0,
+    )
 
 
 @dataclass(frozen=True)
@@ -141,7 +175,9 @@ class EngineConfig:
     skin: float = spec(1e-6, "m", "Verlet-list skin", gt=0)
     dt_safety: float = spec(1.0, "", "multiplies every time-step limit", gt=0, le=1)
     depth_closure: bool = spec(True, "", "cell depth follows the wall stretch (MODEL.md 3)")
-    threads: int = spec(0, "", "compute threads; 0 = all cores", ge=0)
+    threads: int = spec(
+        0, "", "compute threads; 0 = one per 300 particles, at most one per core", ge=0
+    )
     output_interval: float = spec(0.5e-6, "s", "simulated time between records", gt=0)
 
 
@@ -245,6 +281,14 @@ def _check_value(key: str, value: Any, ftype: type, meta: dict) -> Any:
     )
     if bad:
         raise ConfigError(f"{key} = {shown or repr(value)}: must be {_allowed(meta)}")
+    if meta.get("plausible") is not None:
+        lo, hi = meta["plausible"]
+        if not lo <= value <= hi:
+            unit = f" {meta['unit']}" if meta.get("unit") else ""
+            raise ConfigError(
+                f"{key} = {shown or repr(value)}: outside the plausible range {lo:g} to "
+                f"{hi:g}{unit} for this model"
+            )
     return value
 
 
@@ -395,6 +439,9 @@ def reference_markdown() -> str:
                 allowed = "list of numbers " + _allowed(m).removeprefix("a finite number ")
             else:
                 allowed = ", ".join(m["choices"] or ())
+            if m.get("plausible"):
+                lo, hi = m["plausible"]
+                allowed += f"; plausible {lo:g} to {hi:g}"
             default = f"{f.default:g}" if isinstance(f.default, float) else str(f.default)
             default = "[]" if f.default == () else default
             lines.append(

@@ -6,6 +6,8 @@ folder call these between engine chunks.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from matplotlib.path import Path as MplPath
 from numba import njit
@@ -169,3 +171,12 @@ def fluid_energy(model: Model, state: State, depth: np.ndarray) -> float:
     rho = state.rho_star[f] / depth[t.particle_cell[f]]
     e = np.array([tait_specific_energy(r, p.rho0, p.kappa, p.p0) for r in rho])
     return float(np.sum(state.mass[f] * e))
+
+
+def laplace_error(cells: dict[str, np.ndarray], n_wall: int, pressure: str) -> np.ndarray:
+    """Relative error of Laplace's law ``T = P R h`` per cell, with ``P`` the column
+    ``pressure`` of the cell table and R the circumradius of the wall polygon
+    (perimeter / (2 N sin(pi/N))). Meaningful for round cells only."""
+    r = cells["perimeter"] / (2 * n_wall * math.sin(math.pi / n_wall))
+    expected = cells[pressure] * r * cells["depth"]
+    return cells["wall_tension"] / expected - 1.0

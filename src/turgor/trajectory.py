@@ -1,10 +1,18 @@
-"""Trajectory frames that ParaView and OVITO open directly: one VTU file per record,
-``trajectory/frame_00000.vtu``, ... (a numbered series is read as time steps), written
-with meshio. Point data: velocity (m/s), pressure (Pa), kind (0 fluid, 1 wall), cell."""
+"""Trajectory frames for ParaView (and OVITO): one VTU file per frame, written with
+meshio, and a ``.pvd`` collection that gives each frame its simulated time.
+
+Points: every particle, then (while plates act) the two ends of each plate. Cells:
+one vertex per particle, one line per intact wall bond (so ParaView draws the walls),
+one line per plate. Point data: ``id`` (particle index; -1 for plate points), ``kind``
+(0 fluid, 1 wall, 2 plate), ``cell`` (-1 for plates), ``velocity`` (m/s, the stored
+half-step velocity) and ``pressure`` (Pa, fluid; 0 elsewhere).
+"""
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
+from xml.sax.saxutils import quoteattr
 
 import meshio
 import numpy as np
@@ -12,29 +20,67 @@ import numpy as np
 from .model import Model
 from .state import State
 
+PLATE_KIND = 2
 
-class TrajectoryWriter:
-    def __init__(self, folder: Path, model: Model):
-        self.folder = folder
-        self.model = model
-        self.n = 0
-        folder.mkdir(parents=True, exist_ok=True)
 
-    def write(self, state: State, pressure: np.ndarray) -> Path:
-        pts = np.column_stack([state.pos, np.zeros(len(state.pos))])
-        vel = np.column_stack([state.vel, np.zeros(len(state.vel))])
-        t = self.model.topology
-        mesh = meshio.Mesh(
-            pts,
-            [("vertex", np.arange(len(pts)).reshape(-1, 1))],
-            point_data={
-                "velocity": vel,
-                "pressure": pressure,
-                "kind": t.particle_kind.astype(np.int32),
-                "cell": t.particle_cell,
-            },
+def frame_mesh(model: Model, state: State, pressure: np.ndarray) -> meshio.Mesh:
+    """The mesh of one frame (see module docstring)."""
+    t = model.topology
+    n = len(state.pos)
+    pts = [np.column_stack([state.pos, np.zeros(n)])]
+    ids = [np.arange(n, dtype=np.int32)]
+    kind = [t.particle_kind.astype(np.int32)]
+    cell = [t.particle_cell.astype(np.int32)]
+    vel = [np.column_stack([state.vel, np.zeros(n)])]
+    press = [np.asarray(pressure, dtype=float)]
+    alive = state.bond_alive
+    cells = [("vertex", np.arange(n).reshape(-1, 1))]
+    if alive.any():
+        cells.append(("line", np.column_stack([t.bond_a[alive], t.bond_b[alive]])))
+    if model.params.plates and np.all(np.isfinite(state.plate_y)):
+        x_lo, x_hi = state.pos[:, 0].min(), state.pos[:, 0].max()
+        margin = 0.1 * (x_hi - x_lo)
+        ends = np.array(
+            [[x_lo - margin, y, 0.0] for y in state.plate_y]
+            + [[x_hi + margin, y, 0.0] for y in state.plate_y]
         )
-        path = self.folder / f"frame_{self.n:05d}.vtu"
-        meshio.write(path, mesh)
-        self.n += 1
-        return path
+        pts.append(ends)
+        ids.append(np.full(4, -1, dtype=np.int32))
+        kind.append(np.full(4, PLATE_KIND, dtype=np.int32))
+        cell.append(np.full(4, -1, dtype=np.int32))
+        vel.append(np.array([[0.0, 0.0, 0.0], [0.0, model.params.plate_v, 0.0]] * 2))
+        press.append(np.zeros(4))
+        cells.append(("line", np.array([[n, n + 2], [n + 1, n + 3]])))
+    return meshio.Mesh(
+        np.vstack(pts),
+        cells,
+        point_data={
+            "id": np.concatenate(ids),
+            "kind": np.concatenate(kind),
+            "cell": np.concatenate(cell),
+            "velocity": np.vstack(vel),
+            "pressure": np.concatenate(press),
+        },
+    )
+
+
+def write_frame(path: Path, model: Model, state: State, pressure: np.ndarray) -> Path:
+    meshio.write(path, frame_mesh(model, state, pressure))
+    return path
+
+
+def write_pvd(path: Path, folder_name: str, frames: list[list]) -> None:
+    """The ParaView collection of ``frames`` ([time in s, file name], files inside
+    ``folder_name`` beside ``path``), written atomically."""
+    rows = "\n".join(
+        f'    <DataSet timestep={quoteattr(repr(float(t)))} part="0" '
+        f"file={quoteattr(folder_name + '/' + name)}/>"
+        for t, name in frames
+    )
+    text = (
+        '<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n  <Collection>\n'
+        f"{rows}\n  </Collection>\n</VTKFile>\n"
+    )
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)

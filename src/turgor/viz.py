@@ -116,45 +116,70 @@ def plot_force_strain(curves: dict[str, tuple[np.ndarray, np.ndarray]], path: Pa
     plt.close(fig)
 
 
-def write_movie(model: Model, frames: list[tuple[np.ndarray, np.ndarray, str]], path: Path):
-    """Animated GIF of (positions, pressures, caption) frames (Pillow, through matplotlib)."""
-    from matplotlib.animation import FuncAnimation, PillowWriter
+class MovieRenderer:
+    """Draws movie frames one at a time into GIF frames: fluid coloured by pressure
+    (kPa, fixed range 0 to ``p_max``, arrows on the colour bar where it saturates),
+    walls as their bond lines, the plates when they act, axes in um, the caption above.
+    The view is fixed by the first frame's extent."""
 
-    t = model.topology
-    fluid = t.particle_kind == FLUID
-    um = 1e6
-    allp = np.concatenate([f[1][fluid] for f in frames]) / 1e3
-    lo, hi = np.percentile(allp, [2, 98])
-    fig, ax = plt.subplots(figsize=(4.5, 4.5), dpi=100)
-    pos0 = frames[0][0]
-    sc = ax.scatter(
-        pos0[fluid, 0] * um,
-        pos0[fluid, 1] * um,
-        c=frames[0][1][fluid] / 1e3,
-        s=5,
-        vmin=lo,
-        vmax=hi,
-        linewidths=0,
-    )
-    (wl,) = ax.plot(pos0[~fluid, 0] * um, pos0[~fluid, 1] * um, ".", color="darkgreen", ms=2)
-    span = np.ptp(np.concatenate([f[0] for f in frames]), axis=0).max() * um
-    c = pos0.mean(axis=0) * um
-    ax.set_xlim(c[0] - 0.6 * span, c[0] + 0.6 * span)
-    ax.set_ylim(c[1] - 0.6 * span, c[1] + 0.6 * span)
-    ax.set_aspect("equal")
-    txt = ax.set_title(frames[0][2], fontsize=8)
+    def __init__(self, fluid, bond_a, bond_b, p_max: float, first_pos, dpi: int = 100):
+        from matplotlib.collections import LineCollection
 
-    def update(k):
-        pos, p, cap = frames[k]
-        sc.set_offsets(pos[fluid] * um)
-        sc.set_array(p[fluid] / 1e3)
-        wl.set_data(pos[~fluid, 0] * um, pos[~fluid, 1] * um)
-        txt.set_text(cap)
-        return sc, wl, txt
+        self.fluid = np.asarray(fluid, dtype=bool)
+        self.bond_a, self.bond_b = bond_a, bond_b
+        um = 1e6
+        self.fig, ax = plt.subplots(figsize=(5.2, 4.5), dpi=dpi)
+        p = np.asarray(first_pos, dtype=float) * um
+        lo, hi = p.min(axis=0), p.max(axis=0)
+        c, span = (lo + hi) / 2, (hi - lo).max()
+        ax.set_xlim(c[0] - 0.65 * span, c[0] + 0.65 * span)
+        ax.set_ylim(c[1] - 0.65 * span, c[1] + 0.65 * span)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x (um)")
+        ax.set_ylabel("y (um)")
+        self.scatter = ax.scatter(
+            p[self.fluid, 0],
+            p[self.fluid, 1],
+            c=np.zeros(self.fluid.sum()),
+            s=5,
+            cmap="viridis",
+            vmin=0.0,
+            vmax=p_max / 1e3,
+            linewidths=0,
+        )
+        self.fig.colorbar(self.scatter, ax=ax, label="fluid pressure (kPa)", extend="max")
+        self.walls = LineCollection([], colors="forestgreen", linewidths=0.8)
+        ax.add_collection(self.walls)
+        self.plates = [ax.axhline(0.0, color="0.4", lw=2.5, visible=False) for _ in range(2)]
+        self.title = ax.set_title("", fontsize=8, loc="left")
+        self.fig.tight_layout()
+        self.images: list = []
 
-    anim = FuncAnimation(fig, update, frames=len(frames))
-    anim.save(path, writer=PillowWriter(fps=10))
-    plt.close(fig)
+    def add(self, pos, pressure, caption: str, plates) -> None:
+        from PIL import Image
+
+        um = 1e6
+        p = np.asarray(pos, dtype=float) * um
+        self.scatter.set_offsets(p[self.fluid])
+        self.scatter.set_array(np.asarray(pressure)[self.fluid] / 1e3)
+        self.walls.set_segments(np.stack([p[self.bond_a], p[self.bond_b]], axis=1))
+        for line, y in zip(self.plates, plates, strict=True):
+            line.set_visible(bool(np.isfinite(y)))
+            if np.isfinite(y):
+                line.set_ydata([y * um, y * um])
+        self.title.set_text(caption)
+        self.fig.canvas.draw()
+        rgba = np.asarray(self.fig.canvas.buffer_rgba())
+        self.images.append(Image.fromarray(rgba[..., :3]).quantize(colors=128))
+
+    def save(self, path: Path, fps: int = 10) -> int:
+        """Write the GIF; returns the number of frames."""
+        if self.images:
+            self.images[0].save(
+                path, save_all=True, append_images=self.images[1:], duration=1000 // fps, loop=0
+            )
+        plt.close(self.fig)
+        return len(self.images)
 
 
 def plot_cavity(res, fd, path: Path, title: str = ""):

@@ -4,6 +4,10 @@ This package is the only place that knows about Numba loops; the laws it calls l
 :mod:`turgor.physics`.
 """
 
-from .core import Engine, SimulationUnstable
+from .threads import configure_threading
+
+configure_threading()  # before any parallel loop runs (the layer is fixed at the first)
+
+from .core import Engine, SimulationUnstable  # noqa: E402
 
 __all__ = ["Engine", "SimulationUnstable"]

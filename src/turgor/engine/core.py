@@ -23,7 +23,16 @@ from ..model import FLUID, Model
 from ..physics.fluid import sound_speed
 from ..state import State
 from .neighbours import build_neighbour_list
-from .passes import cell_geometry, cell_means, continuity, drift, equation_of_state, force_kick
+from .passes import (
+    cell_geometry,
+    cell_means,
+    continuity,
+    drift,
+    equation_of_state,
+    force_kick,
+    plate_totals,
+)
+from .threads import choose_threads
 
 OK = 0
 UNSTABLE = 1
@@ -48,13 +57,14 @@ class Work(NamedTuple):
     cell_area: np.ndarray  # (n_cells,) m^2
     cell_depth: np.ndarray  # (n_cells,) m
     cell_surface: np.ndarray  # (n_cells,) m^2
+    plate_push: np.ndarray  # (N, 2) N, push of the bottom and the top plate on each particle
 
 
 def make_work(n: int, n_cells: int) -> Work:
     z2 = lambda: np.zeros((n, 2))  # noqa: E731
     z1 = lambda: np.zeros(n)  # noqa: E731
     zc = lambda: np.zeros(n_cells)  # noqa: E731
-    return Work(z2(), z2(), z1(), z1(), z1(), z1(), z1(), z2(), zc(), zc(), zc(), zc())
+    return Work(z2(), z2(), z1(), z1(), z1(), z1(), z1(), z2(), zc(), zc(), zc(), zc(), z2())
 
 
 @njit(cache=True)
@@ -72,7 +82,7 @@ def compute_forces(dt, pos, vel, rho_star, mass, alive, plate_y, topo, p, w, nl)
         w.press,
         w.p_over_rho2,
     )
-    return force_kick(
+    force_kick(
         dt,
         nl.grad_w,
         pos,
@@ -90,7 +100,11 @@ def compute_forces(dt, pos, vel, rho_star, mass, alive, plate_y, topo, p, w, nl)
         plate_y,
         w.force,
         w.vel_new,
+        w.plate_push,
     )
+    if p.plates:
+        return plate_totals(w.plate_push, topo.particle_kind)
+    return 0.0, 0.0
 
 
 @njit(cache=True)
@@ -191,7 +205,7 @@ class Engine:
         self.cut_ff = 2.0 * p.s
         self.cut_w = max(p.r0_wf, p.r0_ww, p.r0_cc)
         self.v_limit = v_limit if v_limit is not None else 0.5 * sound_speed(p.kappa, p.rho0)
-        self.threads = threads or numba.config.NUMBA_NUM_THREADS
+        self.threads = choose_threads(model.n_particles, threads)
         self.work = make_work(model.n_particles, model.n_cells)
         lo, hi = state.pos.min(axis=0), state.pos.max(axis=0)
         # a particle this far from the start box has escaped (checked after each run)
@@ -205,6 +219,46 @@ class Engine:
         self._refresh()
         self.run(0)  # compile (or load from cache) now, so wall_time measures stepping only
         self.wall_time = 0.0
+
+    STATE_ARRAYS = ("pos", "vel", "rho_star", "mass", "bond_alive", "plate_y")
+
+    def checkpoint(self) -> dict:
+        """What a bitwise-identical continuation needs: the state, the positions the
+        neighbour list was built at (so the same list, and the same later rebuilds,
+        come back), the time step and the parameters in force. Arrays and scalars."""
+        s = self.state
+        out: dict = {f"state.{k}": getattr(s, k).copy() for k in self.STATE_ARRAYS}
+        out["engine.pos_at_build"] = self.work.pos_at_build.copy()
+        out["scalars"] = {
+            "time": s.time,
+            "step": s.step,
+            "dt": self.dt,
+            "rebuilds": self.rebuilds,
+            "params": self.model.params._asdict(),
+        }
+        return out
+
+    def restore(self, data: dict) -> None:
+        """Continue from :meth:`checkpoint` output (of an engine on the same model)."""
+        s = self.state
+        for k in self.STATE_ARRAYS:
+            a = np.asarray(data[f"state.{k}"])
+            if a.shape != getattr(s, k).shape:
+                raise ValueError(
+                    f"checkpoint {k}: shape {a.shape}, model has {getattr(s, k).shape}"
+                )
+            getattr(s, k)[...] = a
+        sc = data["scalars"]
+        s.time, s.step = float(sc["time"]), int(sc["step"])
+        self.dt, self.rebuilds = float(sc["dt"]), int(sc["rebuilds"])
+        self.model = self.model.with_params(**sc["params"])
+        t = self.model.topology
+        built_at = np.ascontiguousarray(data["engine.pos_at_build"])
+        self.nl = build_neighbour_list(
+            built_at, t.particle_kind, t.particle_cell, self.cut_ff, self.cut_w, self.skin
+        )
+        self.work.pos_at_build[:] = built_at
+        self._refresh()
 
     def rebuild(self) -> None:
         """Rebuild the neighbour list and derived buffers after the state was replaced."""

@@ -198,12 +198,13 @@ def force_kick(
     plate_y,
     force,
     vel_new,
+    plate_push,
 ):
     """Total force on every particle (N) and the kick into ``vel_new`` (see module).
-    Returns the compressive force on the (top, bottom) plate, N (0 without plates)."""
+    ``plate_push[i]`` gets the push of the (bottom, top) plate on particle i (N, >= 0);
+    :func:`plate_totals` sums them in a fixed order, so the plate forces do not depend
+    on how the threads split the loop."""
     kind, cell = topo.particle_kind, topo.particle_cell
-    f_top = 0.0
-    f_bottom = 0.0
     for i in prange(pos.shape[0]):
         if kind[i] == FLUID:
             fx, fy = _fluid_forces(
@@ -225,12 +226,24 @@ def force_kick(
             if p.plates:
                 up, down = _plate_forces(pos[i, 1], plate_y, p.plate_k)
                 fy += up - down
-                f_bottom += up
-                f_top += down
+                plate_push[i, 0] = up
+                plate_push[i, 1] = down
         force[i, 0] = fx
         force[i, 1] = fy
         vel_new[i, 0] = vel[i, 0] + dt * fx / mass[i]
         vel_new[i, 1] = vel[i, 1] + dt * fy / mass[i]
+
+
+@njit(cache=True)
+def plate_totals(plate_push, kind):
+    """Compressive force on the (top, bottom) plate, N: the pushes of
+    :func:`force_kick` summed serially over the wall particles."""
+    f_top = 0.0
+    f_bottom = 0.0
+    for i in range(kind.shape[0]):
+        if kind[i] != FLUID:
+            f_bottom += plate_push[i, 0]
+            f_top += plate_push[i, 1]
     return f_top, f_bottom
 
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
@@ -10,6 +9,7 @@ import numpy as np
 from ..build import build_single_cell
 from ..config import Scenario, scenario_from_dict
 from ..engine import Engine
+from ..output.files import write_csv, write_json
 from ..protocols import Inflate, Press
 
 CIRCLE = {"shape": "circle", "size": 112.8e-6}  # same area as the paper's 100 um square
@@ -41,9 +41,10 @@ def fork(eng: Engine, sc: Scenario) -> Engine:
     return Engine(model, eng.state.copy(), skin=sc.engine.skin, threads=sc.engine.threads)
 
 
-def press_curve(eng: Engine, sc: Scenario, on_snapshot=None) -> dict[str, np.ndarray]:
-    """Press ``eng`` with ``sc.plates``; arrays of strain, force_top, force_bottom, ..."""
-    res = Press(sc.plates, sc.output.snapshot_strains).run(eng, on_snapshot=on_snapshot)
+def press_curve(eng: Engine, sc: Scenario, on_record=None) -> dict[str, np.ndarray]:
+    """Press ``eng`` with ``sc.plates``; arrays of strain, force_top, force_bottom, ...
+    ``on_record(rec, eng)`` is called after each record."""
+    res = Press(sc.plates).run(eng, on_record and (lambda rec: on_record(rec, eng)))
     keys = res.records[0].keys()
     out = {k: np.array([r[k] for r in res.records]) for k in keys}
     out["gap0"] = np.array(res.gap0)
@@ -51,13 +52,14 @@ def press_curve(eng: Engine, sc: Scenario, on_snapshot=None) -> dict[str, np.nda
 
 
 def write_results(folder: Path, results: dict) -> None:
-    (folder / "results.json").write_text(json.dumps(results, indent=2, default=float) + "\n")
+    write_json(folder / "results.json", results)
 
 
 def write_curves(path: Path, curves: dict[str, dict[str, np.ndarray]], keys: list[str]) -> None:
-    """Long-format CSV: one row per (curve, record)."""
-    with path.open("w") as fh:
-        fh.write("curve," + ",".join(keys) + "\n")
-        for name, c in curves.items():
-            for row in zip(*(c[k] for k in keys), strict=True):
-                fh.write(name + "," + ",".join(f"{v:.9g}" for v in row) + "\n")
+    """Long-format CSV: one row per (curve, record); labels are quoted where needed."""
+    rows = [
+        {"curve": name, **{k: float(v) for k, v in zip(keys, vals, strict=True)}}
+        for name, c in curves.items()
+        for vals in zip(*(c[k] for k in keys), strict=True)
+    ]
+    write_csv(path, rows)

@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..output.files import write_csv
+from ..output.triggers import AtStrains
 from ..viz import plot_force_strain, plot_snapshot
 from .common import circle_scenario, fork, inflated, press_curve, write_curves, write_results
 
@@ -58,8 +60,12 @@ def fig7(out: Path, strain: float = 0.07, speed: float = 5.0) -> dict:
         )
         eng = fork(turgid, sc)
         seen = {}
+        at = AtStrains([strain])
 
-        def snap(s, e, label=label, seen=seen):
+        def snap(rec, e, label=label, seen=seen, at=at):
+            if not at(rec):
+                return
+            s = strain
             fluid = e.model.topology.particle_kind == 0
             v = e.state.vel[fluid]
             seen["v_mean_y"] = float(v[:, 1].mean())
@@ -74,15 +80,13 @@ def fig7(out: Path, strain: float = 0.07, speed: float = 5.0) -> dict:
                 plate_y=tuple(e.state.plate_y),
                 quiver=True,
             )
-            np.savetxt(
+            p = e.state.pos[fluid]
+            write_csv(
                 out / f"fig7_{label}_velocity.csv",
-                np.column_stack([e.state.pos[fluid], v]),
-                delimiter=",",
-                header="x,y,vx,vy",
-                comments="",
+                {"x": p[:, 0], "y": p[:, 1], "vx": v[:, 0], "vy": v[:, 1]},
             )
 
-        press_curve(eng, sc, on_snapshot=snap)
+        press_curve(eng, sc, on_record=snap)
         results[label] = seen
     write_results(out, results)
     return results

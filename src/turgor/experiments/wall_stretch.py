@@ -17,6 +17,7 @@ from ..build import build_wall_strip
 from ..config import scenario_from_dict
 from ..engine import Engine
 from ..observe import bond_stretch_tension
+from ..output.files import write_csv
 from ..physics.wall import wall_tension
 from ..viz import plt
 from .common import write_results
@@ -59,7 +60,7 @@ def run(out: Path) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     fig, ax = plt.subplots(figsize=(5.5, 4), dpi=150)
     results = {}
-    rows = ["A,B,stretch,force_N,eq15_N"]
+    rows = []
     for a, b in CASES:
         c = stretch_curve(a, b)
         err = np.abs(c["force"] - c["eq15"]).max() / np.abs(c["eq15"]).max()
@@ -70,7 +71,7 @@ def run(out: Path) -> dict:
         (line,) = ax.plot(c["stretch"], c["force"] * 1e3, label=f"A = {a:g}, B = {b:g}")
         ax.plot(c["stretch"], c["eq15"] * 1e3, "--", color=line.get_color(), lw=0.8)
         rows += [
-            f"{a:g},{b:g},{s:.6f},{f:.6e},{e:.6e}"
+            {"A": a, "B": b, "stretch": s, "force_N": f, "eq15_N": e}
             for s, f, e in zip(c["stretch"], c["force"], c["eq15"], strict=True)
         ]
     ax.set_xlabel("stretch l/l0")
@@ -81,6 +82,6 @@ def run(out: Path) -> dict:
     fig.tight_layout()
     fig.savefig(out / "fig2a.png")
     plt.close(fig)
-    (out / "fig2a.csv").write_text("\n".join(rows) + "\n")
+    write_csv(out / "fig2a.csv", rows)
     write_results(out, results)
     return results

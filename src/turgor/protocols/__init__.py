@@ -1,7 +1,18 @@
-"""Protocols: objects that drive an engine (switch parameters, move plates) and decide
-when a run is done. A scenario composes them: inflate, then (optionally) press."""
+"""Protocols: stages that drive an engine (switch parameters, move plates) and decide
+when they are done. A scenario composes them: inflate, then (optionally) press."""
 
+from .base import Record, Stage
+from .cavity import Cavity, CavityResult
 from .inflate import Inflate, InflationResult
 from .press import Press, PressResult
 
-__all__ = ["Inflate", "InflationResult", "Press", "PressResult"]
+__all__ = [
+    "Cavity",
+    "CavityResult",
+    "Inflate",
+    "InflationResult",
+    "Press",
+    "PressResult",
+    "Record",
+    "Stage",
+]

@@ -10,7 +10,6 @@ the physical ``L_p`` and record each wall bond's turgid length.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -19,6 +18,7 @@ from ..config import InflationConfig
 from ..engine import Engine
 from ..model import FLUID
 from ..observe import bond_stretch_tension, kinetic_energy
+from .base import Record, Stage
 
 
 @dataclass
@@ -29,17 +29,49 @@ class InflationResult:
     turgid_lengths: np.ndarray  # (n_bonds,) m
     records: list[dict] = field(default_factory=list)
 
+    def summary(self) -> dict:
+        return {
+            "inflation": self.status,
+            "inflation_time": self.time,
+            "inflation_steps": self.steps,
+        }
 
-Record = dict[str, float]
 
-
-class Inflate:
+class Inflate(Stage):
     """Inflate every cell of an engine's model to ``cfg.turgor``."""
 
-    def __init__(self, cfg: InflationConfig, physical_lp: float, output_interval: float):
+    name = "inflate"
+    CHECKPOINTED = (
+        "status",
+        "t_start",
+        "step_start",
+        "times",
+        "cell_pressures",
+        "cell_areas",
+        "t_end",
+        "step_end",
+        "turgid_lengths",
+    )
+
+    def __init__(
+        self,
+        cfg: InflationConfig,
+        physical_lp: float,
+        output_interval: float,
+        series: str = "inflation.csv",
+    ):
+        super().__init__()
         self.cfg = cfg
         self.physical_lp = physical_lp
         self.output_interval = output_interval
+        self.series = series
+        self.status = "not_converged"
+        self.t_start = self.t_end = 0.0
+        self.step_start = self.step_end = 0
+        self.times: list[float] = []
+        self.cell_pressures: list[np.ndarray] = []
+        self.cell_areas: list[np.ndarray] = []
+        self.turgid_lengths = np.zeros(0)
 
     def _record(self, eng: Engine) -> tuple[Record, np.ndarray, np.ndarray]:
         t = eng.model.topology
@@ -79,34 +111,55 @@ class Inflate:
         ok_a = np.all(np.abs(a_win - a_prev) <= self.cfg.settle_tolerance * a_win)
         return bool(ok_p and ok_a)
 
-    def run(self, eng: Engine, on_record: Callable[[Record], None] | None = None):
-        """Inflate in place; returns an :class:`InflationResult`."""
+    def begin(self, eng: Engine) -> None:
         cfg = self.cfg
         eng.model = eng.model.with_params(lp=cfg.conductivity, osmotic_potential=-cfg.turgor)
-        chunk = max(1, round(self.output_interval / eng.dt))
-        t_start, step_start = eng.state.time, eng.state.step
-        times, ps, areas, records = [], [], [], []
-        status = "not_converged"
-        while eng.state.time - t_start < cfg.max_time:
-            eng.run(chunk)
-            rec, p_cell, area = self._record(eng)
-            records.append(rec)
-            times.append(rec["time"])
-            ps.append(p_cell)
-            areas.append(area)
-            if on_record is not None:
-                on_record(rec)
-            if self.converged(np.array(times), np.array(ps), np.array(areas)):
-                status = "converged"
-                break
+        self.t_start, self.step_start = eng.state.time, eng.state.step
+
+    def advance(self, eng: Engine) -> Record:
+        eng.run(max(1, round(self.output_interval / eng.dt)))
+        rec, p_cell, area = self._record(eng)
+        self.records.append(rec)
+        self.times.append(rec["time"])
+        self.cell_pressures.append(p_cell)
+        self.cell_areas.append(area)
+        if self.converged(
+            np.array(self.times), np.array(self.cell_pressures), np.array(self.cell_areas)
+        ):
+            self.status = "converged"
+            self.done = True
+        elif eng.state.time - self.t_start >= self.cfg.max_time:
+            self.done = True
+        return rec
+
+    def progress(self) -> tuple[float, float]:
+        return (self.times[-1] - self.t_start if self.times else 0.0, self.cfg.max_time)
+
+    def finish(self, eng: Engine) -> InflationResult:
         eng.model = eng.model.with_params(lp=self.physical_lp)
         t = eng.model.topology
         pos = eng.state.pos
-        turgid = np.linalg.norm(pos[t.bond_a] - pos[t.bond_b], axis=1)
+        self.turgid_lengths = np.linalg.norm(pos[t.bond_a] - pos[t.bond_b], axis=1)
+        self.t_end, self.step_end = eng.state.time, eng.state.step
+        return self.result()
+
+    def result(self) -> InflationResult:
         return InflationResult(
-            status=status,
-            time=eng.state.time - t_start,
-            steps=eng.state.step - step_start,
-            turgid_lengths=turgid,
-            records=records,
+            status=self.status,
+            time=self.t_end - self.t_start,
+            steps=self.step_end - self.step_start,
+            turgid_lengths=self.turgid_lengths,
+            records=self.records,
         )
+
+    def state_dict(self) -> dict:
+        d = super().state_dict()
+        d["cell_pressures"] = np.array(self.cell_pressures)
+        d["cell_areas"] = np.array(self.cell_areas)
+        return d
+
+    def load_state_dict(self, d: dict) -> None:
+        super().load_state_dict(d)
+        self.cell_pressures = list(np.asarray(d["cell_pressures"]))
+        self.cell_areas = list(np.asarray(d["cell_areas"]))
+        self.turgid_lengths = np.asarray(d["turgid_lengths"])

@@ -9,7 +9,6 @@ longer depends on it; see docs/validation.md for the rate check) and the impact 
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -18,8 +17,10 @@ from ..config import PlatesConfig
 from ..engine import Engine
 from ..model import FLUID, WALL
 from ..observe import bond_stretch_tension, kinetic_energy
+from .base import Record, Stage
 
-Record = dict[str, float]
+# strain below which a free cell may still be settling onto the bottom plate
+CONTACT_NOTE_FROM_STRAIN = 0.02
 
 
 @dataclass
@@ -27,83 +28,149 @@ class PressResult:
     records: list[Record]
     gap0: float  # m, initial plate gap X
     width0: float  # m, initial width of the tissue
+    time: float = 0.0  # s of simulated pressing
+    steps: int = 0
     notes: list[str] = field(default_factory=list)
 
+    def summary(self) -> dict:
+        recs = self.records
+        return {
+            "press_time": self.time,
+            "press_steps": self.steps,
+            "max_strain": float(recs[-1]["strain"]),
+            "initial_gap": self.gap0,
+            "initial_width": self.width0,
+            "peak_force_top": float(max(r["force_top"] for r in recs)),
+            "peak_force_bottom": float(max(r["force_bottom"] for r in recs)),
+            "final_force_top": recs[-1]["force_top"],
+            "final_force_bottom": recs[-1]["force_bottom"],
+            "final_ke_ratio": recs[-1]["ke_ratio"],
+            "final_max_stretch": recs[-1]["max_stretch"],
+            "notes": self.notes,
+        }
 
-class Press:
+
+def contact_gaps(strain: np.ndarray, force: np.ndarray, after: float) -> list[tuple[float, float]]:
+    """Strain intervals ``(lost, regained)`` beyond ``after`` over which ``force`` was zero
+    once it had been positive; ``regained`` is NaN if contact never came back."""
+    gaps: list[tuple[float, float]] = []
+    touched = False
+    lost = None
+    for e, f in zip(strain, force, strict=True):
+        if f > 0.0:
+            if lost is not None:
+                gaps.append((lost, float(e)))
+                lost = None
+            touched = True
+        elif touched and lost is None and e > after:
+            lost = float(e)
+    if lost is not None:
+        gaps.append((lost, float("nan")))
+    return gaps
+
+
+def contact_notes(strain: np.ndarray, force_bottom: np.ndarray) -> list[str]:
+    """What the bottom-plate force series says about contact, in words that match it."""
+    notes = []
+    for lost, back in contact_gaps(strain, force_bottom, CONTACT_NOTE_FROM_STRAIN):
+        if np.isnan(back):
+            notes.append(
+                f"the tissue left the bottom plate at strain {lost:.4f} and did not come back "
+                "by the end: nothing holds it there, so force_bottom = 0 from then on is no "
+                "material response"
+            )
+        else:
+            notes.append(
+                f"the tissue left the bottom plate at strain {lost:.4f} and touched it again at "
+                f"strain {back:.4f}: force_bottom = 0 in between is no material response"
+            )
+    return notes
+
+
+class Press(Stage):
     """Move the top plate down at ``cfg.speed`` to ``cfg.max_strain``."""
 
-    def __init__(self, cfg: PlatesConfig, snapshot_strains: tuple[float, ...] = ()):
-        self.cfg = cfg
-        self.snapshot_strains = sorted(snapshot_strains)
+    name = "press"
+    CHECKPOINTED = ("gap0", "width0", "area0", "steps", "work", "t0", "step0", "notes")
 
-    def run(
-        self,
-        eng: Engine,
-        on_record: Callable[[Record], None] | None = None,
-        on_snapshot: Callable[[float, Engine], None] | None = None,
-    ) -> PressResult:
+    def __init__(self, cfg: PlatesConfig, series: str = "timeseries.csv"):
+        super().__init__()
+        self.cfg = cfg
+        self.series = series
+        self.gap0 = self.width0 = self.area0 = 0.0
+        self.steps = 1
+        self.work = 0.0  # J, done by the top plate so far
+        self.t0 = 0.0
+        self.step0 = 0
+        self.notes: list[str] = []
+
+    def begin(self, eng: Engine) -> None:
         cfg = self.cfg
         t = eng.model.topology
         wall = t.particle_kind == WALL
         pos = eng.state.pos
         y_bot, y_top = pos[wall, 1].min(), pos[wall, 1].max()
-        gap0 = y_top - y_bot
-        width0 = float(np.ptp(pos[wall, 0]))
-        area0 = width0 * eng.model.params.z0
+        self.gap0 = float(y_top - y_bot)
+        self.width0 = float(np.ptp(pos[wall, 0]))
+        self.area0 = self.width0 * eng.model.params.z0
         eng.state.plate_y[:] = (y_bot, y_top)
         eng.model = eng.model.with_params(plates=True, plate_k=cfg.stiffness, plate_v=-cfg.speed)
         eng.dt = min(eng.dt, eng.model.time_step(v_max=cfg.speed))
-        steps = max(1, round(cfg.record_strain * gap0 / (cfg.speed * eng.dt)))
+        self.steps = max(1, round(cfg.record_strain * self.gap0 / (cfg.speed * eng.dt)))
+        self.t0, self.step0 = eng.state.time, eng.state.step
+
+    def advance(self, eng: Engine) -> Record:
+        t = eng.model.topology
         fluid = t.particle_kind == FLUID
-        records: list[Record] = []
-        notes: list[str] = []
-        pending = list(self.snapshot_strains)
-        work = 0.0
-        t0 = eng.state.time
-        lost_bottom = False
-        while True:
-            gap_before = eng.state.plate_y[1] - eng.state.plate_y[0]
-            eng.run(steps)
-            gap = eng.state.plate_y[1] - eng.state.plate_y[0]
-            work += eng.plate_force_top * (gap_before - gap)
-            strain = (gap0 - gap) / gap0
-            lam, _ = bond_stretch_tension(eng.state.pos, t, eng.model.params)
-            ke = kinetic_energy(eng.state)
-            cnt = np.bincount(t.particle_cell[fluid], minlength=eng.model.n_cells)
-            p_cell = np.bincount(
-                t.particle_cell[fluid], weights=eng.work.press[fluid], minlength=eng.model.n_cells
-            ) / np.maximum(cnt, 1)
-            rec = {
-                "time": eng.state.time - t0,
-                "step": eng.state.step,
-                "strain": strain,
-                "gap": gap,
-                "displacement": gap0 - gap,
-                "force_top": eng.plate_force_top,
-                "force_bottom": eng.plate_force_bottom,
-                "stress": eng.plate_force_top / area0,
-                "stress_bottom": eng.plate_force_bottom / area0,
-                "mean_turgor": float(p_cell.mean()),
-                "kinetic_energy": ke,
-                "plate_work": work,
-                "ke_ratio": ke / work if work > 0 else float("nan"),
-                "max_stretch": float(lam.max()),
-                "v_max": float(np.sqrt((eng.state.vel**2).sum(1).max())),
-            }
-            records.append(rec)
-            if on_record is not None:
-                on_record(rec)
-            while pending and strain >= pending[0]:
-                s = pending.pop(0)
-                if on_snapshot is not None:
-                    on_snapshot(s, eng)
-            if strain > 0.02 and eng.plate_force_bottom == 0.0 and not lost_bottom:
-                lost_bottom = True
-                notes.append(
-                    f"the tissue left the bottom plate at strain {strain:.3f}: nothing holds "
-                    "it there, so force_bottom = 0 from then on is not a material response"
-                )
-            if strain >= cfg.max_strain:
-                break
-        return PressResult(records, gap0, width0, notes)
+        gap_before = eng.state.plate_y[1] - eng.state.plate_y[0]
+        eng.run(self.steps)
+        gap = eng.state.plate_y[1] - eng.state.plate_y[0]
+        self.work += eng.plate_force_top * (gap_before - gap)
+        strain = (self.gap0 - gap) / self.gap0
+        lam, _ = bond_stretch_tension(eng.state.pos, t, eng.model.params)
+        ke = kinetic_energy(eng.state)
+        nc = eng.model.n_cells
+        cnt = np.bincount(t.particle_cell[fluid], minlength=nc)
+        p_cell = np.bincount(
+            t.particle_cell[fluid], weights=eng.work.press[fluid], minlength=nc
+        ) / np.maximum(cnt, 1)
+        rec = {
+            "time": eng.state.time - self.t0,
+            "step": eng.state.step,
+            "strain": strain,
+            "gap": gap,
+            "displacement": self.gap0 - gap,
+            "force_top": eng.plate_force_top,
+            "force_bottom": eng.plate_force_bottom,
+            "stress": eng.plate_force_top / self.area0,
+            "stress_bottom": eng.plate_force_bottom / self.area0,
+            "mean_turgor": float(p_cell.mean()),
+            "kinetic_energy": ke,
+            "plate_work": self.work,
+            "ke_ratio": ke / self.work if self.work > 0 else float("nan"),
+            "max_stretch": float(lam.max()),
+            "v_max": float(np.sqrt((eng.state.vel**2).sum(1).max())),
+        }
+        self.records.append(rec)
+        if strain >= self.cfg.max_strain:
+            self.done = True
+        return rec
+
+    def progress(self) -> tuple[float, float]:
+        return (self.records[-1]["strain"] if self.records else 0.0, self.cfg.max_strain)
+
+    def finish(self, eng: Engine) -> PressResult:
+        strain = np.array([r["strain"] for r in self.records])
+        self.notes = contact_notes(strain, np.array([r["force_bottom"] for r in self.records]))
+        return self.result()
+
+    def result(self) -> PressResult:
+        last = self.records[-1]
+        return PressResult(
+            self.records,
+            self.gap0,
+            self.width0,
+            time=last["time"],
+            steps=int(last["step"] - self.step0),
+            notes=self.notes,
+        )

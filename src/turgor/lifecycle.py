@@ -1,0 +1,310 @@
+"""The life of a run: its folder, its stages driven record by record, its writers, its
+checkpoints, and how it stops (completed, failed, or interrupted by a signal).
+
+* The folder: a new run needs an empty or new ``--out``; one that holds a run is
+  refused unless ``overwrite`` (which clears it) or ``resume`` (which continues it);
+  a folder of other files is never cleared.
+* Checkpoints: ``checkpoint.npz`` every ``checkpoint_interval`` seconds of wall time
+  (0: at every record) and at an interrupt, always at a record boundary, written
+  atomically. It holds the engine's checkpoint, the stage's and every writer's state,
+  and the summary so far, with the identity of the code and of the scenario that made
+  it; a resumed run from it ends with the same outputs as an uninterrupted one.
+* Signals: SIGINT and SIGTERM ask the run to stop at the next record; it writes a
+  checkpoint, sets the status to ``interrupted`` and returns. A second signal of the
+  same kind acts as it normally would.
+"""
+
+from __future__ import annotations
+
+import shutil
+import signal
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .config import ConfigError, Scenario, scenario_to_dict
+from .engine import Engine, SimulationUnstable
+from .output.files import load_tree, save_tree, write_json
+from .output.triggers import WallClock
+from .output.writers import RunLog, Writer
+from .protocols.base import Stage
+from .provenance import code_hash
+
+CHECKPOINT = "checkpoint.npz"
+RUN_MARKERS = ("summary.json", "scenario.toml", CHECKPOINT)
+# keys that do not change a run's results: a run may be resumed with other values
+NOT_RESULT_SHAPING = {"engine.threads", "output.checkpoint_interval"}
+SIGNAL_EXIT = {signal.SIGINT: 130, signal.SIGTERM: 143}
+
+
+def flat_scenario(sc: Scenario) -> dict[str, Any]:
+    """``section.key -> value`` of the resolved scenario (lists for tuples)."""
+    out: dict[str, Any] = {}
+    for k, v in scenario_to_dict(sc).items():
+        if isinstance(v, dict):
+            for kk, vv in v.items():
+                out[f"{k}.{kk}"] = list(vv) if isinstance(vv, tuple) else vv
+        else:
+            out[k] = v
+    return out
+
+
+def scenario_differences(a: dict[str, Any], b: dict[str, Any]) -> list[str]:
+    """Keys that shape results whose values differ between two flat scenarios."""
+    keys = (set(a) | set(b)) - NOT_RESULT_SHAPING
+    return sorted(k for k in keys if a.get(k) != b.get(k))
+
+
+def _read_status(folder: Path) -> str:
+    import json
+
+    try:
+        return str(json.loads((folder / "summary.json").read_text()).get("status", "unknown"))
+    except (OSError, ValueError):
+        return "partial"
+
+
+def prepare_folder(out: Path, resume: bool, overwrite: bool) -> str:
+    """Check ``out`` before anything is written: "new" (absent or empty), "resume" (it
+    holds a run and ``resume``), "overwrite" (it holds a run, to be cleared). Raises
+    ConfigError for a file, a folder of other files, or a run without either flag."""
+    if resume and overwrite:
+        raise ConfigError("--resume and --overwrite: choose one")
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"--out {str(out)!r}: is a file, not a folder")
+    if not out.is_dir() or not any(out.iterdir()):
+        return "new"
+    if not any((out / m).exists() for m in RUN_MARKERS):
+        raise ConfigError(
+            f"--out {str(out)!r}: the folder holds files that are not a turgor run; "
+            "choose a new or empty folder (it is never cleared)"
+        )
+    status = _read_status(out)
+    if resume:
+        if status == "failed":
+            raise ConfigError(
+                f"--out {str(out)!r} holds a failed run: resuming would repeat the failure; "
+                "use --overwrite to run it again"
+            )
+        return "resume"
+    if overwrite:
+        return "overwrite"
+    raise ConfigError(
+        f"--out {str(out)!r} holds a {status} run: use --resume to continue it or "
+        "--overwrite to replace it"
+    )
+
+
+def clear_folder(out: Path) -> None:
+    """Remove what a run folder holds (only called on a folder that holds a run)."""
+    for p in out.iterdir():
+        if p.is_dir() and not p.is_symlink():
+            shutil.rmtree(p)
+        else:
+            p.unlink()
+
+
+class StopSignals:
+    """While active, SIGINT and SIGTERM set :attr:`signum` instead of killing the
+    process (only in the main thread, where Python can install handlers)."""
+
+    def __init__(self) -> None:
+        self.signum: int | None = None
+        self._old: dict[int, Any] = {}
+
+    def _handle(self, signum, frame) -> None:
+        self.signum = signum
+        signal.signal(signum, self._old.get(signum, signal.SIG_DFL))  # a second one acts
+
+    def __enter__(self) -> StopSignals:
+        if threading.current_thread() is threading.main_thread():
+            for s in (signal.SIGINT, signal.SIGTERM):
+                self._old[s] = signal.getsignal(s)
+                signal.signal(s, self._handle)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for s, h in self._old.items():
+            signal.signal(s, h)
+        self._old.clear()
+
+    @property
+    def requested(self) -> bool:
+        return self.signum is not None
+
+
+@dataclass
+class Plan:
+    """The stages of a run, each with the writers attached to it, and the writers
+    attached to every stage (``writers``; they also see the end of the run)."""
+
+    stages: list[tuple[Stage, list[Writer]]]
+    writers: list[Writer] = field(default_factory=list)
+
+
+class Run:
+    """Drive a :class:`Plan` on an engine into a run folder (see module docstring)."""
+
+    def __init__(
+        self,
+        eng: Engine,
+        plan: Plan,
+        folder: Path,
+        summary: dict[str, Any],
+        identity: dict[str, Any],
+        log: RunLog,
+        checkpoint_interval: float,
+    ):
+        self.eng, self.plan, self.folder = eng, plan, folder
+        self.summary, self.identity, self.log = summary, identity, log
+        self.checkpoint_interval = checkpoint_interval
+        self.results: list[Any] = []
+        self.stage_index = 0
+        self.stage_begun = False
+
+    # -- checkpoints
+    def _writers(self) -> list[tuple[str, Writer]]:
+        named = [(f"run.{i}", w) for i, w in enumerate(self.plan.writers)]
+        for k, (_, ws) in enumerate(self.plan.stages):
+            named += [(f"stage{k}.{i}", w) for i, w in enumerate(ws)]
+        return named
+
+    def save_checkpoint(self) -> Path:
+        path = self.folder / CHECKPOINT
+        tree = {
+            "identity": self.identity,
+            "stage_index": self.stage_index,
+            "stage_begun": self.stage_begun,
+            "stages": [s.state_dict() for s, _ in self.plan.stages],
+            "writers": {name: w.state_dict() for name, w in self._writers()},
+            "engine": self.eng.checkpoint(),
+            "summary": self.summary,
+            "steps_run": self.eng.steps_run,
+        }
+        save_tree(path, tree)
+        return path
+
+    def restore(self, tree: dict[str, Any]) -> None:
+        check_identity(tree["identity"], self.identity, self.folder / CHECKPOINT)
+        self.eng.restore(tree["engine"])
+        self.stage_index = int(tree["stage_index"])
+        self.stage_begun = bool(tree["stage_begun"])
+        for (stage, _), d in zip(self.plan.stages, tree["stages"], strict=True):
+            stage.load_state_dict(d)
+        saved = tree["writers"]
+        for name, w in self._writers():
+            w.load_state_dict(saved[name])
+        self.summary.update(
+            {k: v for k, v in tree["summary"].items() if k not in ("status", "provenance")}
+        )
+        self.results = [s.result() for s, _ in self.plan.stages[: self.stage_index]]
+
+    # -- the drive
+    def execute(self, stop: StopSignals) -> str:
+        """Run to the end; returns the status: "completed" (or the last stage's own
+        status), "interrupted" or "failed" (``summary['diagnosis']`` says why)."""
+        eng = self.eng
+        due = WallClock(self.checkpoint_interval)
+        try:
+            for k in range(self.stage_index, len(self.plan.stages)):
+                stage, ws = self.plan.stages[k]
+                active = [*ws, *self.plan.writers]
+                self.stage_index = k
+                if not self.stage_begun:
+                    stage.begin(eng)
+                    self.stage_begun = True
+                for w in active:
+                    w.begin_stage(stage, eng)
+                while not stage.done:
+                    rec = stage.advance(eng)
+                    for w in active:
+                        w.record(stage, rec, eng)
+                    if stop.requested:
+                        return self._interrupt(stop.signum)
+                    if due():
+                        self.save_checkpoint()
+                result = stage.finish(eng)
+                self.results.append(result)
+                self.summary.update(result.summary())
+                for w in active:
+                    self.summary.update(w.end_stage(stage, result, eng) or {})
+                self.stage_index, self.stage_begun = k + 1, False
+                if k + 1 < len(self.plan.stages):
+                    self.save_checkpoint()
+            for w in self.plan.writers:
+                self.summary.update(w.end_run(eng) or {})
+            return "completed"
+        except SimulationUnstable as exc:
+            self.summary["diagnosis"] = str(exc)
+            self.log.log(f"failed: {exc}")
+            return "failed"
+        finally:
+            for _, w in self._writers():
+                w.close()
+
+    def _interrupt(self, signum: int) -> str:
+        path = self.save_checkpoint()
+        name = signal.Signals(signum).name
+        self.summary.update(
+            signal=name, checkpoint=str(path), interrupted_at_step=self.eng.state.step
+        )
+        self.log.log(
+            f"interrupted by {name} at step {self.eng.state.step}; checkpoint written to "
+            f"{path}; continue with the same command and --resume"
+        )
+        return "interrupted"
+
+
+def identity(sc: Scenario, turgid: Path | None) -> dict[str, Any]:
+    """What a checkpoint must match to be resumed: the code and the resolved scenario."""
+    return {"code_hash": code_hash(), "scenario": flat_scenario(sc), "turgid": str(turgid or "")}
+
+
+def check_identity(theirs: dict[str, Any], ours: dict[str, Any], where: Path) -> None:
+    if theirs.get("code_hash") != ours["code_hash"]:
+        raise ConfigError(
+            f"--resume: {where} was written by other code (code hash {theirs.get('code_hash')}, "
+            f"this code {ours['code_hash']}); it cannot be continued bitwise. Use --overwrite "
+            "to run again"
+        )
+    if theirs.get("turgid", "") != ours["turgid"]:
+        raise ConfigError(
+            f"--resume: {where} was started with --turgid {theirs.get('turgid') or '(none)'!r}, "
+            f"this run with {ours['turgid'] or '(none)'!r}: give the same --turgid"
+        )
+    differ = scenario_differences(theirs.get("scenario", {}), ours["scenario"])
+    if differ:
+        shown = "; ".join(
+            f"{k} = {theirs['scenario'].get(k)!r} there, {ours['scenario'].get(k)!r} here"
+            for k in differ[:6]
+        )
+        raise ConfigError(f"--resume: {where} belongs to another scenario: {shown}")
+
+
+def load_checkpoint(folder: Path) -> dict[str, Any] | None:
+    path = folder / CHECKPOINT
+    if not path.exists():
+        return None
+    try:
+        return load_tree(path)
+    except (OSError, ValueError, KeyError) as exc:
+        raise ConfigError(f"--resume: {path} cannot be read ({exc}); use --overwrite") from None
+
+
+def finish_summary(
+    folder: Path, summary: dict[str, Any], status: str, eng: Engine, t0: float
+) -> None:
+    """Write the final summary (status, steps, times, speed) atomically."""
+    summary.update(
+        status=status,
+        n_steps=eng.state.step,
+        steps_run=eng.steps_run,
+        simulated_time=eng.state.time,
+        wall_time_s=time.perf_counter() - t0,
+        stepping_wall_time_s=eng.wall_time,
+        particle_steps_per_s=eng.particle_steps_per_s,
+        neighbour_rebuilds=eng.rebuilds,
+    )
+    write_json(folder / "summary.json", summary)

@@ -1,0 +1,154 @@
+"""Writers that act at the end of a stage or of the run: figures, the turgid state, the
+per-cell table, the cavity's comparison. Each returns the summary entries it measured."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..config import Scenario
+from ..model import FLUID
+from ..observe import cell_table, laplace_error, leaked_fluid
+from ..turgid import save_turgid
+from .files import write_csv
+from .writers import Writer
+
+
+def turgid_figures(eng, turgid_lengths: np.ndarray) -> dict:
+    """Summary entries of a turgid state: mean EOS and wall-load pressure, mean stretch."""
+    cells = cell_table(eng.model, eng.state, eng.work, eng.nl)
+    return {
+        "turgid_mean_turgor": float(cells["pressure"].mean()),
+        "turgid_mean_wall_pressure": float(cells["wall_pressure"].mean()),
+        "turgid_mean_stretch": float(np.mean(turgid_lengths / eng.model.topology.bond_l0)),
+    }
+
+
+class InflationReport(Writer):
+    """End of inflation: ``inflation.png`` and ``turgid_state.npz`` (for reuse)."""
+
+    def __init__(self, folder: Path, sc: Scenario):
+        self.folder, self.sc = folder, sc
+
+    def end_stage(self, stage, result, eng):
+        from ..viz import plot_inflation
+
+        plot_inflation(result.records, self.sc.inflation.turgor, self.folder / "inflation.png")
+        save_turgid(self.folder / "turgid_state.npz", eng, result.turgid_lengths, self.sc)
+        return turgid_figures(eng, result.turgid_lengths)
+
+
+class PressReport(Writer):
+    """End of a press: ``force_strain.png`` and ``snapshot_final.png``."""
+
+    def __init__(self, folder: Path, title: str):
+        self.folder, self.title = folder, title
+
+    def end_stage(self, stage, result, eng):
+        from ..viz import plot_force_strain, plot_snapshot
+
+        recs = result.records
+        strain = np.array([r["strain"] for r in recs])
+        plot_force_strain(
+            {
+                "top plate": (strain, np.array([r["force_top"] for r in recs])),
+                "bottom plate (transmitted)": (
+                    strain,
+                    np.array([r["force_bottom"] for r in recs]),
+                ),
+            },
+            self.folder / "force_strain.png",
+            title=self.title,
+        )
+        plot_snapshot(
+            eng.model,
+            eng.state,
+            eng.work.press,
+            self.folder / "snapshot_final.png",
+            title=f"{self.title}: strain {strain[-1] * 100:.1f} %",
+            plate_y=tuple(eng.state.plate_y),
+            quiver=True,
+        )
+        return None
+
+
+class CellReport(Writer):
+    """End of a cell run: ``cells.csv`` and ``cell.png``, and the final per-cell figures
+    (turgor, stretch, Laplace's law for round cells, containment)."""
+
+    def __init__(self, folder: Path, sc: Scenario):
+        self.folder, self.sc = folder, sc
+
+    def end_run(self, eng):
+        from ..viz import plot_snapshot
+
+        cells = cell_table(eng.model, eng.state, eng.work, eng.nl)
+        write_csv(self.folder / "cells.csv", cells)
+        plot_snapshot(
+            eng.model,
+            eng.state,
+            eng.work.press,
+            self.folder / "cell.png",
+            title=f"{self.sc.name}: t = {eng.state.time * 1e6:.1f} us, "
+            f"mean turgor {cells['pressure'].mean() / 1e3:.1f} kPa",
+            plate_y=tuple(eng.state.plate_y) if eng.model.params.plates else None,
+        )
+        n_w = self.sc.cell.wall_particles
+        lam = cells["max_stretch"]
+        t = eng.model.topology
+        l_now = np.linalg.norm(eng.state.pos[t.bond_a] - eng.state.pos[t.bond_b], axis=1)
+        out = {
+            "final_mean_turgor": float(cells["pressure"].mean()),
+            "final_mean_wall_pressure": float(cells["wall_pressure"].mean()),
+            "final_mean_stretch": float(np.mean(l_now / t.bond_l0)),
+            "final_max_stretch": float(lam.max()),
+            "leaked_fluid_particles": int(len(leaked_fluid(eng.model, eng.state))),
+        }
+        if self.sc.protocol == "inflate":
+            out["laplace_relative_error"] = float(laplace_error(cells, n_w, "wall_pressure").mean())
+            out["laplace_relative_error_eos_pressure"] = float(
+                laplace_error(cells, n_w, "pressure").mean()
+            )
+        return out
+
+
+class CavityReport(Writer):
+    """End of the cavity: centreline profiles against the finite-difference solution."""
+
+    def __init__(self, folder: Path, sc: Scenario):
+        self.folder, self.sc = folder, sc
+
+    def end_stage(self, stage, res, eng):
+        from ..experiments.cavity_fd import solve_cavity
+        from ..viz import plot_cavity
+
+        c = self.sc.cavity
+        x_fd, u_fd, v_fd = solve_cavity(c.reynolds, n=65)
+        write_csv(self.folder / "centerline_u.csv", {"y": res.y, "u": res.u})
+        write_csv(self.folder / "centerline_v.csv", {"x": res.x, "v": res.v})
+        write_csv(self.folder / "centerline_fd.csv", {"s": x_fd, "u_of_y": u_fd, "v_of_x": v_fd})
+        # containment: fluid beyond the wall lines (bottom and side walls, lid row)
+        walls = eng.model.topology.particle_kind != FLUID
+        wp, fp = eng.state.pos[walls], eng.state.pos[~walls]
+        lid_y = wp[:, 1].max()
+        x_lo, x_hi = wp[wp[:, 1] < lid_y, 0].min(), wp[wp[:, 1] < lid_y, 0].max()
+        escaped = (fp[:, 0] < x_lo) | (fp[:, 0] > x_hi) | (fp[:, 1] < wp[:, 1].min())
+        escaped |= fp[:, 1] > lid_y
+        du = res.u - np.interp(res.y, x_fd, u_fd)
+        dv = res.v - np.interp(res.x, x_fd, v_fd)
+        plot_cavity(
+            res,
+            (x_fd, u_fd, v_fd),
+            self.folder / "cavity.png",
+            title=f"{self.sc.name}: Re = {c.reynolds:g}, {c.resolution}^2 particles",
+        )
+        return {
+            "rms_error_u": float(np.sqrt(np.nanmean(du**2))),
+            "rms_error_v": float(np.sqrt(np.nanmean(dv**2))),
+            "max_error_u": float(np.nanmax(np.abs(du))),
+            "max_error_v": float(np.nanmax(np.abs(dv))),
+            "u_min_sph": float(np.nanmin(res.u)),
+            "u_min_fd": float(u_fd.min()),
+            "leaked_fluid_particles": int(escaped.sum()),
+        }

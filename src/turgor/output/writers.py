@@ -1,0 +1,286 @@
+"""Writers: each output of a run is a small object attached to the run (to one stage or
+to all), told about every stage start, record and stage end, and acting when its
+trigger says so. A new output is a new writer, not a new branch in ``run.py``.
+
+Every writer can be checkpointed (:meth:`Writer.state_dict`), so a resumed run carries
+on each file where the checkpoint left it.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..engine import Engine
+from ..protocols.base import Record, Stage
+from .files import AppendingCSV
+from .triggers import AtStrains, Periodic, WallClock
+
+
+class Writer:
+    """Base: every hook does nothing. ``end_stage`` and ``end_run`` may return summary
+    entries (a dict merged into ``summary.json``)."""
+
+    def begin_stage(self, stage: Stage, eng: Engine) -> None:
+        pass
+
+    def record(self, stage: Stage, rec: Record, eng: Engine) -> None:
+        pass
+
+    def end_stage(self, stage: Stage, result: Any, eng: Engine) -> dict | None:
+        return None
+
+    def end_run(self, eng: Engine) -> dict | None:
+        return None
+
+    def close(self) -> None:
+        pass
+
+    def state_dict(self) -> dict:
+        return {}
+
+    def load_state_dict(self, d: dict) -> None:
+        pass
+
+
+class SeriesWriter(Writer):
+    """One CSV row per record (optionally mapped by ``columns``), flushed at once."""
+
+    def __init__(self, path: Path, columns=None):
+        self.csv = AppendingCSV(path)
+        self.columns = columns
+
+    def record(self, stage, rec, eng):
+        self.csv.append(self.columns(rec) if self.columns else rec)
+
+    def close(self):
+        self.csv.close()
+
+    def state_dict(self):
+        return self.csv.state_dict()
+
+    def load_state_dict(self, d):
+        self.csv.load_state_dict(d)
+
+
+class RunLog(Writer):
+    """Progress for people: on a terminal a status line rewritten in place (every 0.5 s);
+    a plain line every ``every`` seconds of wall time into ``run.log`` and, when stderr
+    is not a terminal, onto stderr too; events (stage start and end, checkpoints,
+    interrupts) always, on both."""
+
+    def __init__(
+        self,
+        path: Path | None,
+        label: str,
+        interactive: bool | None = None,
+        every: float = 5.0,
+        stream=None,
+    ):
+        self.path = path
+        self.label = label
+        self.stream = stream if stream is not None else sys.stderr
+        self.interactive = self.stream.isatty() if interactive is None else interactive
+        self.plain = WallClock(every)
+        self.live = WallClock(0.5)
+        self._fh = path.open("a") if path is not None else None
+        self._stage_t0 = time.perf_counter()
+        self._stage_step0: int | None = None
+        self._dirty = False
+
+    def log(self, message: str) -> None:
+        line = f"{time.strftime('%Y-%m-%d %H:%M:%S')} {self.label}: {message}"
+        if self._dirty:
+            self.stream.write("\n")
+            self._dirty = False
+        self.stream.write(line + "\n")
+        self.stream.flush()
+        if self._fh is not None:
+            self._fh.write(line + "\n")
+            self._fh.flush()
+
+    def begin_stage(self, stage, eng):
+        self._stage_t0 = time.perf_counter()
+        self._stage_step0 = None
+        self.log(
+            f"{stage.name}: started at step {eng.state.step} ({eng.model.n_particles} "
+            f"particles, {eng.threads} threads)"
+        )
+
+    def status_line(self, stage: Stage, rec: Record) -> str:
+        now = time.perf_counter()
+        if self._stage_step0 is None:
+            self._stage_step0 = rec["step"]
+        elapsed = max(now - self._stage_t0, 1e-9)
+        rate = (rec["step"] - self._stage_step0) / elapsed
+        parts = [f"t = {rec['time'] * 1e6:8.2f} us"]
+        if "strain" in rec:
+            parts.append(f"strain {rec['strain'] * 100:5.1f} %")
+        if "mean_turgor" in rec:
+            parts.append(f"turgor {rec['mean_turgor'] / 1e3:6.1f} kPa")
+        parts.append(f"{rate:,.0f} steps/s")
+        prog = stage.progress()
+        if prog is not None and prog[0] > 0:
+            done, target = prog
+            parts.append(f"ETA {elapsed * max(target - done, 0.0) / done:4.0f} s")
+        return f"{stage.name}: " + ", ".join(parts)
+
+    def record(self, stage, rec, eng):
+        if self.interactive and self.live():
+            self.stream.write(f"\r{self.label} {self.status_line(stage, rec)}   ")
+            self.stream.flush()
+            self._dirty = True
+        if self.plain():
+            line = f"{time.strftime('%Y-%m-%d %H:%M:%S')} {self.label}: " + self.status_line(
+                stage, rec
+            )
+            if self._fh is not None:
+                self._fh.write(line + "\n")
+                self._fh.flush()
+            if not self.interactive:
+                self.stream.write(line + "\n")
+                self.stream.flush()
+
+    def end_stage(self, stage, result, eng):
+        self.log(f"{stage.name}: finished at step {eng.state.step}, t = {eng.state.time:.4g} s")
+        return None
+
+    def close(self):
+        if self._dirty:
+            self.stream.write("\n")
+            self._dirty = False
+        if self._fh is not None:
+            self._fh.close()
+            self._fh = None
+
+
+class TextureWriter(SeriesWriter):
+    """Texture-analyser export of a press: displacement (mm) and top-plate force (N)."""
+
+    def __init__(self, path: Path):
+        super().__init__(
+            path, lambda r: {"displacement_mm": r["displacement"] * 1e3, "force_N": r["force_top"]}
+        )
+
+
+class SnapshotWriter(Writer):
+    """A particle snapshot (PNG, with plates and velocity arrows) at chosen strains."""
+
+    def __init__(self, folder: Path, strains, title: str):
+        self.folder = folder
+        self.trigger = AtStrains(strains)
+        self.title = title
+
+    def record(self, stage, rec, eng):
+        from ..viz import plot_snapshot
+
+        for s in self.trigger(rec):
+            plot_snapshot(
+                eng.model,
+                eng.state,
+                eng.work.press,
+                self.folder / f"snapshot_{s * 100:05.1f}.png",
+                title=f"{self.title}: strain {s * 100:.1f} %",
+                plate_y=tuple(eng.state.plate_y),
+                quiver=True,
+            )
+
+    def state_dict(self):
+        return self.trigger.state_dict()
+
+    def load_state_dict(self, d):
+        self.trigger.load_state_dict(d)
+
+
+class TrajectoryWriter(Writer):
+    """VTU frames that ParaView opens as one time series through ``trajectory.pvd``
+    (each frame's simulated time in s): particles (point data ``id``, ``kind`` 0 fluid /
+    1 wall / 2 plate, ``cell``, ``velocity`` m/s, ``pressure`` Pa), the intact wall
+    bonds as lines (ParaView draws the walls), and the two plates as lines while they
+    act. A frame at every ``period``-th record of every stage."""
+
+    def __init__(self, folder: Path, period: int = 1):
+        self.folder = folder
+        self.trigger = Periodic(period)
+        self.frames: list[list] = []  # [time, file name]
+        folder.mkdir(parents=True, exist_ok=True)
+
+    def record(self, stage, rec, eng):
+        if not self.trigger(rec):
+            return
+        from ..trajectory import write_frame, write_pvd
+
+        name = f"frame_{len(self.frames):05d}.vtu"
+        write_frame(self.folder / name, eng.model, eng.state, eng.work.press)
+        self.frames.append([float(eng.state.time), name])
+        write_pvd(self.folder.with_suffix(".pvd"), self.folder.name, self.frames)
+
+    def state_dict(self):
+        return {"frames": self.frames, "trigger": self.trigger.state_dict()}
+
+    def load_state_dict(self, d):
+        self.frames = [list(f) for f in d["frames"]]
+        self.trigger.load_state_dict(d["trigger"])
+        from ..trajectory import write_pvd
+
+        write_pvd(self.folder.with_suffix(".pvd"), self.folder.name, self.frames)
+
+
+class MovieWriter(Writer):
+    """An animated GIF of the run, rendered frame by frame in a separate process while
+    the run steps (viz.MovieRenderer), written at the end of the run. A frame at every
+    ``period``-th record; the frames are kept (float32) for checkpoints."""
+
+    def __init__(self, path: Path, eng: Engine, turgor: float, period: int = 1):
+        from ..movie import BackgroundMovie
+
+        self.path = path
+        self.trigger = Periodic(period)
+        self.movie = BackgroundMovie(eng.model, turgor)
+        self.frames: list[tuple[np.ndarray, np.ndarray, str, np.ndarray]] = []
+
+    def record(self, stage, rec, eng):
+        if not self.trigger(rec):
+            return
+        caption = f"{stage.name}: t = {rec['time'] * 1e6:.2f} us"
+        if "strain" in rec:
+            caption = f"{stage.name}: strain {rec['strain'] * 100:.1f} %"
+        frame = (
+            eng.state.pos.astype(np.float32),
+            eng.work.press.astype(np.float32),
+            caption,
+            eng.state.plate_y.copy() if eng.model.params.plates else np.full(2, np.nan),
+        )
+        self.frames.append(frame)
+        self.movie.add(*frame)
+
+    def end_run(self, eng):
+        self.movie.save(self.path)
+        return {"movie_frames": len(self.frames)}
+
+    def close(self):
+        self.movie.close()
+
+    def state_dict(self):
+        if not self.frames:
+            return {"n": 0, "trigger": self.trigger.state_dict()}
+        return {
+            "n": len(self.frames),
+            "pos": np.stack([f[0] for f in self.frames]),
+            "pressure": np.stack([f[1] for f in self.frames]),
+            "captions": [f[2] for f in self.frames],
+            "plates": np.stack([f[3] for f in self.frames]),
+            "trigger": self.trigger.state_dict(),
+        }
+
+    def load_state_dict(self, d):
+        self.trigger.load_state_dict(d["trigger"])
+        self.frames = []
+        for k in range(int(d["n"])):
+            frame = (d["pos"][k], d["pressure"][k], d["captions"][k], d["plates"][k])
+            self.frames.append(frame)
+            self.movie.add(*frame)

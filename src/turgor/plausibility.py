@@ -1,0 +1,99 @@
+"""Checks across keys, made before anything is allocated: the particle count and the
+memory it needs, plate and lid speeds against the sound speed, and the resolutions the
+model needs to hold its fluid. Each refusal is a :class:`ConfigError` naming the key,
+the value and the limit.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+from .config import ConfigError, Scenario
+from .physics.fluid import sound_speed
+
+MAX_PARTICLES = 20_000_000
+BYTES_PER_PARTICLE = (
+    2_000  # state, work buffers and a Verlet list of ~40 entries (measured ~1.2 kB)
+)
+MAX_MACH = 0.1  # weakly compressible SPH: density errors grow like Mach^2 (1 % at 0.1)
+MEMORY_SHARE = 0.5  # of the memory available now
+
+
+def available_memory() -> int:
+    """Bytes of memory available now (MemAvailable on Linux; physical memory elsewhere)."""
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        return 1 << 34
+
+
+def particle_estimate(sc: Scenario) -> tuple[int, str]:
+    """(particles, the key that sets them) of the scenario's system, before building."""
+    if sc.protocol == "cavity":
+        n = sc.cavity.resolution
+        lid = math.ceil(sc.cavity.duration + 1) * n
+        return n * n + 4 * n + lid, "cavity.resolution"
+    return sc.cell.wall_particles + sc.cell.fluid_particles, "cell.fluid_particles"
+
+
+def check_plausible(sc: Scenario) -> None:
+    """Raise ConfigError if the scenario cannot make sense or cannot fit this machine."""
+    n, key = particle_estimate(sc)
+    value = sc.cavity.resolution if sc.protocol == "cavity" else sc.cell.fluid_particles
+    if n > MAX_PARTICLES:
+        raise ConfigError(
+            f"{key} = {value}: {n:,} particles, more than the limit {MAX_PARTICLES:,}"
+        )
+    need, have = n * BYTES_PER_PARTICLE, available_memory()
+    if need > MEMORY_SHARE * have:
+        raise ConfigError(
+            f"{key} = {value}: {n:,} particles need about {need / 2**30:.1f} GiB, more than "
+            f"half of the {have / 2**30:.1f} GiB available"
+        )
+    c = sound_speed(sc.fluid.compression_modulus, sc.fluid.density)
+    speeds = [("cavity.lid_speed", sc.cavity.lid_speed)] if sc.protocol == "cavity" else []
+    if sc.protocol in ("compress", "impact"):
+        speeds.append(("plates.speed", sc.plates.speed))
+    for k, v in speeds:
+        if v > MAX_MACH * c:
+            raise ConfigError(
+                f"{k} = {v:g} m/s: must stay below {MAX_MACH:g} of the fluid's sound speed "
+                f"({MAX_MACH * c:.3g} m/s, from fluid.compression_modulus and fluid.density): "
+                "the weakly compressible fluid is wrong beyond it"
+            )
+    if sc.protocol == "cavity":
+        return
+    cell = sc.cell
+    perimeter = 4 * cell.size if cell.shape == "square" else math.pi * cell.size
+    spacing = perimeter / cell.wall_particles
+    r0 = sc.contact.r0_wall_fluid
+    if spacing >= 2 * r0:
+        raise ConfigError(
+            f"cell.wall_particles = {cell.wall_particles}: wall spacing {spacing:.3g} m is not "
+            f"below 2 x contact.r0_wall_fluid = {2 * r0:.3g} m, so fluid would pass between "
+            f"wall particles; use at least {math.ceil(perimeter / (2 * r0)) + 1} wall particles"
+        )
+    inner = (
+        (cell.size - 2 * r0) ** 2 if cell.shape == "square" else math.pi * (cell.size / 2 - r0) ** 2
+    )
+    if cell.size <= 2 * r0 or inner <= 0:
+        raise ConfigError(
+            f"cell.size = {cell.size:g} m: no room for fluid inside the wall's contact radius "
+            f"(contact.r0_wall_fluid = {r0:g} m)"
+        )
+    dx = math.sqrt(inner / cell.fluid_particles)
+    ratio = sc.fluid.smoothing_length / dx
+    if not 0.5 <= ratio <= 4.0:
+        raise ConfigError(
+            f"cell.fluid_particles = {cell.fluid_particles}: fluid spacing {dx:.3g} m gives "
+            f"fluid.smoothing_length / spacing = {ratio:.2g}, outside 0.5 to 4 (SPH needs "
+            "its neighbours within the kernel, and not thousands of them)"
+        )

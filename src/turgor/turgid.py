@@ -1,0 +1,95 @@
+"""Turgid states: the state at the end of inflation, saved so later runs start from it.
+
+A turgid file records the value of every scenario key that shapes the turgid state
+(:func:`shaping_keys`); a run may start from it only if its own values of those keys
+are the same, and a refusal names the keys that differ. Not shaping it: the plates,
+the outputs, the protocol, the dissipation (fluid viscosity, wall damping: they do not
+change the static equilibrium, so one inflation serves every viscosity, as in the
+paper), the thread count and the Verlet skin (the results are bitwise the same for any
+of them).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .config import ConfigError, Scenario, scenario_to_dict
+
+SHAPING_SECTIONS = ("cell", "wall", "fluid", "contact", "inflation", "engine")
+NOT_SHAPING = {
+    "fluid.viscosity",
+    "wall.damping",
+    "wall.damping_ratio",
+    "engine.threads",
+    "engine.skin",
+}
+FORMAT = 2
+
+
+def shaping_keys(sc: Scenario) -> dict[str, object]:
+    """``section.key -> value`` of every key that shapes the turgid state."""
+    d = scenario_to_dict(sc)
+    out: dict[str, object] = {"seed": sc.seed}
+    for sec in SHAPING_SECTIONS:
+        for k, v in d[sec].items():
+            if f"{sec}.{k}" not in NOT_SHAPING:
+                out[f"{sec}.{k}"] = list(v) if isinstance(v, tuple) else v
+    return out
+
+
+def save_turgid(path: Path, eng, turgid_lengths: np.ndarray, sc: Scenario) -> None:
+    s = eng.state
+    tmp = path.with_name(path.name + ".tmp.npz")
+    np.savez_compressed(
+        tmp,
+        format=FORMAT,
+        pos=s.pos,
+        vel=s.vel,
+        rho_star=s.rho_star,
+        mass=s.mass,
+        bond_alive=s.bond_alive,
+        turgid_lengths=turgid_lengths,
+        time=s.time,
+        step=s.step,
+        shaped_by=json.dumps(shaping_keys(sc), sort_keys=True),
+    )
+    tmp.replace(path)
+
+
+def load_turgid(path: Path, sc: Scenario, eng) -> np.ndarray:
+    """Put a saved turgid state into ``eng``; returns the turgid bond lengths (m).
+    ConfigError (naming the keys that differ) if the file was made from a scenario
+    with other values of the keys that shape the state, or cannot be read."""
+    where = f"--turgid {str(path)!r}"
+    try:
+        data = dict(np.load(path, allow_pickle=False))
+    except (OSError, ValueError) as exc:
+        raise ConfigError(f"{where}: cannot read ({exc})") from None
+    if "shaped_by" not in data:
+        raise ConfigError(
+            f"{where}: made by an older turgor that did not record its keys; inflate again"
+        )
+    theirs = json.loads(str(data["shaped_by"]))
+    ours = json.loads(json.dumps(shaping_keys(sc)))
+    differ = sorted(k for k in set(theirs) | set(ours) if theirs.get(k) != ours.get(k))
+    if differ:
+        shown = "; ".join(
+            f"{k} = {theirs.get(k)!r} there, {ours.get(k)!r} here" for k in differ[:6]
+        )
+        more = f" (and {len(differ) - 6} more)" if len(differ) > 6 else ""
+        raise ConfigError(
+            f"{where}: made from a scenario whose keys that shape the turgid state differ: "
+            f"{shown}{more}. Inflate again, or use the matching file"
+        )
+    s = eng.state
+    if data["pos"].shape != s.pos.shape:
+        raise ConfigError(f"{where}: holds {len(data['pos'])} particles, the model {len(s.pos)}")
+    s.pos[:], s.vel[:], s.rho_star[:] = data["pos"], data["vel"], data["rho_star"]
+    s.mass[:], s.bond_alive[:] = data["mass"], data["bond_alive"]
+    s.time, s.step = float(data["time"]), int(data["step"])
+    eng.model = eng.model.with_params(lp=sc.fluid.conductivity)
+    eng.rebuild()
+    return data["turgid_lengths"]
