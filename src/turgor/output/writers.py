@@ -201,7 +201,7 @@ class TrajectoryWriter(Writer):
     (each frame's simulated time in s): particles (point data ``id``, ``kind`` 0 fluid /
     1 wall / 2 plate, ``cell``, ``velocity`` m/s, ``pressure`` Pa), the intact wall
     bonds as lines (ParaView draws the walls), and the two plates as lines while they
-    act. A frame at every ``period``-th record of every stage."""
+    act. A frame at every ``period``-th record, and at the end of every stage."""
 
     def __init__(self, folder: Path, period: int = 1):
         self.folder = folder
@@ -210,8 +210,15 @@ class TrajectoryWriter(Writer):
         folder.mkdir(parents=True, exist_ok=True)
 
     def record(self, stage, rec, eng):
-        if not self.trigger(rec):
-            return
+        if self.trigger(rec):
+            self._write(eng)
+
+    def end_stage(self, stage, result, eng):
+        if not self.frames or self.frames[-1][0] != float(eng.state.time):
+            self._write(eng)  # every stage's last state is in the series
+        return None
+
+    def _write(self, eng):
         from ..trajectory import write_frame, write_pvd
 
         name = f"frame_{len(self.frames):05d}.vtu"

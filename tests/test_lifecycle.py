@@ -1,0 +1,398 @@
+"""The run lifecycle: interrupts, checkpoints and resume, the output folder, bad input
+that never reaches a traceback, provenance, and compiled code that is never stale."""
+
+import csv
+import json
+import os
+import random
+import shutil
+import signal
+import subprocess
+import sys
+import time
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from turgor.cli import main
+from turgor.config import load_scenario
+from turgor.run import run_scenario
+
+SMALL = [
+    "cell.shape=circle",
+    "cell.size=40e-6",
+    "cell.wall_particles=32",
+    "cell.fluid_particles=60",
+]
+PRESS = [*SMALL, "plates.max_strain=0.08", "plates.speed=0.5", "output.checkpoint_interval=0"]
+# summary entries that differ between an interrupted-and-resumed and a straight run
+SESSION_KEYS = {
+    "provenance",
+    "wall_time_s",
+    "stepping_wall_time_s",
+    "particle_steps_per_s",
+    "steps_run",
+    "resumed_from_step",
+}
+
+
+def _cli(*args: str) -> list[str]:
+    return [sys.executable, "-m", "turgor.cli", *args]
+
+
+def _sets(keys: list[str]) -> list[str]:
+    return [x for k in keys for x in ("--set", k)]
+
+
+def _rows(path: Path) -> int:
+    try:
+        return max(0, len(path.read_text().splitlines()) - 1)
+    except OSError:
+        return 0
+
+
+def _same_outputs(a: Path, b: Path) -> None:
+    for f in sorted(a.glob("*.csv")):
+        assert f.read_bytes() == (b / f.name).read_bytes(), f.name
+    ta, tb = np.load(a / "turgid_state.npz"), np.load(b / "turgid_state.npz")
+    for k in ta.files:
+        assert np.array_equal(ta[k], tb[k]), k
+    sa = json.loads((a / "summary.json").read_text())
+    sb = json.loads((b / "summary.json").read_text())
+    for k in set(sa) | set(sb):
+        if k not in SESSION_KEYS:
+            assert sa.get(k) == sb.get(k), k
+
+
+@pytest.fixture(scope="module")
+def straight_run(tmp_path_factory):
+    """The uninterrupted reference of the press scenario used below."""
+    out = tmp_path_factory.mktemp("straight") / "run"
+    summary = run_scenario(load_scenario("cell-compress", PRESS), out, progress=False)
+    assert summary["status"] == "completed"
+    return out
+
+
+def test_resume_after_kill_9_at_a_random_step_gives_the_same_outputs(tmp_path, straight_run):
+    """kill -9 at a random record (checkpoint at every record), then --resume: every
+    CSV is byte for byte the uninterrupted run's, the turgid state and the summary's
+    physics too."""
+    total = _rows(straight_run / "inflation.csv") + _rows(straight_run / "timeseries.csv")
+    k = random.Random(os.urandom(8)).randrange(3, total - 2)
+    out = tmp_path / "run"
+    proc = subprocess.Popen(
+        _cli("run", "cell-compress", "--out", str(out), *_sets(PRESS)),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    t_end = time.monotonic() + 120
+    while time.monotonic() < t_end and proc.poll() is None:
+        done = _rows(out / "inflation.csv") + _rows(out / "timeseries.csv")
+        if done >= k:
+            break
+        time.sleep(0.002)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert json.loads((out / "summary.json").read_text())["status"] == "running"
+    res = subprocess.run(
+        _cli("run", "cell-compress", "--out", str(out), "--resume", *_sets(PRESS)),
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert res.returncode == 0, res.stderr
+    _same_outputs(straight_run, out)
+    assert not (out / "checkpoint.npz").exists()
+
+
+@pytest.mark.parametrize("sig,code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_signal_stops_cleanly_and_the_run_resumes(tmp_path, straight_run, sig, code):
+    out = tmp_path / "run"
+    proc = subprocess.Popen(
+        _cli("run", "cell-compress", "--out", str(out), *_sets(PRESS)),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    t_end = time.monotonic() + 120
+    while time.monotonic() < t_end and _rows(out / "inflation.csv") < 5:
+        time.sleep(0.005)
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == code, err
+    assert "Traceback" not in err and "Segmentation" not in err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "interrupted" and summary["signal"] == sig.name
+    assert (out / "checkpoint.npz").exists() and "--resume" in err
+    assert "interrupted" in (out / "run.log").read_text()
+    assert main(["run", "cell-compress", "--out", str(out), "--resume", *_sets(PRESS)]) == 0
+    _same_outputs(straight_run, out)
+
+
+def test_out_folder_rules(tmp_path, straight_run, capsys):
+    args = ["run", "cell-compress", *_sets(PRESS)]
+    a_file = tmp_path / "file"
+    a_file.write_text("x")
+    assert main([*args, "--out", str(a_file)]) == 2
+    assert "is a file" in capsys.readouterr().err
+    # a folder that holds a run: refused without a flag, and nothing changes
+    done = tmp_path / "done"
+    shutil.copytree(straight_run, done)
+    before = (done / "summary.json").read_text()
+    assert main([*args, "--out", str(done)]) == 2
+    err = capsys.readouterr().err
+    assert "completed run" in err and "--resume" in err and "--overwrite" in err
+    assert (done / "summary.json").read_text() == before
+    # --resume of a completed run does nothing and succeeds; --overwrite runs afresh
+    assert main([*args, "--out", str(done), "--resume"]) == 0
+    (done / "stale.txt").write_text("from before")
+    assert main([*args, "--out", str(done), "--overwrite"]) == 0
+    assert not (done / "stale.txt").exists()
+    # a folder of other files is never cleared
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "notes.txt").write_text("mine")
+    assert main([*args, "--out", str(other), "--overwrite"]) == 2
+    assert "not a turgor run" in capsys.readouterr().err
+    assert (other / "notes.txt").read_text() == "mine"
+
+
+def test_a_checkpoint_of_another_scenario_or_other_code_is_refused(tmp_path, capsys):
+    from turgor.output.files import load_tree, save_tree
+
+    out = tmp_path / "run"
+    sc = load_scenario("cell-compress", PRESS)
+    run_dir = out
+    proc = subprocess.Popen(
+        _cli("run", "cell-compress", "--out", str(run_dir), *_sets(PRESS)),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    t_end = time.monotonic() + 120
+    while time.monotonic() < t_end and _rows(run_dir / "inflation.csv") < 5:
+        time.sleep(0.005)
+    proc.send_signal(signal.SIGINT)
+    proc.wait(timeout=120)
+    assert (run_dir / "checkpoint.npz").exists()
+    # another scenario: named key
+    assert main(["run", "cell-compress", "--out", str(out), "--resume", *_sets(PRESS),
+                 "--set", "wall.B=0.5"]) == 2  # fmt: skip
+    assert "wall.B" in capsys.readouterr().err
+    # other code: the checkpoint's code hash differs
+    tree = load_tree(run_dir / "checkpoint.npz")
+    tree["identity"]["code_hash"] = "0000000000000000"
+    save_tree(run_dir / "checkpoint.npz", tree)
+    assert main(["run", "cell-compress", "--out", str(out), "--resume", *_sets(PRESS)]) == 2
+    assert "other code" in capsys.readouterr().err
+    assert sc.name == "cell-compress"
+
+
+BAD_INPUT = [  # (overrides, key the message must name)
+    (["cell.fluid_particles=1e12"], "cell.fluid_particles"),
+    (['cell.size="100 furlongs"'], "cell.size"),
+    (["cell.wall_particles=5000000"], "cell.wall_particles"),
+    (['plates.speed="5 km/s"'], "plates.speed"),
+    (["cell.wall_particles=20"], "cell.wall_particles"),
+    (["cell.fluid_particles=20000"], "cell.fluid_particles"),
+]
+
+
+@pytest.mark.parametrize("sets,key", BAD_INPUT)
+def test_implausible_input_exits_2_naming_the_key(tmp_path, sets, key):
+    out = tmp_path / "run"
+    res = subprocess.run(
+        _cli("run", "cell-impact", "--out", str(out), *_sets(sets)),
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert res.returncode == 2, res.stderr
+    assert res.stderr.startswith("turgor: error: ") and key in res.stderr
+    assert "Traceback" not in res.stderr and not out.exists()
+
+
+def test_turgid_reuse_ignores_threads_and_names_the_keys_that_differ(
+    tmp_path, straight_run, capsys
+):
+    turgid = str(straight_run / "turgid_state.npz")
+    args = ["run", "cell-compress", *_sets(PRESS), "--turgid", turgid]
+    assert main([*args, "--out", str(tmp_path / "a"), "--set", "engine.threads=1"]) == 0
+    capsys.readouterr()
+    bad = [*args, "--out", str(tmp_path / "b"), "--set", "wall.B=0", "--set", "cell.depth=90e-6"]
+    assert main(bad) == 2
+    err = capsys.readouterr().err
+    assert "wall.B" in err and "cell.depth" in err and not (tmp_path / "b").exists()
+
+
+def test_every_csv_of_a_run_parses_with_a_standard_reader(straight_run):
+    for f in straight_run.glob("*.csv"):
+        rows = list(csv.reader(f.open(newline="")))
+        assert len(rows) >= 2, f.name
+        assert {len(r) for r in rows} == {len(rows[0])}, f.name
+
+
+def test_labels_with_commas_are_quoted(tmp_path):
+    from turgor.experiments.common import write_curves
+
+    curves = {"bi-phasic (A = 15, B = 0.9)": {"strain": np.array([0.1]), "f": np.array([2.0])}}
+    write_curves(tmp_path / "c.csv", curves, ["strain", "f"])
+    rows = list(csv.DictReader((tmp_path / "c.csv").open(newline="")))
+    assert rows == [{"curve": "bi-phasic (A = 15, B = 0.9)", "strain": "0.1", "f": "2"}]
+
+
+def test_contact_notes_say_when_contact_was_lost_and_regained():
+    from turgor.protocols.press import contact_gaps, contact_notes
+
+    strain = np.arange(0, 0.1, 0.01)
+    force = np.array([0, 1, 1, 0, 0, 1, 1, 1, 0, 0], dtype=float)
+    assert contact_gaps(strain, force, 0.0) == [
+        (0.03, 0.05),
+        (0.08, pytest.approx(np.nan, nan_ok=True)),
+    ]
+    notes = contact_notes(strain, force)
+    assert "0.0300" in notes[0] and "touched it again at strain 0.0500" in notes[0]
+    assert "did not come back" in notes[1]
+    assert contact_notes(strain, np.ones(10)) == []
+
+
+def test_trajectory_is_a_time_series_with_walls_and_plates(tmp_path):
+    out = tmp_path / "run"
+    sets = [*SMALL, "plates.max_strain=0.02", "plates.speed=1.0", "output.trajectory=true",
+            "output.trajectory_every=20"]  # fmt: skip
+    assert main(["run", "cell-compress", "--out", str(out), *_sets(sets)]) == 0
+    root = ET.parse(out / "trajectory.pvd").getroot()
+    sets_ = root.findall("./Collection/DataSet")
+    times = [float(d.get("timestep")) for d in sets_]
+    assert len(times) >= 3 and np.all(np.diff(times) > 0)
+    import meshio
+
+    last = meshio.read(out / sets_[-1].get("file"))
+    kinds = last.point_data["kind"]
+    lines = [c.data for c in last.cells if c.type == "line"]
+    assert (kinds == 2).sum() == 4  # plate end points: the press frames show the plates
+    assert sum(len(x) for x in lines) == 32 + 2  # 32 wall bonds + 2 plates
+    assert list(last.point_data["id"][:92]) == list(range(92))
+    first = meshio.read(out / sets_[0].get("file"))
+    assert (first.point_data["kind"] == 2).sum() == 0  # inflation: no plates yet
+
+
+def test_summary_records_provenance_and_version(straight_run, capsys):
+    s = json.loads((straight_run / "summary.json").read_text())
+    p = s["provenance"]
+    for k in ("turgor_version", "code_hash", "numpy", "numba", "threads", "threading_layer",
+              "cpu", "date"):  # fmt: skip
+        assert p[k], k
+    assert "git_commit" in p
+    with pytest.raises(SystemExit):
+        main(["--version"])
+    assert capsys.readouterr().out.startswith("turgor ")
+
+
+def test_thread_count_follows_system_size():
+    from turgor.engine.threads import MIN_PARTICLES_PER_THREAD, choose_threads, cores
+
+    assert choose_threads(92) == 1
+    assert choose_threads(MIN_PARTICLES_PER_THREAD - 1) == 1
+    assert choose_threads(10**7) == min(cores(), __import__("numba").config.NUMBA_NUM_THREADS)
+    assert choose_threads(92, requested=1) == 1
+
+
+def test_every_module_that_imports_numba_is_a_kernel_source():
+    from turgor.provenance import KERNEL_SOURCES, PACKAGE_DIR, _files
+
+    covered = set(_files(KERNEL_SOURCES))
+    for f in PACKAGE_DIR.rglob("*.py"):
+        text = f.read_text()
+        if ("from numba import njit" in text or "@njit" in text) and f not in covered:
+            pytest.fail(f"{f.relative_to(PACKAGE_DIR)} compiles kernels but is not hashed")
+
+
+def _copy_package(tmp_path: Path) -> Path:
+    import turgor
+
+    dst = tmp_path / "src" / "turgor"
+    shutil.copytree(Path(turgor.__file__).parent, dst, ignore=shutil.ignore_patterns("__pycache__"))
+    return dst
+
+
+def _in_copy(tmp_path: Path, code: str) -> str:
+    env = {**os.environ, "PYTHONPATH": str(tmp_path / "src"), "TURGOR_CACHE": str(tmp_path / "c")}
+    env.pop("NUMBA_CACHE_DIR", None)
+    res = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300
+    )
+    assert res.returncode == 0, res.stderr
+    return res.stdout.strip()
+
+
+def test_an_edited_kernel_source_is_compiled_afresh(tmp_path):
+    """The bug class that was seen: a jitted caller (observe.bond_stretch_tension) inlines
+    a callee from another file (physics/wall.py); an edit to the callee alone must not
+    reuse the caller's compiled code. Edits outside the kernels keep the cache."""
+    pkg = _copy_package(tmp_path)
+    code = (
+        "import numpy as np, turgor, numba\n"
+        "from turgor.build import build_single_cell\n"
+        "from turgor.config import scenario_from_dict\n"
+        "from turgor.observe import bond_stretch_tension\n"
+        "sc = scenario_from_dict({'cell': {'shape': 'circle', 'size': 40e-6, "
+        "'wall_particles': 32, 'fluid_particles': 60}})\n"
+        "m, s = build_single_cell(sc)\n"
+        "lam, ten = bond_stretch_tension(s.pos * 1.1, m.topology, m.params)\n"
+        "print(repr(float(ten.sum())), numba.config.CACHE_DIR)\n"
+    )
+    t1, dir1 = _in_copy(tmp_path, code).split()
+    t1b, dir1b = _in_copy(tmp_path, code).split()  # from the cache
+    assert (t1b, dir1b) == (t1, dir1)
+    (pkg / "run.py").write_text((pkg / "run.py").read_text() + "\n# an edit outside kernels\n")
+    assert _in_copy(tmp_path, code).split()[1] == dir1
+    wall = pkg / "physics" / "wall.py"
+    text = wall.read_text()
+    old = "return yield_shear_modulus(lam, g, a, b) * z0 * t0 *"
+    assert old in text
+    wall.write_text(text.replace(old, "return 2.0 * yield_shear_modulus(lam, g, a, b) * z0 * t0 *"))
+    t2, dir2 = _in_copy(tmp_path, code).split()
+    assert dir2 != dir1
+    assert float(t2) == pytest.approx(2 * float(t1), rel=1e-12)
+
+
+def test_an_edited_pass_changes_the_engine_cache_folder(tmp_path):
+    """engine/passes.py is inlined into engine/core.py's compiled loop: editing the pass
+    alone gives the engine a new cache folder (the slow test below runs the engine)."""
+    pkg = _copy_package(tmp_path)
+    code = "import numba, turgor; print(numba.config.CACHE_DIR)"
+    before = _in_copy(tmp_path, code)
+    passes = pkg / "engine" / "passes.py"
+    passes.write_text(
+        passes.read_text().replace("pos[i, 0] += dt * vx", "pos[i, 0] += dt * vx * 1.0")
+    )
+    assert _in_copy(tmp_path, code) != before
+
+
+@pytest.mark.slow
+def test_an_edited_pass_reaches_the_running_engine(tmp_path):
+    """Run the engine from a copy, edit the drift pass (x moves twice as far), run again
+    in a new process: the result must follow the edit."""
+    pkg = _copy_package(tmp_path)
+    code = (
+        "import numpy as np, turgor\n"
+        "from turgor.build import build_single_cell\n"
+        "from turgor.config import scenario_from_dict\n"
+        "from turgor.engine import Engine\n"
+        "sc = scenario_from_dict({'cell': {'shape': 'circle', 'size': 40e-6, "
+        "'wall_particles': 32, 'fluid_particles': 60}})\n"
+        "m, s = build_single_cell(sc)\n"
+        "s.vel[:, 0] = 1.0\n"
+        "x0 = s.pos[:, 0].mean()\n"
+        "e = Engine(m, s)\n"
+        "e.run(10)\n"
+        "print(repr(float((s.pos[:, 0].mean() - x0) / (10 * e.dt))))\n"
+    )
+    v1 = float(_in_copy(tmp_path, code))
+    assert v1 == pytest.approx(1.0, rel=1e-6)
+    passes = pkg / "engine" / "passes.py"
+    text = passes.read_text()
+    passes.write_text(text.replace("pos[i, 0] += dt * vx", "pos[i, 0] += 2.0 * dt * vx"))
+    assert float(_in_copy(tmp_path, code)) == pytest.approx(2.0, rel=1e-6)
