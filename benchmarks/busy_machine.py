@@ -4,7 +4,8 @@ count and competing load (busy-loop processes, one per core), each in a fresh pr
     python benchmarks/busy_machine.py [--cases cell,tissue] [--loads 0,2]
 
 Prints a Markdown table: case, N, layer, threads, load, seconds, slowdown against the
-same case's best idle time. The busy loops are started by this script, bounded in time,
+same case's best idle time. Layer "default" and threads 0 are what turgor chooses by
+itself (engine/threads.py). The busy loops are started by this script, bounded in time,
 and stopped before it exits.
 """
 
@@ -45,7 +46,10 @@ def _busy(until: float) -> None:
 
 
 def run_one(case: str, layer: str, threads: int, load: int, env_extra: dict) -> dict:
-    env = {**os.environ, "NUMBA_THREADING_LAYER": layer, **env_extra}
+    env = {**os.environ, **env_extra}
+    env.pop("NUMBA_THREADING_LAYER", None)
+    if layer != "default":  # default: the package's own choice (engine/threads.py)
+        env["NUMBA_THREADING_LAYER"] = layer
     procs = [mp.Process(target=_busy, args=(time.time() + 300,)) for _ in range(load)]
     for p in procs:
         p.start()
@@ -70,8 +74,8 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cases", default="cell,tissue")
     ap.add_argument("--loads", default="0,2")
-    ap.add_argument("--layers", default="omp,omp-passive,workqueue,tbb")
-    ap.add_argument("--threads", default="1,2")
+    ap.add_argument("--layers", default="default,omp,omp-passive,workqueue,tbb")
+    ap.add_argument("--threads", default="0,1,2", help="0: the package's choice by size")
     args = ap.parse_args()
     rows = []
     for case in args.cases.split(","):
@@ -83,7 +87,10 @@ def main() -> int:
                     r.update(case=case, config=layer, threads_asked=th, load=load)
                     rows.append(r)
                     print(json.dumps(r), file=sys.stderr, flush=True)
-    print("| case | N | layer | threads | competing busy loops | s | vs best idle |")
+    print(
+        "| case | N | layer asked (used) | threads asked = used | competing busy loops | s "
+        "| vs best idle |"
+    )
     print("|---|---|---|---|---|---|---|")
     for case in args.cases.split(","):
         idle = [
@@ -95,7 +102,8 @@ def main() -> int:
                 continue
             s = r.get("seconds", float("nan"))
             print(
-                f"| {case} | {r.get('n', '')} | {r['config']} | {r['threads_asked']} | "
+                f"| {case} | {r.get('n', '')} | {r['config']} ({r.get('layer', '?')}) | "
+                f"{r['threads_asked'] or 'auto'} = {r.get('threads', '?')} | "
                 f"{r['load']} | {s:.3f} | {s / best:.2f}x |"
             )
     return 0

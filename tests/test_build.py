@@ -15,7 +15,7 @@ def test_single_cell_layout(scenario, shape, size):
     wall, fluid = t.particle_kind == WALL, t.particle_kind == FLUID
     assert wall.sum() == 100
     assert abs(fluid.sum() - 500) <= 20
-    # wall holds 10 % of the mass (MODEL.md 1)
+    # wall holds 10 % of the mass (docs/model.md 1)
     assert state.mass[wall].sum() / state.mass.sum() == pytest.approx(0.1, rel=1e-12)
     # fluid holds the cell's volume at rho0
     area = polygon_area(state.pos[wall])
@@ -31,7 +31,7 @@ def test_single_cell_layout(scenario, shape, size):
 def test_square_wall_spacing_is_4um(scenario):
     model, _ = build_single_cell(scenario())
     assert np.allclose(model.topology.bond_l0, 4e-6)
-    assert model.wall_mass == pytest.approx(1.1e-12, rel=0.05)  # MODEL.md 1
+    assert model.wall_mass == pytest.approx(1.1e-12, rel=0.05)  # docs/model.md 1
 
 
 def test_grid_keeps_cells_apart(scenario):

@@ -33,7 +33,7 @@ def test_inflation_reaches_target_and_settles(inflated_circle):
     assert result.status == "converged"
     assert cells["pressure"][0] == pytest.approx(200e3, rel=0.02)
     assert eng.model.params.lp == sc.fluid.conductivity  # physical L_p restored
-    # prototype (MODEL.md 6): turgid stretch 1.068 for a circle
+    # prototype (docs/model.md 6): turgid stretch 1.068 for a circle
     stretch = result.turgid_lengths / eng.model.topology.bond_l0
     assert 1.05 < stretch.mean() < 1.10
 

@@ -45,7 +45,7 @@ def test_small_strain_stiffness_factor(beta, c):
 
 
 def test_table1_bond_stiffness_is_about_1e4():
-    # MODEL.md section 3: k_w = 4 G z0 t0 / l0 ~ 1.0e4 N/m with l0 = 4 um, beta = 0.5
+    # docs/model.md section 3: k_w = 4 G z0 t0 / l0 ~ 1.0e4 N/m with l0 = 4 um, beta = 0.5
     k = stiffness_factor(0.5) * G * Z0 * T0 / 4e-6
     assert k == pytest.approx(1.008e4, rel=1e-3)
 
@@ -72,7 +72,7 @@ def test_yield_modulus_limits():
 
 
 def test_biphasic_force_saturates_as_model_md_states():
-    # MODEL.md 3: 1.40 mN at 1.07, 1.86 at 1.2, 2.15 at 1.4 (Table 1, beta 0.5)
+    # docs/model.md 3: 1.40 mN at 1.07, 1.86 at 1.2, 2.15 at 1.4 (Table 1, beta 0.5)
     for lam, f in [(1.07, 1.40e-3), (1.2, 1.86e-3), (1.4, 2.15e-3)]:
         assert wall_tension(lam, G, Z0, T0, 0.5, 15, 0.9) == pytest.approx(f, rel=0.01)
 

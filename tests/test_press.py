@@ -1,4 +1,4 @@
-"""Plates and the press protocol (MODEL.md section 7)."""
+"""Plates and the press protocol (docs/model.md section 7)."""
 
 import numpy as np
 import pytest

@@ -1,8 +1,8 @@
 """Builders: turn a scenario into a static :class:`Model` and an initial :class:`State`.
 
 A cell is a closed ring of wall particles around a lattice of fluid particles that
-starts at least the wall-fluid contact radius ``r0`` inside the wall (MODEL.md 1, 4).
-Masses follow MODEL.md section 1: the fluid holds the cell's volume at ``rho0`` shared
+starts at least the wall-fluid contact radius ``r0`` inside the wall (docs/model.md 1, 4).
+Masses follow docs/model.md section 1: the fluid holds the cell's volume at ``rho0`` shared
 equally, the wall ``wall_mass_fraction`` of the cell's mass.
 """
 

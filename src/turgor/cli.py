@@ -106,6 +106,24 @@ def _cmd_figure(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from .experiments import validate
+
+    only = args.only.split(",") if args.only else None
+    unknown = sorted(set(only or []) - set(validate.SECTIONS))
+    if unknown:
+        print(
+            f"turgor: error: --only {unknown[0]!r}: not one of " + ", ".join(validate.SECTIONS),
+            file=sys.stderr,
+        )
+        return 2
+    times = validate.run(Path(args.out), only, Path(args.docs) if args.docs else None)
+    for name, sec in times.items():
+        print(f"{name}: {sec:.0f} s")
+    print(f"tables: {Path(args.out) / 'validation_tables.md'}")
+    return 0
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
     from .bench import main as bench_main
 
@@ -140,6 +158,11 @@ def main(argv: list[str] | None = None) -> int:
     f.add_argument("name")
     f.add_argument("--out", default=None, help="folder to write (default runs/NAME)")
     f.set_defaults(func=_cmd_figure)
+    v = sub.add_parser("validate", help="run what docs/validation.md reports; write its tables")
+    v.add_argument("--out", default="runs/validate", help="folder to write")
+    v.add_argument("--only", help="comma-separated sections (default: all)")
+    v.add_argument("--docs", help="also replace the generated tables in this Markdown file")
+    v.set_defaults(func=_cmd_validate)
     b = sub.add_parser("bench", help="particle-steps per second of the engine")
     b.add_argument("--case", choices=["fluid", "cells", "all"], default="all")
     b.add_argument("--steps", type=int, default=200, help="timed steps per repeat")

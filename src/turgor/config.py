@@ -1,7 +1,7 @@
 """Scenario configuration: a typed schema of every key, validated once at the boundary.
 
 A scenario is a TOML file (or a dict) of sections; every key has a type, a unit, a
-default (the paper's Table 1 through MODEL.md) and an allowed range. Numbers are SI;
+default (the paper's Table 1 through docs/model.md) and an allowed range. Numbers are SI;
 a string with a unit (``"5 m/s"``, ``"100 um"``, ``"1 mPa s"``) is converted with pint.
 ``load_scenario`` rejects unknown keys, wrong types, NaN and out-of-range values with a
 :class:`ConfigError` that names the key, the value and what is allowed.
@@ -174,7 +174,9 @@ class OutputConfig:
 class EngineConfig:
     skin: float = spec(1e-6, "m", "Verlet-list skin", gt=0)
     dt_safety: float = spec(1.0, "", "multiplies every time-step limit", gt=0, le=1)
-    depth_closure: bool = spec(True, "", "cell depth follows the wall stretch (MODEL.md 3)")
+    depth_closure: bool = spec(
+        True, "", "cell depth follows the wall stretch (docs/model.md section 3)"
+    )
     threads: int = spec(
         0, "", "compute threads; 0 = one per 300 particles, at most one per core", ge=0
     )

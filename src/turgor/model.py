@@ -103,7 +103,7 @@ class Model:
 
     def time_step(self, v_max: float = 0.0, safety: float = 1.0) -> float:
         """Stable explicit time step in s: the least of the acoustic, viscous and spring
-        limits of MODEL.md section 8 (each scaled by ``safety``)."""
+        limits of docs/model.md section 8 (each scaled by ``safety``)."""
         return min(self.time_step_limits(v_max).values()) * safety
 
     def time_step_limits(self, v_max: float = 0.0) -> dict[str, float]:

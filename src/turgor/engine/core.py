@@ -1,6 +1,6 @@
 """The integrator loop and the :class:`Engine` that owns the work buffers.
 
-One step (MODEL.md section 8, kick-drift leapfrog; the density is advanced with the new
+One step (docs/model.md section 8, kick-drift leapfrog; the density is advanced with the new
 half-step velocity, like the position):
 
     geometry(x_n) -> EOS(rho*_n, h_n) -> F_n, v_{n+1/2} = v_{n-1/2} + dt F_n / m

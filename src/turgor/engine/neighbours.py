@@ -9,7 +9,7 @@ listed only if it can interact:
 * fluid-fluid of the same cell within ``cut_ff + skin`` (``cut_ff = 2 s``);
 * any pair with a wall particle within ``cut_w + skin`` (``cut_w`` = largest LJ cutoff).
 
-Fluid of different cells never interacts (MODEL.md section 1), so it is never listed.
+Fluid of different cells never interacts (docs/model.md section 1), so it is never listed.
 """
 
 from __future__ import annotations

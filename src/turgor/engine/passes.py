@@ -5,7 +5,7 @@
 3. ``force_kick``     (loop over particles, one neighbour pass):
    fluid i: pressure + viscosity (eq 3, same-cell fluid) + wall-fluid LJ (eq 9);
    wall i: wall-fluid and wall-wall LJ (eq 9) + ring bonds (eq 15) + bond damping
-   + plate contacts (MODEL.md 7), whose reactions are summed per plate;
+   + plate contacts (docs/model.md 7), whose reactions are summed per plate;
    then the kick ``v_{n+1/2} = v_{n-1/2} + dt F / m`` into a second velocity buffer.
 4. ``continuity``     (loop over fluid, second neighbour pass, with ``v_{n+1/2}``):
    d rho*/dt (eq 6 + mass term) and dm/dt (eq 7). It reuses the kernel gradients that

@@ -1,6 +1,6 @@
 """Excluded volume between non-bonded particles: the LJ(8,4) force of paper eq (9).
 
-MODEL.md section 4: ``f_k = f0 ((r0/r)^8 - (r0/r)^4) / r^2``, the force on ``i`` being
+docs/model.md section 4: ``f_k = f0 ((r0/r)^8 - (r0/r)^4) / r^2``, the force on ``i`` being
 ``f_k (x_i - x_k)``; cut off at ``d_c`` (``d_c = r0``: repulsion only).
 """
 
@@ -42,6 +42,6 @@ def lj_stiffness(f0: float, r0: float) -> float:
 
 @njit(inline="always", cache=True)
 def plate_force(overlap: float, k_plate: float) -> float:
-    """Plate contact (MODEL.md section 7), N: ``k_plate * overlap`` along the plate normal
+    """Plate contact (docs/model.md section 7), N: ``k_plate * overlap`` along the plate normal
     for a wall particle ``overlap`` (m) past the plate, 0 when not touching."""
     return k_plate * overlap if overlap > 0.0 else 0.0

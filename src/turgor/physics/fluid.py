@@ -1,4 +1,4 @@
-"""Weakly compressible SPH cell fluid: paper eqs (3)-(7), MODEL.md section 2.
+"""Weakly compressible SPH cell fluid: paper eqs (3)-(7), docs/model.md section 2.
 
 Conventions: masses are 3D masses (kg) of a column of depth ``h`` (m); ``rho_star`` is
 the areal density (kg/m^2) and ``rho = rho_star / h`` the 3D density (kg/m^3).

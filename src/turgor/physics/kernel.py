@@ -1,4 +1,4 @@
-"""Cubic spline smoothing kernel, paper eq (2) as corrected in MODEL.md section 2.
+"""Cubic spline smoothing kernel, paper eq (2) as corrected in docs/model.md section 2.
 
 ``W(r, s) = 15 / (7 pi s^2) * w(q)`` with ``q = r / s`` and
 

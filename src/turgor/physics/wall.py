@@ -1,6 +1,6 @@
 """Cell wall: neo-Hookean bonded DEM with bi-phasic yield, paper eqs (12)-(15).
 
-MODEL.md section 3. A bond of rest length ``l0`` at length ``l`` has stretch
+docs/model.md section 3. A bond of rest length ``l0`` at length ``l`` has stretch
 ``lambda = l / l0`` and carries the tension of eq (15) along its axis.
 """
 
@@ -64,7 +64,7 @@ def bond_stiffness(g: float, z0: float, t0: float, l0: float, beta: float) -> fl
 
 @njit(inline="always", cache=True)
 def cell_depth(z0: float, lam_c: float, beta: float) -> float:
-    """Cell depth ``h_c = z0 alpha(lambda_c) lambda_c`` in m (MODEL.md section 3).
+    """Cell depth ``h_c = z0 alpha(lambda_c) lambda_c`` in m (docs/model.md section 3).
 
     ``lambda_c`` is the cell's perimeter over its initial perimeter; ``alpha =
     lambda_z / lambda_theta`` so ``lambda_z = alpha lambda_c``.

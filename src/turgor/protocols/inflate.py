@@ -1,10 +1,10 @@
-"""Inflation to turgor by osmosis (paper 2.6, MODEL.md section 6).
+"""Inflation to turgor by osmosis (paper 2.6, docs/model.md section 6).
 
 Start flaccid (``P0`` as configured, normally 0), set the osmotic potential to
 ``Pi = -turgor`` and an artificially high ``L_p``, and run until, for every cell, the
 moving mean of its pressure over ``window`` is within ``tolerance`` of the target and
 its area changed by less than ``settle_tolerance`` between the last two windows (a
-relative criterion: the fluid never comes to rest, MODEL.md section 6). Then restore
+relative criterion: the fluid never comes to rest, docs/model.md section 6). Then restore
 the physical ``L_p`` and record each wall bond's turgid length.
 """
 

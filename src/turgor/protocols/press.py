@@ -1,4 +1,4 @@
-"""Pressing between two plates (paper 3.1-3.2, MODEL.md section 7).
+"""Pressing between two plates (paper 3.1-3.2, docs/model.md section 7).
 
 The bottom plate is fixed at the lowest wall particle, the top plate starts at the
 highest one and moves down at ``speed`` until the strain ``(X - gap)/X`` reaches

@@ -1,0 +1,193 @@
+"""``turgor validate``: run what docs/validation.md reports and write its tables.
+
+Each section runs its simulations into ``OUT/<section>/`` and returns a Markdown table
+(with the measured numbers, rounded as the docs show them) and its raw results. The
+tables go to ``OUT/validation_tables.md`` and ``OUT/results.json``; with ``docs=PATH``
+the blocks between ``<!-- validate:NAME -->`` and ``<!-- /validate:NAME -->`` in that
+file are replaced by the new tables, so the docs are made from this command's output. A
+slow test runs it and fails when the docs drift from what the code gives.
+"""
+
+from __future__ import annotations
+
+import re
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+from ..output.files import write_json
+
+Section = Callable[[Path], tuple[str, dict]]
+
+
+def _pct(x: float) -> str:
+    return f"{x * 100:+.2f} %"
+
+
+def inflation(out: Path) -> tuple[str, dict]:
+    from ..config import load_scenario
+    from ..run import run_scenario
+
+    res = {}
+    for label, name in (
+        ("circle, D = 112.8 um", "circle-inflate"),
+        ("square, a = 100 um", "cell-inflate"),
+    ):
+        s = run_scenario(load_scenario(name), out / name, progress=False, overwrite=True)
+        res[label] = {
+            k: s[k]
+            for k in (
+                "status",
+                "n_wall",
+                "n_fluid",
+                "inflation_steps",
+                "inflation_time",
+                "final_mean_turgor",
+                "final_mean_wall_pressure",
+                "turgid_mean_stretch",
+                "laplace_relative_error",
+                "laplace_relative_error_eos_pressure",
+                "leaked_fluid_particles",
+            )
+        }
+    cols = list(res)
+    rows = [
+        ("particles", lambda r: f"{r['n_wall']} wall + {r['n_fluid']} fluid"),
+        (
+            "converged after",
+            lambda r: f"{r['inflation_steps']:,} steps, {r['inflation_time'] * 1e6:.1f} us",
+        ),
+        ("mean particle (EOS) pressure", lambda r: f"{r['final_mean_turgor'] / 1e3:.1f} kPa"),
+        ("wall load pressure", lambda r: f"{r['final_mean_wall_pressure'] / 1e3:.1f} kPa"),
+        ("mean turgid stretch", lambda r: f"{r['turgid_mean_stretch']:.4f}"),
+        (
+            "Laplace `T = P R h`, P = wall load",
+            lambda r: f"**{_pct(r['laplace_relative_error'])}**",
+        ),
+        (
+            "Laplace, P = particle pressure",
+            lambda r: _pct(r["laplace_relative_error_eos_pressure"]),
+        ),
+        ("fluid particles leaked", lambda r: str(r["leaked_fluid_particles"])),
+    ]
+    md = ["| | " + " | ".join(cols) + " |", "|---|" + "---|" * len(cols)]
+    md += [f"| {name} | " + " | ".join(f(res[c]) for c in cols) + " |" for name, f in rows]
+    return "\n".join(md), res
+
+
+def single_cell_figures(out: Path) -> tuple[str, dict]:
+    from . import single_cell, wall_stretch
+
+    f2a = wall_stretch.run(out / "fig2a")
+    f2b = single_cell.fig2b(out / "fig2b")
+    f7 = single_cell.fig7(out / "fig7")
+    uni, bi = f2b["uni-phasic (B = 0)"], f2b["bi-phasic (A = 15, B = 0.9)"]
+    strains = (10, 20, 30, 40, 45)
+    md = [
+        "| figure | measured |",
+        "|---|---|",
+        "| Fig 2a: strip vs eq (15), max relative error | "
+        + f"{max(v['max_rel_error_vs_eq15'] for v in f2a.values()):.1e} |",
+        "| Fig 2a: tension at stretch 1.5, (A, B) = "
+        + ", ".join(k.replace("A=", "(").replace(",B=", ", ") + ")" for k in f2a)
+        + " | "
+        + " / ".join(f"{v['force_at_1.5_N'] * 1e3:.2f}" for v in f2a.values())
+        + " mN |",
+        "| Fig 2b: force at "
+        + "/".join(map(str, strains))
+        + " % strain, uni-phasic | "
+        + " / ".join(f"{uni[f'force_at_{p}pct_mN']:.3g}" for p in strains)
+        + " mN |",
+        "| Fig 2b: the same, bi-phasic | "
+        + " / ".join(f"{bi[f'force_at_{p}pct_mN']:.3g}" for p in strains)
+        + " mN |",
+        f"| Fig 2b: max wall stretch at 45 %, uni / bi | {uni['max_stretch']:.3f} / "
+        f"{bi['max_stretch']:.3f} |",
+        f"| Fig 7 (7 %): mean fluid v_y, mu0 / 100 mu0 | {f7['mu0']['v_mean_y']:.2f} / "
+        f"{f7['100mu0']['v_mean_y']:.2f} m/s |",
+        f"| Fig 7: spread about the mean | {f7['mu0']['v_rms_relative']:.2f} / "
+        f"{f7['100mu0']['v_rms_relative']:.2f} m/s |",
+        f"| Fig 7: peak fluid speed | {f7['mu0']['v_max']:.2f} / {f7['100mu0']['v_max']:.2f} m/s |",
+    ]
+    return "\n".join(md), {"fig2a": f2a, "fig2b": f2b, "fig7": f7}
+
+
+def rate_check(out: Path) -> tuple[str, dict]:
+    from . import single_cell
+
+    r = single_cell.rate_check(out / "rate-check")
+    md = ["| strain | 0.2 vs 0.05 m/s (mu0) |", "|---|---|"]
+    md += [
+        f"| {e * 100:.1f} % | {_pct(d)} |"
+        for e, d in zip(r["strain"], r["relative_difference"], strict=True)
+        if abs(e * 100 - round(e * 100)) < 1e-6 and round(e * 100) % 5 == 0
+    ]
+    md.append(f"| max from 10 % on | {r['max_abs_relative_difference_from_10pct'] * 100:.2f} % |")
+    return "\n".join(md), r
+
+
+def cavity(out: Path) -> tuple[str, dict]:
+    from ..config import load_scenario
+    from ..run import run_scenario
+
+    res = {}
+    for name in ("cavity-re1", "cavity-re100"):
+        res[name] = run_scenario(load_scenario(name), out / name, progress=False, overwrite=True)
+    a, b = res["cavity-re1"], res["cavity-re100"]
+    md = [
+        "| | Re = 1 (4 L/U, averaged over the last 2) | Re = 100 (20 L/U, last 5) |",
+        "|---|---|---|",
+        f"| u_min on the vertical centreline | {a['u_min_sph']:.3f} (FD {a['u_min_fd']:.3f}) "
+        f"| {b['u_min_sph']:.3f} (FD {b['u_min_fd']:.3f}) |",
+        f"| RMS error u / v (lid-speed units) | {a['rms_error_u']:.3f} / {a['rms_error_v']:.3f} "
+        f"| {b['rms_error_u']:.3f} / {b['rms_error_v']:.3f} |",
+        "| fluid particles leaked | "
+        f"{a['leaked_fluid_particles']} | {b['leaked_fluid_particles']} |",
+    ]
+    keep = ("u_min_sph", "u_min_fd", "rms_error_u", "rms_error_v", "leaked_fluid_particles")
+    return "\n".join(md), {k: {kk: v[kk] for kk in keep} for k, v in res.items()}
+
+
+SECTIONS: dict[str, Section] = {
+    "inflation": inflation,
+    "single-cell-figures": single_cell_figures,
+    "rate-check": rate_check,
+    "cavity": cavity,
+}
+
+
+def replace_blocks(text: str, tables: dict[str, str]) -> str:
+    """``text`` with each ``<!-- validate:NAME -->`` block replaced by ``tables[NAME]``."""
+    for name, table in tables.items():
+        n = re.escape(name)
+        pat = re.compile(rf"(<!-- validate:{n} -->\n)(?:.*?\n)?(<!-- /validate:{n} -->)", re.S)
+        if not pat.search(text):
+            raise ValueError(f"no <!-- validate:{name} --> block in the docs")
+        text = pat.sub(lambda m, t=table: m.group(1) + t + "\n" + m.group(2), text)
+    return text
+
+
+def blocks(text: str) -> dict[str, str]:
+    """The tables now in a docs file, by block name."""
+    found = re.findall(r"<!-- validate:([\w-]+) -->\n(?:(.*?)\n)?<!-- /validate:\1 -->", text, re.S)
+    return dict(found)
+
+
+def run(out: Path, only: list[str] | None = None, docs: Path | None = None) -> dict:
+    """Run the sections (all, or ``only``), write the tables; update ``docs`` if given."""
+    out.mkdir(parents=True, exist_ok=True)
+    tables, results = {}, {}
+    for name in only or list(SECTIONS):
+        t0 = time.perf_counter()
+        tables[name], results[name] = SECTIONS[name](out / name)
+        results[name + "_wall_time_s"] = time.perf_counter() - t0
+    text = "\n\n".join(
+        f"<!-- validate:{k} -->\n{v}\n<!-- /validate:{k} -->" for k, v in tables.items()
+    )
+    (out / "validation_tables.md").write_text(
+        f"Generated by `turgor validate` on {time.strftime('%Y-%m-%d')}.\n\n" + text + "\n"
+    )
+    write_json(out / "results.json", results)
+    if docs is not None:
+        docs.write_text(replace_blocks(docs.read_text(), tables))
+    return {k: results[k + "_wall_time_s"] for k in tables}
