@@ -396,3 +396,15 @@ def test_an_edited_pass_reaches_the_running_engine(tmp_path):
     text = passes.read_text()
     passes.write_text(text.replace("pos[i, 0] += dt * vx", "pos[i, 0] += 2.0 * dt * vx"))
     assert float(_in_copy(tmp_path, code)) == pytest.approx(2.0, rel=1e-6)
+
+
+def test_movie_is_drawn_beside_the_run(tmp_path):
+    from PIL import Image
+
+    out = tmp_path / "run"
+    sets = [*SMALL, "plates.max_strain=0.02", "plates.speed=1.0", "output.movie=true",
+            "output.movie_every=10"]  # fmt: skip
+    assert main(["run", "cell-compress", "--out", str(out), *_sets(sets)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    with Image.open(out / "movie.gif") as im:
+        assert im.n_frames == summary["movie_frames"] >= 5

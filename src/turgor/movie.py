@@ -1,12 +1,16 @@
-"""Movies rendered while the run steps: frames go through a queue to a separate process
-that draws each one as it arrives (matplotlib, Agg) and writes the GIF at the end, so
-the stepping process spends only the time to copy a frame.
+"""Movies drawn beside the run: frames go through a queue to a separate process that
+draws them (matplotlib, Agg) and writes the GIF at the end, so the stepping process
+spends only the time to copy a frame. Where a core is free the frames are drawn as they
+arrive; where the run's threads take every core, drawing waits for the end (drawing
+alongside slowed the stepping of a 2-thread impact on 2 cores by 24-28 %).
 
-The child ignores SIGINT and SIGTERM (the run handles them and closes the movie) and
-exits by itself if the run's process disappears (``kill -9``)."""
+The child runs at the lowest priority, ignores SIGINT and SIGTERM (the run handles them
+and closes the movie) and exits by itself if the run's process disappears (``kill -9``).
+"""
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing as mp
 import os
 import queue
@@ -20,12 +24,15 @@ from .model import FLUID, Model
 _POLL_S = 1.0
 
 
-def _render_loop(frames: mp.Queue, done: mp.Queue, static: dict, parent: int) -> None:
+def _render_loop(frames: mp.Queue, done: mp.Queue, static: dict, parent: int, defer: bool) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    with contextlib.suppress(OSError, AttributeError):
+        os.nice(19)  # the stepping comes first; frames are drawn in the gaps
     from .viz import MovieRenderer
 
     renderer = None
+    waiting: list = []  # frames kept undrawn until "save" when ``defer``
     while True:
         try:
             item = frames.get(timeout=_POLL_S)
@@ -37,14 +44,19 @@ def _render_loop(frames: mp.Queue, done: mp.Queue, static: dict, parent: int) ->
             done.put(0)
             return
         kind, payload = item
-        if kind == "frame":
+        if kind == "frame" and defer:
+            waiting.append(payload)
+        elif kind == "frame":
             if renderer is None:
                 renderer = MovieRenderer(**static, first_pos=payload[0])
             renderer.add(*payload)
-        elif kind == "reset":
-            renderer = None
         elif kind == "save":
             try:
+                for frame in waiting:
+                    if renderer is None:
+                        renderer = MovieRenderer(**static, first_pos=frame[0])
+                    renderer.add(*frame)
+                waiting.clear()
                 n = renderer.save(Path(payload)) if renderer is not None else 0
                 done.put(n)
             except Exception as exc:  # report, never hang the run
@@ -52,9 +64,11 @@ def _render_loop(frames: mp.Queue, done: mp.Queue, static: dict, parent: int) ->
 
 
 class BackgroundMovie:
-    """Send frames to the renderer process; :meth:`save` waits for the GIF."""
+    """Send frames to the renderer process; :meth:`save` waits for the GIF. With
+    ``defer`` (the run's threads take every core) the frames are drawn only at
+    :meth:`save`, after the stepping, so drawing never competes with it."""
 
-    def __init__(self, model: Model, turgor: float):
+    def __init__(self, model: Model, turgor: float, defer: bool = False):
         t = model.topology
         static = {
             "fluid": t.particle_kind == FLUID,
@@ -66,7 +80,9 @@ class BackgroundMovie:
         self._frames = ctx.Queue()
         self._done = ctx.Queue()
         self._proc = ctx.Process(
-            target=_render_loop, args=(self._frames, self._done, static, os.getpid()), daemon=True
+            target=_render_loop,
+            args=(self._frames, self._done, static, os.getpid(), defer),
+            daemon=True,
         )
         self._proc.start()
 

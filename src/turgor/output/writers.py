@@ -247,7 +247,9 @@ class MovieWriter(Writer):
 
         self.path = path
         self.trigger = Periodic(period)
-        self.movie = BackgroundMovie(eng.model, turgor)
+        from ..engine.threads import cores
+
+        self.movie = BackgroundMovie(eng.model, turgor, defer=eng.threads >= cores())
         self.frames: list[tuple[np.ndarray, np.ndarray, str, np.ndarray]] = []
 
     def record(self, stage, rec, eng):
@@ -266,7 +268,10 @@ class MovieWriter(Writer):
         self.movie.add(*frame)
 
     def end_run(self, eng):
-        self.movie.save(self.path)
+        try:
+            self.movie.save(self.path)
+        except (RuntimeError, OSError) as exc:  # a failed movie is no failed run
+            return {"movie_frames": 0, "movie_error": str(exc)}
         return {"movie_frames": len(self.frames)}
 
     def close(self):
