@@ -4,13 +4,12 @@ spends only the time to copy a frame. Where a core is free the frames are drawn 
 arrive; where the run's threads take every core, drawing waits for the end (drawing
 alongside slowed the stepping of a 2-thread impact on 2 cores by 24-28 %).
 
-The child runs at the lowest priority, ignores SIGINT and SIGTERM (the run handles them
-and closes the movie) and exits by itself if the run's process disappears (``kill -9``).
+The child ignores SIGINT and SIGTERM (the run handles them and closes the movie) and
+exits by itself if the run's process disappears (``kill -9``).
 """
 
 from __future__ import annotations
 
-import contextlib
 import multiprocessing as mp
 import os
 import queue
@@ -27,8 +26,6 @@ _POLL_S = 1.0
 def _render_loop(frames: mp.Queue, done: mp.Queue, static: dict, parent: int, defer: bool) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
-    with contextlib.suppress(OSError, AttributeError):
-        os.nice(19)  # the stepping comes first; frames are drawn in the gaps
     from .viz import MovieRenderer
 
     renderer = None
