@@ -105,7 +105,7 @@ class RunLog(Writer):
 
     def begin_stage(self, stage, eng):
         self._stage_t0 = time.perf_counter()
-        self._stage_step0 = None
+        self._stage_step0 = eng.state.step
         self.log(
             f"{stage.name}: started at step {eng.state.step} ({eng.model.n_particles} "
             f"particles, {eng.threads} threads)"
