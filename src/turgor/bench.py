@@ -74,7 +74,18 @@ def stage_times(eng: Engine, reps: int = 50) -> dict[str, float]:
             w.p_over_rho2,
         ),
         "forces_and_kick": lambda: compute_forces(
-            0.0, s.pos, s.vel, s.rho_star, s.mass, s.bond_alive, s.plate_y, t, p, w, nl
+            0.0,
+            s.pos,
+            s.vel,
+            s.rho_star,
+            s.mass,
+            s.bond_alive,
+            s.lamella_alive,
+            s.plate_y,
+            t,
+            p,
+            w,
+            nl,
         ),
         "cell_means": lambda: cell_means(
             t.particle_kind, t.particle_cell, w.press, w.rho, m.n_cells

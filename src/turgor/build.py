@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from .config import Scenario
-from .model import FLUID, WALL, Model, Topology, params_from_scenario
+from .model import FLUID, WALL, Model, Topology, no_lamella, params_from_scenario
 from .state import State
 
 KINEMATIC_MASS_FACTOR = 1e30  # boundary particles that keep their prescribed velocity
@@ -134,6 +134,7 @@ def build_cells(sc: Scenario, centres: np.ndarray) -> tuple[Model, State]:
         bond_cell=np.asarray(bond_cell, dtype=np.int32),
         cell_perimeter0=perim0,
         cell_n_fluid=np.full(n_cells, float(n_f)),
+        **no_lamella(len(pos)),
     )
     params = params_from_scenario(sc, m_w, float(bond_l0.min()))
     model = Model(params, topo, fluid_mass=m_f, wall_mass=m_w)
@@ -183,6 +184,7 @@ def unbonded_topology(kind: np.ndarray) -> Topology:
         bond_cell=empty.copy(),
         cell_perimeter0=np.zeros(1),
         cell_n_fluid=np.array([float(np.sum(kind == FLUID))]),
+        **no_lamella(n),
     )
 
 
@@ -233,6 +235,7 @@ def build_wall_strip(sc: Scenario, n_bonds: int, spacing: float) -> tuple[Model,
         bond_cell=np.zeros(n, dtype=np.int32),
         cell_perimeter0=np.array([l0.sum()]),
         cell_n_fluid=np.zeros(1),
+        **no_lamella(n),
     )
     params = params_from_scenario(sc, m_w, spacing)._replace(lp=0.0, depth_closure=False)
     alive = np.ones(n, dtype=np.bool_)

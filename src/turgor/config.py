@@ -113,6 +113,11 @@ class ContactConfig:
 
 
 @dataclass(frozen=True)
+class LamellaConfig:
+    stiffness: float = spec(500.0, "N/m", "middle-lamella bond stiffness k_pectin", gt=0)
+
+
+@dataclass(frozen=True)
 class InflationConfig:
     turgor: float = spec(200e3, "Pa", "target turgor; osmotic potential Pi = -turgor", gt=0)
     conductivity: float = spec(3e-6, "m/(Pa s)", "artificially high L_p while inflating", gt=0)
@@ -195,6 +200,7 @@ class Scenario:
     wall: WallConfig = WallConfig()
     fluid: FluidConfig = FluidConfig()
     contact: ContactConfig = ContactConfig()
+    lamella: LamellaConfig = LamellaConfig()
     inflation: InflationConfig = InflationConfig()
     plates: PlatesConfig = PlatesConfig()
     cavity: CavityConfig = CavityConfig()

@@ -50,6 +50,7 @@ class Params(NamedTuple):
     plates: bool  # plates act on wall particles
     plate_k: float  # N/m
     plate_v: float  # m/s, velocity of the top plate (negative: moving down)
+    k_lamella: float = 500.0  # N/m, middle-lamella bond stiffness
 
 
 class Topology(NamedTuple):
@@ -67,6 +68,21 @@ class Topology(NamedTuple):
     bond_cell: np.ndarray  # (n_bonds,) cell of the bond
     cell_perimeter0: np.ndarray  # (n_cells,) float64 initial perimeter, m
     cell_n_fluid: np.ndarray  # (n_cells,) float64 fluid particles per cell
+    lamella_a: np.ndarray  # (n_lamella,) wall particle on one side of a lamella bond
+    lamella_b: np.ndarray  # (n_lamella,) its partner in the neighbouring cell
+    lamella_d0: np.ndarray  # (n_lamella,) float64 rest length (distance when built), m
+    particle_lamella: np.ndarray  # (N,) the lamella bond of each particle, -1 for none
+
+
+def no_lamella(n: int) -> dict[str, np.ndarray]:
+    """The lamella fields of a :class:`Topology` of ``n`` particles without lamella."""
+    empty = np.zeros(0, dtype=np.int32)
+    return {
+        "lamella_a": empty,
+        "lamella_b": empty.copy(),
+        "lamella_d0": np.zeros(0),
+        "particle_lamella": np.full(n, -1, dtype=np.int32),
+    }
 
 
 @dataclass(frozen=True)
@@ -89,6 +105,10 @@ class Model:
     @property
     def n_bonds(self) -> int:
         return len(self.topology.bond_a)
+
+    @property
+    def n_lamella(self) -> int:
+        return len(self.topology.lamella_a)
 
     def with_params(self, **changes: float) -> Model:
         """A copy with some parameters changed (protocols switch L_p, Pi, ...)."""
@@ -124,6 +144,8 @@ class Model:
             self.wall_mass / lj_stiffness(p.f0_cc, p.r0_cc)
         )
         limits["plate"] = 0.2 * math.sqrt(self.wall_mass / p.plate_k)
+        if self.n_lamella:
+            limits["lamella"] = 0.2 * math.sqrt(self.wall_mass / p.k_lamella)
         return limits
 
 
@@ -160,4 +182,5 @@ def params_from_scenario(sc: Scenario, wall_mass: float, l0: float) -> Params:
         plates=False,
         plate_k=sc.plates.stiffness,
         plate_v=0.0,
+        k_lamella=sc.lamella.stiffness,
     )

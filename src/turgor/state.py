@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -22,6 +22,9 @@ class State:
     mass: np.ndarray  # (N,) 3D particle mass, kg
     bond_alive: np.ndarray  # (n_bonds,) bool
     plate_y: np.ndarray  # (2,) heights of the bottom and top plate, m (used if plates on)
+    lamella_alive: np.ndarray = field(  # (n_lamella,) bool: middle-lamella bonds intact
+        default_factory=lambda: np.zeros(0, dtype=np.bool_)
+    )
 
     def copy(self) -> State:
         return State(
@@ -33,4 +36,5 @@ class State:
             self.mass.copy(),
             self.bond_alive.copy(),
             self.plate_y.copy(),
+            self.lamella_alive.copy(),
         )

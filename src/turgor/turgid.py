@@ -18,7 +18,7 @@ import numpy as np
 
 from .config import ConfigError, Scenario, scenario_to_dict
 
-SHAPING_SECTIONS = ("cell", "wall", "fluid", "contact", "inflation", "engine")
+SHAPING_SECTIONS = ("cell", "wall", "fluid", "contact", "lamella", "inflation", "engine")
 NOT_SHAPING = {
     "fluid.viscosity",
     "wall.damping",
@@ -51,6 +51,7 @@ def save_turgid(path: Path, eng, turgid_lengths: np.ndarray, sc: Scenario) -> No
         rho_star=s.rho_star,
         mass=s.mass,
         bond_alive=s.bond_alive,
+        lamella_alive=s.lamella_alive,
         turgid_lengths=turgid_lengths,
         time=s.time,
         step=s.step,
@@ -89,6 +90,7 @@ def load_turgid(path: Path, sc: Scenario, eng) -> np.ndarray:
         raise ConfigError(f"{where}: holds {len(data['pos'])} particles, the model {len(s.pos)}")
     s.pos[:], s.vel[:], s.rho_star[:] = data["pos"], data["vel"], data["rho_star"]
     s.mass[:], s.bond_alive[:] = data["mass"], data["bond_alive"]
+    s.lamella_alive[:] = data["lamella_alive"]
     s.time, s.step = float(data["time"]), int(data["step"])
     eng.model = eng.model.with_params(lp=sc.fluid.conductivity)
     eng.rebuild()

@@ -68,7 +68,7 @@ def make_work(n: int, n_cells: int) -> Work:
 
 
 @njit(cache=True)
-def compute_forces(dt, pos, vel, rho_star, mass, alive, plate_y, topo, p, w, nl):
+def compute_forces(dt, pos, vel, rho_star, mass, alive, lam_alive, plate_y, topo, p, w, nl):
     """Stages 1-3: geometry, EOS, forces and kick (``w.force``, ``w.vel_new``).
     Returns the compressive force on the (top, bottom) plate, N."""
     cell_geometry(pos, topo, p, w.cell_perimeter, w.cell_area, w.cell_depth, w.cell_surface)
@@ -92,6 +92,7 @@ def compute_forces(dt, pos, vel, rho_star, mass, alive, plate_y, topo, p, w, nl)
         w.p_over_rho2,
         w.cell_depth,
         alive,
+        lam_alive,
         topo,
         p,
         nl.start,
@@ -116,6 +117,7 @@ def advance(
     rho_star,
     mass,
     alive,
+    lam_alive,
     plate_y,
     topo,
     p,
@@ -137,7 +139,7 @@ def advance(
     sum_bottom = 0.0
     for step in range(n_steps):
         f_top, f_bottom = compute_forces(
-            dt, pos, vel, rho_star, mass, alive, plate_y, topo, p, w, nl
+            dt, pos, vel, rho_star, mass, alive, lam_alive, plate_y, topo, p, w, nl
         )
         sum_top += f_top
         sum_bottom += f_bottom
@@ -220,7 +222,7 @@ class Engine:
         self.run(0)  # compile (or load from cache) now, so wall_time measures stepping only
         self.wall_time = 0.0
 
-    STATE_ARRAYS = ("pos", "vel", "rho_star", "mass", "bond_alive", "plate_y")
+    STATE_ARRAYS = ("pos", "vel", "rho_star", "mass", "bond_alive", "plate_y", "lamella_alive")
 
     def checkpoint(self) -> dict:
         """What a bitwise-identical continuation needs: the state, the positions the
@@ -283,6 +285,7 @@ class Engine:
             s.rho_star,
             s.mass,
             s.bond_alive,
+            s.lamella_alive,
             s.plate_y,
             self.model.topology,
             self.model.params,
@@ -303,6 +306,7 @@ class Engine:
             s.rho_star,
             s.mass,
             s.bond_alive,
+            s.lamella_alive,
             s.plate_y,
             self.model.topology,
             self.model.params,

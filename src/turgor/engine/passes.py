@@ -5,7 +5,8 @@
 3. ``force_kick``     (loop over particles, one neighbour pass):
    fluid i: pressure + viscosity (eq 3, same-cell fluid) + wall-fluid LJ (eq 9);
    wall i: wall-fluid and wall-wall LJ (eq 9) + ring bonds (eq 15) + bond damping
-   + plate contacts (docs/model.md 7), whose reactions are summed per plate;
+   + its middle-lamella bond (gathered by partner index) + plate contacts
+   (docs/model.md 7), whose reactions are summed per plate;
    then the kick ``v_{n+1/2} = v_{n-1/2} + dt F / m`` into a second velocity buffer.
 4. ``continuity``     (loop over fluid, second neighbour pass, with ``v_{n+1/2}``):
    d rho*/dt (eq 6 + mass term) and dm/dt (eq 7). It reuses the kernel gradients that
@@ -32,6 +33,7 @@ from ..physics.fluid import (
     viscous_pair_coef,
 )
 from ..physics.kernel import kernel_dwdr
+from ..physics.lamella import lamella_tension
 from ..physics.wall import cell_depth, wall_tension
 
 FLUID = 0
@@ -144,17 +146,41 @@ def _wall_fluid_contacts(i, pos, p, nbr_idx, first, last):
 
 
 @njit(inline="always", cache=True)
-def _wall_forces(i, pos, vel, cell, alive, topo, p, nbr_start, nbr_split, nbr_idx):
+def _lamella_partner(i, topo, lam_alive):
+    """(partner, bond) of wall particle ``i``'s intact lamella bond, or (-1, -1)."""
+    lb = topo.particle_lamella[i]
+    if lb < 0 or not lam_alive[lb]:
+        return -1, -1
+    a = topo.lamella_a[lb]
+    return (topo.lamella_b[lb] if a == i else a), lb
+
+
+@njit(inline="always", cache=True)
+def _lamella_force(i, j, lb, pos, topo, p):
+    """Middle-lamella bond ``lb`` between ``i`` and ``j``, force on ``i`` (N)."""
+    dx = pos[i, 0] - pos[j, 0]
+    dy = pos[i, 1] - pos[j, 1]
+    d = math.sqrt(dx * dx + dy * dy)
+    if d == 0.0:
+        return 0.0, 0.0
+    t = lamella_tension(d, topo.lamella_d0[lb], p.k_lamella)
+    return -t * dx / d, -t * dy / d
+
+
+@njit(inline="always", cache=True)
+def _wall_forces(i, pos, vel, cell, alive, lam_alive, topo, p, nbr_start, nbr_split, nbr_idx):
     """LJ contacts (eq 9) on wall ``i`` from fluid and non-bonded wall particles, plus
-    its two ring bonds (eq 15 and damping)."""
+    its two ring bonds (eq 15 and damping) and its middle-lamella bond, whose partner is
+    excluded from the wall-wall repulsion."""
     xi, yi = pos[i, 0], pos[i, 1]
     fx, fy = _wall_fluid_contacts(i, pos, p, nbr_idx, nbr_start[i], nbr_split[i])
     prev, nxt = topo.ring_prev[i], topo.ring_next[i]
     bprev, bnext = topo.bond_prev[i], topo.bond_next[i]
+    partner, lb = _lamella_partner(i, topo, lam_alive)
     ci = cell[i]
     for k in range(nbr_split[i], nbr_start[i + 1]):
         j = nbr_idx[k]
-        if (j == prev and alive[bprev]) or (j == nxt and alive[bnext]):
+        if (j == prev and alive[bprev]) or (j == nxt and alive[bnext]) or j == partner:
             continue
         dx = xi - pos[j, 0]
         dy = yi - pos[j, 1]
@@ -169,6 +195,9 @@ def _wall_forces(i, pos, vel, cell, alive, topo, p, nbr_start, nbr_split, nbr_id
             fy += f * dy
     bx, by = _bond_force(i, nxt, bnext, pos, vel, topo, p, alive)
     cx, cy = _bond_force(i, prev, bprev, pos, vel, topo, p, alive)
+    if partner >= 0:
+        lx, ly = _lamella_force(i, partner, lb, pos, topo, p)
+        return fx + bx + cx + lx, fy + by + cy + ly
     return fx + bx + cx, fy + by + cy
 
 
@@ -190,6 +219,7 @@ def force_kick(
     p_over_rho2,
     depth,
     alive,
+    lam_alive,
     topo,
     p,
     nbr_start,
@@ -222,7 +252,9 @@ def force_kick(
                 grad_w,
             )
         else:
-            fx, fy = _wall_forces(i, pos, vel, cell, alive, topo, p, nbr_start, nbr_split, nbr_idx)
+            fx, fy = _wall_forces(
+                i, pos, vel, cell, alive, lam_alive, topo, p, nbr_start, nbr_split, nbr_idx
+            )
             if p.plates:
                 up, down = _plate_forces(pos[i, 1], plate_y, p.plate_k)
                 fy += up - down
