@@ -1,6 +1,19 @@
-import pytest
+import os
+import tempfile
+from pathlib import Path
 
-from turgor.config import scenario_from_dict
+# Tests keep turgid states in a cache of their own (so no test reuses a state that an
+# earlier session left), and the compiled kernels where every run keeps them.
+_real_root = Path(
+    os.environ.get("TURGOR_CACHE")
+    or Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "turgor"
+)
+os.environ.setdefault("NUMBA_CACHE_DIR", str(_real_root / "numba"))
+os.environ["TURGOR_CACHE"] = tempfile.mkdtemp(prefix="turgor-test-cache-")
+
+import pytest  # noqa: E402
+
+from turgor.config import scenario_from_dict  # noqa: E402
 
 
 @pytest.fixture

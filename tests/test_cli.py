@@ -121,6 +121,8 @@ def test_compress_run_writes_press_outputs_and_reuses_turgid_state(tmp_path, cap
         "plates.speed=1.0",
         "--set",
         "output.snapshot_strains=[0.02]",
+        "--set",
+        "inflation.cache=false",
     ]
     assert main([*args, "--out", str(first)]) == 0
     rows = list(csv.DictReader((first / "timeseries.csv").open()))

@@ -26,7 +26,13 @@ SMALL = [
     "cell.wall_particles=32",
     "cell.fluid_particles=60",
 ]
-PRESS = [*SMALL, "plates.max_strain=0.08", "plates.speed=0.5", "output.checkpoint_interval=0"]
+PRESS = [
+    *SMALL,
+    "plates.max_strain=0.08",
+    "plates.speed=0.5",
+    "output.checkpoint_interval=0",
+    "inflation.cache=false",
+]
 # summary entries that differ between an interrupted-and-resumed and a straight run
 SESSION_KEYS = {
     "provenance",
@@ -260,7 +266,7 @@ def test_contact_notes_say_when_contact_was_lost_and_regained():
 def test_trajectory_is_a_time_series_with_walls_and_plates(tmp_path):
     out = tmp_path / "run"
     sets = [*SMALL, "plates.max_strain=0.02", "plates.speed=1.0", "output.trajectory=true",
-            "output.trajectory_every=20"]  # fmt: skip
+            "output.trajectory_every=20", "inflation.cache=false"]  # fmt: skip
     assert main(["run", "cell-compress", "--out", str(out), *_sets(sets)]) == 0
     root = ET.parse(out / "trajectory.pvd").getroot()
     sets_ = root.findall("./Collection/DataSet")
@@ -408,3 +414,22 @@ def test_movie_is_drawn_beside_the_run(tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     with Image.open(out / "movie.gif") as im:
         assert im.n_frames == summary["movie_frames"] >= 5
+
+
+def test_a_press_reuses_the_cached_turgid_state_and_refuses_a_corrupt_one(tmp_path):
+    from turgor.turgid import cache_path
+
+    sets = [*SMALL, "plates.max_strain=0.02", "plates.speed=1.0", "seed=7"]
+    sc = load_scenario("cell-compress", sets)
+    first = run_scenario(sc, tmp_path / "a", progress=False)
+    assert first["inflation"] == "converged" and cache_path(sc).exists()
+    second = run_scenario(sc, tmp_path / "b", progress=False)
+    assert second["inflation"] == "reused" and second["turgid_source"] == str(cache_path(sc))
+    assert "reused from the cache" in second["turgid_cache"]
+    assert not (tmp_path / "b" / "inflation.csv").exists()
+    a = (tmp_path / "a" / "timeseries.csv").read_bytes()
+    assert (tmp_path / "b" / "timeseries.csv").read_bytes() == a  # same press, bitwise
+    cache_path(sc).write_bytes(b"not an npz")
+    third = run_scenario(sc, tmp_path / "c", progress=False)
+    assert third["inflation"] == "converged" and "refused" in third["turgid_cache"]
+    assert (tmp_path / "c" / "timeseries.csv").read_bytes() == a

@@ -113,6 +113,42 @@ class ContactConfig:
 
 
 @dataclass(frozen=True)
+class TissueConfig:
+    rows: int = spec(6, "", "rows of cells in the brick pattern", ge=1, plausible=(1, 200))
+    columns: int = spec(10, "", "cells per row", ge=1, plausible=(1, 200))
+    structure: str = spec(
+        "dense",
+        "",
+        "dense: a small gap bonded across every shared face; sparse: a wide gap bonded "
+        "only over the central part of each face, so voids open as the cells round up",
+        choices=("dense", "sparse"),
+    )
+    gap: float = spec(
+        -1.0, "m", "wall-to-wall gap between neighbours; < 0: 2 um dense, 15 um sparse", ge=-1
+    )
+    bonded_fraction: float = spec(
+        -1.0,
+        "",
+        "central share of each shared face that is bonded; < 0: 1 dense, 0.3 sparse",
+        ge=-1,
+        le=1,
+    )
+    jitter: float = spec(
+        0.2e-6, "m", "cell centres moved by up to this in x and y (seeded by seed)", ge=0
+    )
+
+    def resolved_gap(self) -> float:
+        if self.gap >= 0:
+            return self.gap
+        return 2e-6 if self.structure == "dense" else 15e-6
+
+    def resolved_bonded_fraction(self) -> float:
+        if self.bonded_fraction >= 0:
+            return self.bonded_fraction
+        return 1.0 if self.structure == "dense" else 0.3
+
+
+@dataclass(frozen=True)
 class LamellaConfig:
     stiffness: float = spec(500.0, "N/m", "middle-lamella bond stiffness k_pectin", gt=0)
 
@@ -127,6 +163,12 @@ class InflationConfig:
         2e-3, "", "max relative area change between consecutive windows", gt=0, lt=1
     )
     max_time: float = spec(600e-6, "s", "give up (status 'not_converged') after this", gt=0)
+    cache: bool = spec(
+        True,
+        "",
+        "keep each turgid state in the cache and start presses from a cached one made by "
+        "the same keys and code (see docs/outputs.md)",
+    )
 
 
 @dataclass(frozen=True)
@@ -167,6 +209,7 @@ class OutputConfig:
     trajectory_every: int = spec(1, "", "records between trajectory frames", ge=1)
     movie: bool = spec(False, "", "write an animated GIF of the run (every stage)")
     movie_every: int = spec(1, "", "records between movie frames", ge=1)
+    cells_every: int = spec(1, "", "records between rows of cells_timeseries.csv (tissues)", ge=1)
     checkpoint_interval: float = spec(
         300.0,
         "s",
@@ -195,8 +238,10 @@ class Scenario:
     name: str = "custom"
     description: str = ""
     protocol: str = "inflate"
+    system: str = "cell"
     seed: int = 0
     cell: CellConfig = CellConfig()
+    tissue: TissueConfig = TissueConfig()
     wall: WallConfig = WallConfig()
     fluid: FluidConfig = FluidConfig()
     contact: ContactConfig = ContactConfig()
@@ -209,8 +254,9 @@ class Scenario:
 
 
 PROTOCOLS = ("inflate", "compress", "impact", "cavity")
+SYSTEMS = ("cell", "tissue")
 IMPACT_SPEED = 5.0  # m/s, paper 3.2
-_TOP_SCALARS = {"name": str, "description": str, "protocol": str, "seed": int}
+_TOP_SCALARS = {"name": str, "description": str, "protocol": str, "system": str, "seed": int}
 _SECTION_TYPES = {  # section name -> its dataclass, in the order of Scenario's fields
     f.name: type(f.default) for f in dataclasses.fields(Scenario) if f.name not in _TOP_SCALARS
 }
@@ -341,6 +387,10 @@ def scenario_from_dict(raw: dict[str, Any]) -> Scenario:
         raise ConfigError(
             f"protocol = {top['protocol']!r}: must be one of " + ", ".join(map(repr, PROTOCOLS))
         )
+    if top.get("system", "cell") not in SYSTEMS:
+        raise ConfigError(
+            f"system = {top['system']!r}: must be one of " + ", ".join(map(repr, SYSTEMS))
+        )
     raw_plates = raw.get("plates", {})
     if isinstance(raw_plates, dict) and "speed" not in raw_plates:
         # the protocol sets the default plate speed: impact 5 m/s, else the quasi-static
@@ -433,6 +483,7 @@ def reference_markdown() -> str:
         "| `name` | `custom` | | string | scenario name |",
         "| `description` | | | string | one line shown by `turgor scenarios` |",
         "| `protocol` | `inflate` | | " + ", ".join(PROTOCOLS) + " | what the run does |",
+        "| `system` | `cell` | | " + ", ".join(SYSTEMS) + " | one cell, or a tissue of cells |",
         "| `seed` | `0` | | integer | random seed for randomised layouts (single cells use none) |",
     ]
     for name, cls in _SECTION_TYPES.items():

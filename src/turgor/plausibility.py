@@ -41,13 +41,36 @@ def particle_estimate(sc: Scenario) -> tuple[int, str]:
         n = sc.cavity.resolution
         lid = math.ceil(sc.cavity.duration + 1) * n
         return n * n + 4 * n + lid, "cavity.resolution"
-    return sc.cell.wall_particles + sc.cell.fluid_particles, "cell.fluid_particles"
+    per_cell = sc.cell.wall_particles + sc.cell.fluid_particles
+    if sc.system == "tissue":
+        return per_cell * sc.tissue.rows * sc.tissue.columns, "tissue.rows"
+    return per_cell, "cell.fluid_particles"
+
+
+def _check_tissue(sc: Scenario) -> None:
+    t = sc.tissue
+    if sc.cell.shape != "square":
+        raise ConfigError(
+            f"cell.shape = {sc.cell.shape!r}: a tissue is built of square cells (brick "
+            "pattern); use 'square'"
+        )
+    gap, r0 = t.resolved_gap(), sc.contact.r0_cross_cell
+    if 2 * t.jitter >= gap - r0:
+        raise ConfigError(
+            f"tissue.jitter = {t.jitter:g} m: two neighbours moved towards each other would "
+            f"start closer than contact.r0_cross_cell ({r0:g} m) across the gap {gap:g} m; "
+            f"keep it below {(gap - r0) / 2:g} m"
+        )
+    if gap >= sc.cell.size:
+        raise ConfigError(f"tissue.gap = {gap:g} m: must be smaller than cell.size")
 
 
 def check_plausible(sc: Scenario) -> None:
     """Raise ConfigError if the scenario cannot make sense or cannot fit this machine."""
     n, key = particle_estimate(sc)
-    value = sc.cavity.resolution if sc.protocol == "cavity" else sc.cell.fluid_particles
+    value = {"cavity.resolution": sc.cavity.resolution, "tissue.rows": sc.tissue.rows}.get(
+        key, sc.cell.fluid_particles
+    )
     if n > MAX_PARTICLES:
         raise ConfigError(
             f"{key} = {value}: {n:,} particles, more than the limit {MAX_PARTICLES:,}"
@@ -71,6 +94,8 @@ def check_plausible(sc: Scenario) -> None:
             )
     if sc.protocol == "cavity":
         return
+    if sc.system == "tissue":
+        _check_tissue(sc)
     cell = sc.cell
     perimeter = 4 * cell.size if cell.shape == "square" else math.pi * cell.size
     spacing = perimeter / cell.wall_particles

@@ -40,6 +40,7 @@ from .output.reports import (
     turgid_figures,
 )
 from .output.writers import (
+    CellSeriesWriter,
     MovieWriter,
     RunLog,
     SeriesWriter,
@@ -50,7 +51,8 @@ from .output.writers import (
 from .plausibility import check_plausible
 from .protocols import Cavity, Inflate, Press
 from .provenance import provenance
-from .turgid import load_turgid
+from .tissue import build_tissue
+from .turgid import cache_path, load_turgid
 
 UNITS = {
     "simulated_time": "s",
@@ -89,7 +91,7 @@ def build(sc: Scenario) -> Engine:
         model, state = build_cavity(sc, c.resolution, c.size, c.lid_speed, c.duration * c.size)
         model = model.with_params(mu=mu, p0=c.pressure)
         return Engine(model, state, skin=sc.engine.skin, threads=sc.engine.threads)
-    model, state = build_single_cell(sc)
+    model, state = build_tissue(sc) if sc.system == "tissue" else build_single_cell(sc)
     dt = model.time_step(safety=sc.engine.dt_safety)
     return Engine(model, state, dt=dt, skin=sc.engine.skin, threads=sc.engine.threads)
 
@@ -116,6 +118,8 @@ def plan(sc: Scenario, eng: Engine, out: Path, reuse_turgid: bool) -> Plan:
             ]
             stages.append((Press(sc.plates), press_writers))
     writers: list = []
+    if sc.system == "tissue":
+        writers.append(CellSeriesWriter(out / "cells_timeseries.csv", sc.output.cells_every))
     if sc.output.trajectory:
         writers.append(TrajectoryWriter(out / "trajectory", sc.output.trajectory_every))
     if sc.output.movie:
@@ -138,6 +142,7 @@ def _start_summary(sc: Scenario, eng: Engine, turgid: Path | None) -> dict[str, 
         "n_fluid": int((t.particle_kind == FLUID).sum()),
         "n_wall": int((t.particle_kind != FLUID).sum()),
         "n_cells": eng.model.n_cells,
+        "n_lamella": eng.model.n_lamella,
         "dt": eng.dt,
         "dt_limits": eng.model.time_step_limits(),
         "units": UNITS,
@@ -185,6 +190,15 @@ def run_scenario(
         raise ConfigError("--turgid: the cavity protocol has no cell to inflate")
     eng = build(sc)
     turgid_lengths = load_turgid(turgid, sc, eng) if turgid is not None else None
+    cache_note = None
+    if ckpt is not None:
+        # a resumed run starts from what it started from, whatever the cache holds now
+        started_from = ckpt["identity"].get("turgid", "")
+        if turgid is None and started_from:
+            turgid = Path(started_from)
+            turgid_lengths = load_turgid(turgid, sc, eng)
+    elif turgid is None and sc.protocol in ("compress", "impact") and sc.inflation.cache:
+        turgid, turgid_lengths, cache_note = _from_cache(sc, eng)
     if mode == "overwrite":
         clear_folder(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -194,6 +208,9 @@ def run_scenario(
         summary.update(turgid_figures(eng, turgid_lengths))
     write_json(out / "summary.json", summary)
     log = RunLog(out / "run.log", sc.name, interactive=progress)
+    if cache_note:
+        log.log(cache_note)
+        summary["turgid_cache"] = cache_note
     the_plan = plan(sc, eng, out, reuse_turgid=turgid is not None)
     the_plan.writers.insert(0, log)
     run = Run(eng, the_plan, out, summary, identity(sc, turgid), log, sc.output.checkpoint_interval)
@@ -215,6 +232,21 @@ def run_scenario(
         log.log(f"{status} after {eng.state.step} steps")
     log.close()
     return summary
+
+
+def _from_cache(sc: Scenario, eng: Engine):
+    """(path, turgid lengths, note) of a usable cached turgid state put into ``eng``, or
+    (None, None, note). A stale, foreign or corrupt file is removed and inflation runs."""
+    path = cache_path(sc)
+    if not path.exists():
+        return None, None, None
+    saved = eng.checkpoint()
+    try:
+        return path, load_turgid(path, sc, eng), f"turgid state reused from the cache: {path}"
+    except (ConfigError, KeyError, ValueError, OSError) as exc:
+        eng.restore(saved)
+        path.unlink(missing_ok=True)
+        return None, None, f"cached turgid state {path} refused ({exc}); removed, inflating"
 
 
 def _status(out: Path) -> str:

@@ -11,15 +11,20 @@ of them).
 
 from __future__ import annotations
 
+import hashlib
 import json
+import os
+import shutil
 from pathlib import Path
 
 import numpy as np
 
 from .config import ConfigError, Scenario, scenario_to_dict
+from .provenance import cache_root, code_hash
 
 SHAPING_SECTIONS = ("cell", "wall", "fluid", "contact", "lamella", "inflation", "engine")
 NOT_SHAPING = {
+    "inflation.cache",
     "fluid.viscosity",
     "wall.damping",
     "wall.damping_ratio",
@@ -40,7 +45,33 @@ def shaping_keys(sc: Scenario) -> dict[str, object]:
     return out
 
 
-def save_turgid(path: Path, eng, turgid_lengths: np.ndarray, sc: Scenario) -> None:
+def cache_path(sc: Scenario) -> Path:
+    """Where the cache keeps the turgid state of ``sc``: named by a hash of the keys that
+    shape it and of the code (any change of the code inflates afresh). The folder is
+    ``turgid/`` under the cache root (``$TURGOR_CACHE`` or the user cache folder)."""
+    key = json.dumps({"keys": shaping_keys(sc), "code": code_hash()}, sort_keys=True)
+    return cache_root() / "turgid" / f"{hashlib.sha256(key.encode()).hexdigest()[:20]}.npz"
+
+
+def store_in_cache(src: Path, sc: Scenario) -> Path | None:
+    """Copy a freshly written turgid file into the cache (atomically); None if the cache
+    cannot be written."""
+    dst = cache_path(sc)
+    try:
+        dst.parent.mkdir(parents=True, exist_ok=True)
+        tmp = dst.with_name(f"{dst.stem}.{os.getpid()}.tmp")
+        shutil.copyfile(src, tmp)
+        tmp.replace(dst)
+    except OSError:
+        return None
+    return dst
+
+
+def save_turgid(
+    path: Path, eng, turgid_lengths: np.ndarray, sc: Scenario, lamella_f_eq=None
+) -> None:
+    """Save the turgid state, each wall bond's turgid length (m) and each lamella bond's
+    force at turgor ``F_eq`` (N), with the keys that shaped it."""
     s = eng.state
     tmp = path.with_name(path.name + ".tmp.npz")
     np.savez_compressed(
@@ -53,6 +84,7 @@ def save_turgid(path: Path, eng, turgid_lengths: np.ndarray, sc: Scenario) -> No
         bond_alive=s.bond_alive,
         lamella_alive=s.lamella_alive,
         turgid_lengths=turgid_lengths,
+        lamella_f_eq=np.zeros(0) if lamella_f_eq is None else lamella_f_eq,
         time=s.time,
         step=s.step,
         shaped_by=json.dumps(shaping_keys(sc), sort_keys=True),

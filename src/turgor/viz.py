@@ -49,13 +49,16 @@ def plot_snapshot(
     plate_y: tuple[float, float] | None = None,
     quiver: bool = False,
 ):
-    """Particles (fluid coloured by pressure, walls green) in um, the plates as grey bars
-    if given and, if ``quiver``, the fluid velocity field as arrows (m/s, scale in the
-    legend)."""
+    """Particles (fluid coloured by pressure, walls green, middle-lamella bonds orange)
+    in um, the plates as grey bars if given and, if ``quiver``, the fluid velocity field
+    as arrows (m/s, scale in the legend)."""
     t = model.topology
     fluid = t.particle_kind == FLUID
     um = 1e6
-    fig, ax = plt.subplots(figsize=(5.5, 5.2), dpi=150)
+    span = np.ptp(state.pos, axis=0)
+    aspect = float(span[1] / span[0]) if span[0] > 0 else 1.0
+    size = (5.5, 5.2) if 0.7 < aspect < 1.4 else (8.0, max(3.0, 6.2 * aspect + 1.2))
+    fig, ax = plt.subplots(figsize=size, dpi=150)
     lo, hi = np.percentile(pressure[fluid] / 1e3, [2, 98])
     sc = ax.scatter(
         state.pos[fluid, 0] * um,
@@ -70,6 +73,13 @@ def plot_snapshot(
     for poly in ring_polygons(model, state.pos):
         closed = np.vstack([poly, poly[:1]]) * um
         ax.plot(closed[:, 0], closed[:, 1], "-", color="forestgreen", lw=0.8)
+    if model.n_lamella:
+        from matplotlib.collections import LineCollection
+
+        alive = state.lamella_alive
+        a, b = t.lamella_a[alive], t.lamella_b[alive]
+        segs = np.stack([state.pos[a], state.pos[b]], axis=1) * um
+        ax.add_collection(LineCollection(segs, colors="darkorange", linewidths=0.6))
     if plate_y is not None:
         for y in plate_y:
             ax.axhline(y * um, color="0.4", lw=2.5)
@@ -95,6 +105,23 @@ def plot_snapshot(
     ax.set_ylabel("y (um)")
     if title:
         ax.set_title(title, fontsize=8, loc="left")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def plot_histogram(values: np.ndarray, path: Path, xlabel: str, title: str = "", marks=()):
+    """A histogram of ``values`` with vertical dashed lines at ``marks`` (label, x)."""
+    fig, ax = plt.subplots(figsize=(5.5, 3.8), dpi=150)
+    ax.hist(values, bins=50, color="0.4")
+    for label, x in marks:
+        ax.axvline(x, color="crimson", ls="--", lw=0.8, label=label)
+    if marks:
+        ax.legend(fontsize=8)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("count")
+    if title:
+        ax.set_title(title, fontsize=9)
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)

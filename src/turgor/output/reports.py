@@ -9,8 +9,8 @@ import numpy as np
 
 from ..config import Scenario
 from ..model import FLUID
-from ..observe import cell_table, laplace_error, leaked_fluid
-from ..turgid import save_turgid
+from ..observe import cell_table, lamella_forces, laplace_error, leaked_fluid, void_fraction
+from ..turgid import save_turgid, store_in_cache
 from .files import write_csv
 from .writers import Writer
 
@@ -25,6 +25,51 @@ def turgid_figures(eng, turgid_lengths: np.ndarray) -> dict:
     }
 
 
+F_C = 1e-4  # N, the lamella debonding threshold of the paper (docs/model.md 5)
+
+
+def tissue_figures(eng, f_eq: np.ndarray, folder: Path, sc: Scenario) -> dict:
+    """A turgid tissue: void fraction, lamella forces F_eq (histogram ``lamella_feq.png``,
+    CSV ``lamella_feq.csv``) and the tissue drawn (``tissue_turgid.png``)."""
+    from ..viz import plot_histogram, plot_snapshot
+
+    t = eng.model.topology
+    write_csv(
+        folder / "lamella_feq.csv",
+        {
+            "bond": np.arange(len(f_eq)),
+            "particle_a": t.lamella_a,
+            "particle_b": t.lamella_b,
+            "cell_a": t.particle_cell[t.lamella_a],
+            "cell_b": t.particle_cell[t.lamella_b],
+            "f_eq": f_eq,
+        },
+    )
+    if len(f_eq):
+        plot_histogram(
+            f_eq * 1e3,
+            folder / "lamella_feq.png",
+            "lamella bond tension at turgor, F_eq (mN; > 0 pulls the cells together)",
+            title=f"{sc.name}: {len(f_eq)} lamella bonds",
+            marks=[("F_c = 0.1 mN", F_C * 1e3)],
+        )
+    plot_snapshot(
+        eng.model,
+        eng.state,
+        eng.work.press,
+        folder / "tissue_turgid.png",
+        title=f"{sc.name}: turgid tissue, t = {eng.state.time * 1e6:.1f} us",
+    )
+    return {
+        "turgid_void_fraction": void_fraction(eng.model, eng.state),
+        "lamella_bonds": len(f_eq),
+        "f_eq_median": float(np.median(f_eq)) if len(f_eq) else float("nan"),
+        "f_eq_min": float(f_eq.min()) if len(f_eq) else float("nan"),
+        "f_eq_max": float(f_eq.max()) if len(f_eq) else float("nan"),
+        "f_eq_fraction_above_f_c": float(np.mean(f_eq > F_C)) if len(f_eq) else float("nan"),
+    }
+
+
 class InflationReport(Writer):
     """End of inflation: ``inflation.png`` and ``turgid_state.npz`` (for reuse)."""
 
@@ -35,8 +80,16 @@ class InflationReport(Writer):
         from ..viz import plot_inflation
 
         plot_inflation(result.records, self.sc.inflation.turgor, self.folder / "inflation.png")
-        save_turgid(self.folder / "turgid_state.npz", eng, result.turgid_lengths, self.sc)
-        return turgid_figures(eng, result.turgid_lengths)
+        f_eq = lamella_forces(eng.model, eng.state)
+        path = self.folder / "turgid_state.npz"
+        save_turgid(path, eng, result.turgid_lengths, self.sc, f_eq)
+        out = turgid_figures(eng, result.turgid_lengths)
+        if self.sc.inflation.cache and result.status == "converged":
+            cached = store_in_cache(path, self.sc)
+            out["turgid_cached_as"] = str(cached) if cached else None
+        if eng.model.n_cells > 1:
+            out.update(tissue_figures(eng, f_eq, self.folder, self.sc))
+        return out
 
 
 class PressReport(Writer):
@@ -105,7 +158,9 @@ class CellReport(Writer):
             "final_max_stretch": float(lam.max()),
             "leaked_fluid_particles": int(len(leaked_fluid(eng.model, eng.state))),
         }
-        if self.sc.protocol == "inflate":
+        if eng.model.n_cells > 1:
+            out["final_void_fraction"] = void_fraction(eng.model, eng.state)
+        if self.sc.protocol == "inflate" and eng.model.n_cells == 1:
             out["laplace_relative_error"] = float(laplace_error(cells, n_w, "wall_pressure").mean())
             out["laplace_relative_error_eos_pressure"] = float(
                 laplace_error(cells, n_w, "pressure").mean()

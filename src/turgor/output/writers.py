@@ -122,6 +122,9 @@ class RunLog(Writer):
             parts.append(f"strain {rec['strain'] * 100:5.1f} %")
         if "mean_turgor" in rec:
             parts.append(f"turgor {rec['mean_turgor'] / 1e3:6.1f} kPa")
+        if "min_cell_pressure" in rec and rec["min_cell_pressure"] != rec["max_cell_pressure"]:
+            lo, hi = rec["min_cell_pressure"] / 1e3, rec["max_cell_pressure"] / 1e3
+            parts.append(f"cells {lo:.0f}-{hi:.0f} kPa")
         parts.append(f"{rate:,.0f} steps/s")
         prog = stage.progress()
         if prog is not None and prog[0] > 0:
@@ -156,6 +159,43 @@ class RunLog(Writer):
         if self._fh is not None:
             self._fh.close()
             self._fh = None
+
+
+class CellSeriesWriter(Writer):
+    """Per-cell records over time (``cells_timeseries.csv``): at every ``period``-th
+    record of every stage, one row per cell: ``stage``, ``time`` (s, the state's),
+    ``strain`` (presses; empty otherwise), ``cell``, centroid ``x``, ``y`` (m), ``area``
+    (m^2), ``turgor`` (mean particle pressure, Pa), ``wall_pressure`` (wall load, Pa),
+    ``max_stretch`` (largest wall bond ``l/l0``)."""
+
+    COLUMNS = ("x", "y", "area", "pressure", "wall_pressure", "max_stretch")
+
+    def __init__(self, path: Path, period: int = 1):
+        self.csv = AppendingCSV(path)
+        self.trigger = Periodic(period)
+
+    def record(self, stage, rec, eng):
+        if not self.trigger(rec):
+            return
+        from ..observe import cell_table
+
+        cells = cell_table(eng.model, eng.state, eng.work, eng.nl)
+        for c in range(eng.model.n_cells):
+            row = {"stage": stage.name, "time": eng.state.time, "strain": rec.get("strain", "")}
+            row["cell"] = c
+            for k in self.COLUMNS:
+                row["turgor" if k == "pressure" else k] = float(cells[k][c])
+            self.csv.append(row)
+
+    def close(self):
+        self.csv.close()
+
+    def state_dict(self):
+        return {"csv": self.csv.state_dict(), "trigger": self.trigger.state_dict()}
+
+    def load_state_dict(self, d):
+        self.csv.load_state_dict(d["csv"])
+        self.trigger.load_state_dict(d["trigger"])
 
 
 class TextureWriter(SeriesWriter):

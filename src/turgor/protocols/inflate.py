@@ -132,8 +132,8 @@ class Inflate(Stage):
             self.done = True
         return rec
 
-    def progress(self) -> tuple[float, float]:
-        return (self.times[-1] - self.t_start if self.times else 0.0, self.cfg.max_time)
+    def progress(self) -> None:
+        return None  # no ETA: when every cell settles is not known in advance
 
     def finish(self, eng: Engine) -> InflationResult:
         eng.model = eng.model.with_params(lp=self.physical_lp)

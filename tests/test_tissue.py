@@ -1,0 +1,171 @@
+"""Tissues: the brick pattern, the lamella pairing, the lamella law in the engine, and
+the void-fraction measure."""
+
+import numpy as np
+import pytest
+
+from turgor.config import ConfigError, scenario_from_dict
+from turgor.engine import Engine
+from turgor.observe import (
+    clip_to_convex,
+    convex_hull,
+    lamella_forces,
+    polygon_area,
+    void_fraction,
+)
+from turgor.physics.lamella import lamella_energy, lamella_tension
+from turgor.plausibility import check_plausible
+from turgor.tissue import brick_centres, build_tissue
+
+SMALL_CELLS = {"size": 40e-6, "wall_particles": 40, "fluid_particles": 49}
+
+
+def tissue(structure="dense", rows=2, columns=3, seed=0, **extra):
+    raw = {
+        "system": "tissue",
+        "seed": seed,
+        "cell": dict(SMALL_CELLS),
+        "tissue": {"rows": rows, "columns": columns, "structure": structure},
+    }
+    for k, v in extra.items():
+        raw.setdefault(k, {}).update(v)
+    return scenario_from_dict(raw)
+
+
+def test_same_seed_same_tissue_other_seed_other_tissue():
+    a1, s1 = build_tissue(tissue(seed=4))
+    a2, s2 = build_tissue(tissue(seed=4))
+    b, sb = build_tissue(tissue(seed=5))
+    assert np.array_equal(s1.pos, s2.pos)
+    assert np.array_equal(a1.topology.lamella_a, a2.topology.lamella_a)
+    assert not np.array_equal(s1.pos, sb.pos)
+    jitter = np.abs(
+        brick_centres(tissue(seed=4)) - brick_centres(tissue(seed=4, tissue={"jitter": 0.0}))
+    )
+    assert 0 < jitter.max() <= 0.2e-6
+
+
+def test_brick_pattern_rows_are_offset_by_half_a_pitch():
+    sc = tissue(tissue={"jitter": 0.0})
+    c = brick_centres(sc).reshape(2, 3, 2)
+    pitch = 40e-6 + 2e-6
+    assert np.allclose(np.diff(c[0, :, 0]), pitch)
+    assert np.allclose(c[1, :, 0] - c[0, :, 0], pitch / 2)
+    assert np.allclose(c[1, :, 1] - c[0, :, 1], pitch)
+
+
+def test_lamella_pairs_are_one_to_one_between_neighbouring_cells():
+    model, state = build_tissue(tissue())
+    t = model.topology
+    ends = np.concatenate([t.lamella_a, t.lamella_b])
+    assert len(np.unique(ends)) == len(ends)  # one bond per wall particle at most
+    assert np.all(t.particle_kind[ends] == 1)
+    assert np.all(t.particle_cell[t.lamella_a] != t.particle_cell[t.lamella_b])
+    assert np.all(t.particle_lamella[t.lamella_a] == np.arange(model.n_lamella))
+    assert np.all(t.particle_lamella[t.lamella_b] == np.arange(model.n_lamella))
+    assert np.allclose(lamella_forces(model, state), 0.0)  # rest length = built length
+    # dense: 2 um gap, every facing particle of a shared face bonded
+    assert t.lamella_d0.min() >= 2e-6 - 2 * 0.2e-6 - 1e-12
+    assert t.lamella_d0.max() <= np.hypot(2e-6, 2e-6) + 1e-6
+    # within a row, a shared face holds 11 wall particles (40 um at 4 um, both corners);
+    # the 9 between the corners are always bonded (a corner may fall outside the
+    # jittered overlap of the two faces)
+    cells = np.sort(
+        np.column_stack([t.particle_cell[t.lamella_a], t.particle_cell[t.lamella_b]]), 1
+    )
+    assert 9 <= np.sum((cells[:, 0] == 0) & (cells[:, 1] == 1)) <= 11
+
+
+def test_sparse_tissue_bonds_only_the_central_part_of_each_face():
+    dense, _ = build_tissue(tissue("dense"))
+    sparse, state = build_tissue(tissue("sparse"))
+    t = sparse.topology
+    assert 0 < sparse.n_lamella < 0.4 * dense.n_lamella
+    assert t.lamella_d0.min() >= 15e-6 - 0.4e-6 - 1e-12
+    # bonded particles sit in the middle 30 % of their face: within 6 um of its centre
+    centres = brick_centres(tissue("sparse"))
+    for i in t.lamella_a:
+        c = centres[t.particle_cell[i]]
+        off = state.pos[i] - c
+        along = off[1] if abs(off[0]) > abs(off[1]) else off[0]
+        assert abs(along) <= 0.15 * 40e-6 + 1e-9
+
+
+def test_lamella_law_and_energy():
+    assert lamella_tension(3e-6, 2e-6, 500.0) == pytest.approx(500.0 * 1e-6)
+    assert lamella_tension(1e-6, 2e-6, 500.0) < 0  # compressed pushes apart
+    h = 1e-12
+    for d in (1.5e-6, 2e-6, 2.7e-6):
+        de = (lamella_energy(d + h, 2e-6, 500.0) - lamella_energy(d - h, 2e-6, 500.0)) / (2 * h)
+        assert lamella_tension(d, 2e-6, 500.0) == pytest.approx(de, rel=1e-6, abs=1e-12)
+
+
+def test_engine_lamella_force_is_the_law_and_excludes_the_pair_from_repulsion():
+    """Two walls 2 um apart, glued: pulling one cell away by 0.5 um makes every lamella
+    bond pull with k x 0.5 um along the bond; the glued pairs get no LJ push even when
+    pressed inside the cross-cell contact radius."""
+    sc = tissue(rows=1, columns=2, tissue={"jitter": 0.0}, fluid={"conductivity": 0.0})
+    model, state = build_tissue(sc)
+    t = model.topology
+    right = t.particle_cell == 1
+    eng = Engine(model, state)
+    f0 = eng.work.force.copy()
+    state.pos[right, 0] += 0.5e-6
+    eng.rebuild()
+    df = eng.work.force - f0
+    a = t.lamella_a
+    d = state.pos[a] - state.pos[t.lamella_b]
+    u = d / np.linalg.norm(d, axis=1)[:, None]
+    expect = -500.0 * (np.linalg.norm(d, axis=1) - t.lamella_d0)[:, None] * u
+    # the ring bonds of the moved cell did not change (rigid shift), so the change of
+    # force on a glued particle is its lamella force
+    assert np.allclose(df[a], expect, rtol=1e-6, atol=1e-12)
+    # press the glued walls to 0.5 um apart (inside r0_cross_cell = 1.5 um)
+    state.pos[right, 0] -= 2.0e-6
+    eng.rebuild()
+    d = np.linalg.norm(state.pos[a] - state.pos[t.lamella_b], axis=1)
+    on_a = eng.work.force[a] - f0[a]
+    push = 500.0 * (t.lamella_d0 - d)  # lamella alone: compression pushes apart
+    assert np.allclose(np.abs(on_a[:, 0])[d < 1.4e-6], push[d < 1.4e-6], rtol=1e-6)
+
+
+def test_void_fraction_of_a_known_layout():
+    """Squares of side a on a grid of pitch p: the hull of the centroids is the grid of
+    centres, covered by the cells except the gaps: void = 1 - (a/p)^2 in the interior."""
+    hull = convex_hull(np.array([[0, 0], [2, 0], [2, 2], [0, 2], [1, 1], [1, 0.5]]))
+    assert polygon_area(hull) == pytest.approx(4.0)
+    sq = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], dtype=float)
+    assert polygon_area(clip_to_convex(sq, hull)) == pytest.approx(1.0)
+    sc = tissue(rows=3, columns=3, tissue={"jitter": 0.0})
+    model, state = build_tissue(sc)
+    vf = void_fraction(model, state)
+    assert 0.0 < vf < 0.2
+    # the same cells with no gap at all leave (almost) nothing void
+    sc0 = tissue(rows=3, columns=3, tissue={"jitter": 0.0, "gap": 0.0, "bonded_fraction": 0.0})
+    m0, s0 = build_tissue(sc0)
+    assert void_fraction(m0, s0) < vf
+    assert void_fraction(m0, s0) == pytest.approx(0.0, abs=0.01)
+
+
+def test_tissue_plausibility():
+    with pytest.raises(ConfigError, match="cell.shape"):
+        check_plausible(tissue(cell={"shape": "circle"}))
+    with pytest.raises(ConfigError, match="tissue.jitter"):
+        check_plausible(tissue(tissue={"jitter": 0.5e-6}))
+    check_plausible(tissue())
+
+
+def test_small_tissue_inflates_and_records_lamella_forces(tmp_path):
+    import json
+
+    from turgor.run import run_scenario
+
+    sc = tissue(rows=2, columns=2)
+    s = run_scenario(sc, tmp_path / "run", progress=False)
+    assert s["status"] == "completed" and s["leaked_fluid_particles"] == 0
+    assert s["n_cells"] == 4 and s["lamella_bonds"] == s["n_lamella"] > 0
+    assert 0 <= s["turgid_void_fraction"] < 0.05
+    data = np.load(tmp_path / "run" / "turgid_state.npz")
+    assert data["lamella_f_eq"].shape == (s["n_lamella"],)
+    assert (tmp_path / "run" / "lamella_feq.png").exists()
+    assert json.loads((tmp_path / "run" / "summary.json").read_text())["n_lamella"] > 0
