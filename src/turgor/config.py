@@ -163,6 +163,13 @@ class InflationConfig:
         2e-3, "", "max relative area change between consecutive windows", gt=0, lt=1
     )
     max_time: float = spec(600e-6, "s", "give up (status 'not_converged') after this", gt=0)
+    damping_ratio: float = spec(
+        -1.0,
+        "",
+        "if >= 0, wall-bond damping ratio zeta while inflating (a settling aid; the turgid "
+        "equilibrium does not depend on it); then the wall's own damping again",
+        ge=-1,
+    )
     cache: bool = spec(
         True,
         "",

@@ -4,8 +4,10 @@ Start flaccid (``P0`` as configured, normally 0), set the osmotic potential to
 ``Pi = -turgor`` and an artificially high ``L_p``, and run until, for every cell, the
 moving mean of its pressure over ``window`` is within ``tolerance`` of the target and
 its area changed by less than ``settle_tolerance`` between the last two windows (a
-relative criterion: the fluid never comes to rest, docs/model.md section 6). Then restore
-the physical ``L_p`` and record each wall bond's turgid length.
+relative criterion: the fluid never comes to rest, docs/model.md section 6). With
+``damping_ratio >= 0`` the wall bonds are damped at that ratio meanwhile (the static
+equilibrium does not depend on damping). Then restore the physical ``L_p`` and the
+wall's damping, and record each wall bond's turgid length.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from ..config import InflationConfig
 from ..engine import Engine
 from ..model import FLUID
 from ..observe import bond_stretch_tension, kinetic_energy
+from ..physics.wall import damping_from_ratio
 from .base import Record, Stage
 
 
@@ -51,6 +54,7 @@ class Inflate(Stage):
         "t_end",
         "step_end",
         "turgid_lengths",
+        "gamma_after",
     )
 
     def __init__(
@@ -72,6 +76,7 @@ class Inflate(Stage):
         self.cell_pressures: list[np.ndarray] = []
         self.cell_areas: list[np.ndarray] = []
         self.turgid_lengths = np.zeros(0)
+        self.gamma_after = -1.0  # the wall damping to restore at the end, N s/m
 
     def _record(self, eng: Engine) -> tuple[Record, np.ndarray, np.ndarray]:
         t = eng.model.topology
@@ -114,6 +119,11 @@ class Inflate(Stage):
     def begin(self, eng: Engine) -> None:
         cfg = self.cfg
         eng.model = eng.model.with_params(lp=cfg.conductivity, osmotic_potential=-cfg.turgor)
+        self.gamma_after = eng.model.params.gamma
+        if cfg.damping_ratio >= 0:
+            m = eng.model
+            gamma = damping_from_ratio(cfg.damping_ratio, m.wall_stiffness(), m.wall_mass)
+            eng.model = m.with_params(gamma=gamma)
         self.t_start, self.step_start = eng.state.time, eng.state.step
 
     def advance(self, eng: Engine) -> Record:
@@ -136,7 +146,7 @@ class Inflate(Stage):
         return None  # no ETA: when every cell settles is not known in advance
 
     def finish(self, eng: Engine) -> InflationResult:
-        eng.model = eng.model.with_params(lp=self.physical_lp)
+        eng.model = eng.model.with_params(lp=self.physical_lp, gamma=self.gamma_after)
         t = eng.model.topology
         pos = eng.state.pos
         self.turgid_lengths = np.linalg.norm(pos[t.bond_a] - pos[t.bond_b], axis=1)
