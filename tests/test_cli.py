@@ -87,12 +87,13 @@ def test_cell_inflate_writes_documented_outputs(tmp_path):
         "area",
         "perimeter",
         "depth",
-        "pressure",
+        "turgor",
+        "eos_pressure",
         "wall_tension",
         "max_stretch",
     ):
         assert col in rows[0]
-    assert float(rows[0]["pressure"]) == pytest.approx(200e3, rel=0.02)
+    assert float(rows[0]["turgor"]) == pytest.approx(200e3, rel=0.02)
     assert (out / "cell.png").stat().st_size > 10_000
     assert (out / "scenario.toml").read_text().count("[fluid]") == 1
 

@@ -31,19 +31,38 @@ def inflated_circle():
 def test_inflation_reaches_target_and_settles(inflated_circle):
     sc, eng, result, cells, _ = inflated_circle
     assert result.status == "converged"
-    assert cells["pressure"][0] == pytest.approx(200e3, rel=0.02)
+    assert cells["turgor"][0] == pytest.approx(200e3, rel=0.02)
     assert eng.model.params.lp == sc.fluid.conductivity  # physical L_p restored
-    # prototype (docs/model.md 6): turgid stretch 1.068 for a circle
+    # Laplace with eq (15) and the depth closure: the stretch at which the wall tension
+    # balances 200 kPa on the ring, T(lam) = P R0 lam h(lam), solved here independently
+    from scipy.optimize import brentq
+
+    from turgor.physics.wall import cell_depth, wall_tension
+
+    p, n = eng.model.params, sc.cell.wall_particles
+    r0 = eng.model.topology.cell_perimeter0[0] / (2 * n * math.sin(math.pi / n))
+
+    def balance(lam):
+        t = wall_tension(lam, p.g, p.z0, p.t0, p.beta, p.a, p.b)
+        return t - sc.inflation.turgor * r0 * lam * cell_depth(p.z0, lam, p.beta)
+
     stretch = result.turgid_lengths / eng.model.topology.bond_l0
-    assert 1.05 < stretch.mean() < 1.10
+    assert stretch.mean() == pytest.approx(brentq(balance, 1.0001, 1.19), rel=2e-3)
 
 
-def test_laplace_law_against_wall_load(inflated_circle):
-    """Mean bond tension = P R h within 5 %, with P the load the fluid puts on the wall
-    (contact force per wall area) and R the ring's circumradius."""
+def test_laplace_law_against_turgor(inflated_circle):
+    """Mean bond tension = P R h within 5 %, with P the turgor (the load the fluid puts
+    on the wall, contact force per wall area) and R the ring's circumradius."""
     sc, _, _, cells, _ = inflated_circle
-    err = laplace_error(cells, sc.cell.wall_particles, "wall_pressure")[0]
+    err = laplace_error(cells, sc.cell.wall_particles, "turgor")[0]
     assert abs(err) < 0.05
+
+
+def test_engine_turgor_is_the_observed_wall_load(inflated_circle):
+    """The turgor the engine computes each step (and drives eq 7 with) equals the
+    observer's independent sum of the fluid's contact forces on the wall."""
+    _, eng, _, cells, _ = inflated_circle
+    assert eng.work.cell_turgor[0] == pytest.approx(cells["turgor_now"][0], rel=1e-9)
 
 
 def test_wall_load_and_particle_pressure_differ_by_the_documented_boundary_effect(
@@ -53,7 +72,7 @@ def test_wall_load_and_particle_pressure_differ_by_the_documented_boundary_effec
     within 2s of the wall is over-pressured (kernel truncation at the LJ wall; see
     docs/validation.md). Pinned here so that a change to it is seen, not missed."""
     sc, _, _, cells, _ = inflated_circle
-    err = laplace_error(cells, sc.cell.wall_particles, "pressure")[0]
+    err = laplace_error(cells, sc.cell.wall_particles, "eos_pressure")[0]
     assert 0.10 < err < 0.25
 
 

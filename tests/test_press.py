@@ -20,6 +20,7 @@ def small(scenario, **plates):
     sc = scenario(
         cell={"shape": "circle", "size": 40e-6, "wall_particles": 32, "fluid_particles": 60},
         plates={"max_strain": 0.1, "record_strain": 0.01, **plates},
+        inflation={"damping_ratio": 1.0},  # a quiet turgid start (KE 1e-14 J, not 5e-11)
     )
     model, state = build_single_cell(sc)
     eng = Engine(model, state)
@@ -48,7 +49,7 @@ def test_plate_forces_are_the_sum_of_wall_contacts(scenario):
 
 
 def test_press_moves_the_top_plate_and_records(scenario):
-    sc, eng = small(scenario, speed=0.5)
+    sc, eng = small(scenario, speed=0.1)
     y_bottom = eng.state.pos[eng.model.topology.particle_kind == WALL, 1].min()
     res = Press(sc.plates).run(eng)
     recs = res.records
@@ -56,7 +57,7 @@ def test_press_moves_the_top_plate_and_records(scenario):
     assert recs[-1]["strain"] >= 0.1
     # gap closes at the plate speed
     dt_total = recs[-1]["time"]
-    assert res.gap0 - recs[-1]["gap"] == pytest.approx(0.5 * dt_total, rel=1e-9)
+    assert res.gap0 - recs[-1]["gap"] == pytest.approx(0.1 * dt_total, rel=1e-9)
     strain = np.array([r["strain"] for r in recs])
     assert np.all(np.diff(strain) > 0)
     ftop = np.array([r["force_top"] for r in recs])

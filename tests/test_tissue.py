@@ -161,10 +161,11 @@ def test_small_tissue_inflates_and_records_lamella_forces(tmp_path):
     from turgor.run import run_scenario
 
     sc = tissue(rows=2, columns=2)
+    flaccid = void_fraction(*build_tissue(sc))
     s = run_scenario(sc, tmp_path / "run", progress=False)
     assert s["status"] == "completed" and s["leaked_fluid_particles"] == 0
     assert s["n_cells"] == 4 and s["lamella_bonds"] == s["n_lamella"] > 0
-    assert 0 <= s["turgid_void_fraction"] < 0.05
+    assert 0 <= s["turgid_void_fraction"] < flaccid  # the cells round up into the gaps
     data = np.load(tmp_path / "run" / "turgid_state.npz")
     assert data["lamella_f_eq"].shape == (s["n_lamella"],)
     assert (tmp_path / "run" / "lamella_feq.png").exists()

@@ -57,7 +57,7 @@ def stage_times(eng: Engine, reps: int = 50) -> dict[str, float]:
     m, s, w = eng.model, eng.state, eng.work
     t, p = m.topology, m.params
     nl = eng.nl
-    cp, cr = cell_means(t.particle_kind, t.particle_cell, w.press, w.rho, m.n_cells)
+    _, cr = cell_means(t.particle_kind, t.particle_cell, w.press, w.rho, m.n_cells)
     vel_new, pos = w.vel_new.copy(), s.pos.copy()
     stages = {
         "cell_geometry": lambda: cell_geometry(
@@ -98,7 +98,7 @@ def stage_times(eng: Engine, reps: int = 50) -> dict[str, float]:
             w.press,
             s.rho_star,
             w.cell_surface,
-            cp,
+            w.cell_turgor,
             cr,
             t,
             p,

@@ -87,10 +87,13 @@ def kinetic_energy(state: State) -> float:
 
 
 def cell_table(model: Model, state: State, work, nl) -> dict[str, np.ndarray]:
-    """One row per cell: centroid x, y (m), area (m^2), perimeter (m), depth (m), mean
-    fluid pressure (Pa, the particles' equation-of-state pressure), wall load pressure
-    (Pa, :func:`contact_load` over perimeter x depth), mean wall tension (N) and max wall
-    stretch ``l/l0``. Pass the engine's neighbour list ``engine.nl``."""
+    """One row per cell: centroid x, y (m), area (m^2), perimeter (m), depth (m), turgor
+    (Pa: the load its fluid puts on its wall per wall area, docs/model.md 6, averaged over
+    the steps of the engine's last run; the instantaneous load is noisy, +-20 % in an
+    inflated cell), turgor_now (Pa, the same now: :func:`contact_load` over perimeter x
+    depth), eos_pressure (Pa, the mean equation-of-state pressure of its fluid
+    particles), mean wall tension (N) and max wall stretch ``l/l0``. Pass the engine's
+    work buffers and neighbour list (``engine.work``, ``engine.nl``)."""
     t = model.topology
     lam, ten = bond_stretch_tension(state.pos, t, model.params)
     nc = model.n_cells
@@ -117,9 +120,10 @@ def cell_table(model: Model, state: State, work, nl) -> dict[str, np.ndarray]:
         "area": work.cell_area.copy(),
         "perimeter": work.cell_perimeter.copy(),
         "depth": work.cell_depth.copy(),
-        "pressure": p_mean / np.maximum(n_f, 1),
-        "wall_pressure": contact_load(state.pos, t, model.params, nl, nc)
+        "turgor": work.turgor_mean.copy(),
+        "turgor_now": contact_load(state.pos, t, model.params, nl, nc)
         / (work.cell_perimeter * work.cell_depth),
+        "eos_pressure": p_mean / np.maximum(n_f, 1),
         "wall_tension": ten_mean / np.maximum(n_b, 1),
         "max_stretch": max_lam,
     }

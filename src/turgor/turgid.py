@@ -85,6 +85,7 @@ def save_turgid(
         lamella_alive=s.lamella_alive,
         turgid_lengths=turgid_lengths,
         lamella_f_eq=np.zeros(0) if lamella_f_eq is None else lamella_f_eq,
+        cell_turgor=eng.work.turgor_mean,
         time=s.time,
         step=s.step,
         shaped_by=json.dumps(shaping_keys(sc), sort_keys=True),
@@ -126,4 +127,6 @@ def load_turgid(path: Path, sc: Scenario, eng) -> np.ndarray:
     s.time, s.step = float(data["time"]), int(data["step"])
     eng.model = eng.model.with_params(lp=sc.fluid.conductivity)
     eng.rebuild()
+    if "cell_turgor" in data:  # the turgor as measured (averaged) when it was saved
+        eng.work.turgor_mean[:] = data["cell_turgor"]
     return data["turgid_lengths"]

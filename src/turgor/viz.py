@@ -16,19 +16,19 @@ from .state import State  # noqa: E402
 
 
 def plot_inflation(records: list[dict], target: float, path: Path):
-    """Mean cell pressure and max wall stretch against time during inflation."""
+    """Cells' turgor (mean and range) and wall stretch against time during inflation."""
     time = np.array([r["time"] for r in records]) * 1e6
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(5.5, 5), dpi=150, sharex=True)
     a1.plot(time, [r["mean_turgor"] / 1e3 for r in records], label="mean")
     a1.fill_between(
         time,
-        [r["min_cell_pressure"] / 1e3 for r in records],
-        [r["max_cell_pressure"] / 1e3 for r in records],
+        [r["min_cell_turgor"] / 1e3 for r in records],
+        [r["max_cell_turgor"] / 1e3 for r in records],
         alpha=0.3,
         label="cell range",
     )
     a1.axhline(target / 1e3, color="k", ls="--", lw=0.8, label="target")
-    a1.set_ylabel("cell pressure (kPa)")
+    a1.set_ylabel("turgor (kPa)")
     a1.legend(fontsize=8)
     a2.plot(time, [r["max_stretch"] for r in records], label="max")
     a2.plot(time, [r["mean_stretch"] for r in records], label="mean")

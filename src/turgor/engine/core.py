@@ -4,7 +4,8 @@ One step (docs/model.md section 8, kick-drift leapfrog; the density is advanced 
 half-step velocity, like the position):
 
     geometry(x_n) -> EOS(rho*_n, h_n) -> F_n, v_{n+1/2} = v_{n-1/2} + dt F_n / m
-    -> d rho*/dt (x_n, v_{n+1/2}), dm/dt -> x_{n+1}, rho*_{n+1}, m_{n+1}
+    -> each cell's turgor (its fluid's load on its wall at x_n)
+    -> d rho*/dt (x_n, v_{n+1/2}), dm/dt (eq 7 with that turgor) -> x_{n+1}, rho*_{n+1}, m_{n+1}
 
 ``advance`` runs many steps inside compiled code; Python sees the state only between
 chunks, where protocols and observers act.
@@ -26,6 +27,7 @@ from .neighbours import build_neighbour_list
 from .passes import (
     cell_geometry,
     cell_means,
+    cell_turgor,
     continuity,
     drift,
     equation_of_state,
@@ -58,13 +60,33 @@ class Work(NamedTuple):
     cell_depth: np.ndarray  # (n_cells,) m
     cell_surface: np.ndarray  # (n_cells,) m^2
     plate_push: np.ndarray  # (N, 2) N, push of the bottom and the top plate on each particle
+    wall_load: np.ndarray  # (N,) N, outward push of its own cell's fluid on a wall particle
+    cell_turgor: np.ndarray  # (n_cells,) Pa, the cell's turgor: its wall load per wall area
+    turgor_mean: np.ndarray  # (n_cells,) Pa, cell_turgor averaged over the steps of a run()
 
 
 def make_work(n: int, n_cells: int) -> Work:
     z2 = lambda: np.zeros((n, 2))  # noqa: E731
     z1 = lambda: np.zeros(n)  # noqa: E731
     zc = lambda: np.zeros(n_cells)  # noqa: E731
-    return Work(z2(), z2(), z1(), z1(), z1(), z1(), z1(), z2(), zc(), zc(), zc(), zc(), z2())
+    return Work(
+        z2(),
+        z2(),
+        z1(),
+        z1(),
+        z1(),
+        z1(),
+        z1(),
+        z2(),
+        zc(),
+        zc(),
+        zc(),
+        zc(),
+        z2(),
+        z1(),
+        zc(),
+        zc(),
+    )
 
 
 @njit(cache=True)
@@ -102,6 +124,15 @@ def compute_forces(dt, pos, vel, rho_star, mass, alive, lam_alive, plate_y, topo
         w.force,
         w.vel_new,
         w.plate_push,
+        w.wall_load,
+    )
+    cell_turgor(
+        w.wall_load,
+        topo.particle_kind,
+        topo.particle_cell,
+        w.cell_perimeter,
+        w.cell_depth,
+        w.cell_turgor,
     )
     if p.plates:
         return plate_totals(w.plate_push, topo.particle_kind)
@@ -129,7 +160,8 @@ def advance(
     v_limit,
 ):
     """Run up to ``n_steps`` steps. Returns (status, steps done, neighbour list, list
-    rebuilds, mean force on the top plate, on the bottom plate). Stops early, with
+    rebuilds, mean force on the top plate, on the bottom plate); ``w.turgor_mean`` gets
+    each cell's turgor averaged over the steps (like the plate forces). Stops early, with
     status UNSTABLE, at the first step that leaves a non-finite or too-large velocity.
     The top plate moves by ``p.plate_v dt`` per step."""
     n_cells = w.cell_area.shape[0]
@@ -137,15 +169,16 @@ def advance(
     rebuilds = 0
     sum_top = 0.0
     sum_bottom = 0.0
+    w.turgor_mean[:] = 0.0
     for step in range(n_steps):
         f_top, f_bottom = compute_forces(
             dt, pos, vel, rho_star, mass, alive, lam_alive, plate_y, topo, p, w, nl
         )
         sum_top += f_top
         sum_bottom += f_bottom
-        cell_p, cell_rho = cell_means(
-            topo.particle_kind, topo.particle_cell, w.press, w.rho, n_cells
-        )
+        for c in range(n_cells):
+            w.turgor_mean[c] += w.cell_turgor[c]
+        _, cell_rho = cell_means(topo.particle_kind, topo.particle_cell, w.press, w.rho, n_cells)
         continuity(
             nl.grad_w,
             w.vel_new,
@@ -154,7 +187,7 @@ def advance(
             w.press,
             rho_star,
             w.cell_surface,
-            cell_p,
+            w.cell_turgor,
             cell_rho,
             topo,
             p,
@@ -170,6 +203,7 @@ def advance(
         if p.plates:
             plate_y[1] += dt * p.plate_v
         if bad > 0:
+            w.turgor_mean[:] = w.turgor_mean / (step + 1)
             return UNSTABLE, step + 1, nl, rebuilds, sum_top / (step + 1), sum_bottom / (step + 1)
         if max_d2 > half_skin2:
             nl = build_neighbour_list(
@@ -178,6 +212,7 @@ def advance(
             w.pos_at_build[:] = pos
             rebuilds += 1
     n = max(n_steps, 1)
+    w.turgor_mean[:] = w.turgor_mean / n
     return OK, n_steps, nl, rebuilds, sum_top / n, sum_bottom / n
 
 
@@ -261,11 +296,13 @@ class Engine:
         )
         self.work.pos_at_build[:] = built_at
         self._refresh()
+        self.work.turgor_mean[:] = self.work.cell_turgor
 
     def rebuild(self) -> None:
         """Rebuild the neighbour list and derived buffers after the state was replaced."""
         self._build_list()
         self._refresh()
+        self.work.turgor_mean[:] = self.work.cell_turgor
 
     def _build_list(self) -> None:
         t = self.model.topology
@@ -318,6 +355,8 @@ class Engine:
             self.v_limit,
         )
         self.wall_time += time.perf_counter() - t0
+        if done == 0:
+            self.work.turgor_mean[:] = self.work.cell_turgor
         self.rebuilds += reb
         s.step += done
         self.steps_run += done

@@ -6,11 +6,13 @@
    fluid i: pressure + viscosity (eq 3, same-cell fluid) + wall-fluid LJ (eq 9);
    wall i: wall-fluid and wall-wall LJ (eq 9) + ring bonds (eq 15) + bond damping
    + its middle-lamella bond (gathered by partner index) + plate contacts
-   (docs/model.md 7), whose reactions are summed per plate;
+   (docs/model.md 7), whose reactions are summed per plate; and the outward load of its
+   own cell's fluid, summed per cell into the cell's turgor (docs/model.md 6);
    then the kick ``v_{n+1/2} = v_{n-1/2} + dt F / m`` into a second velocity buffer.
 4. ``continuity``     (loop over fluid, second neighbour pass, with ``v_{n+1/2}``):
-   d rho*/dt (eq 6 + mass term) and dm/dt (eq 7). It reuses the kernel gradients that
-   the force pass stored per list entry (same positions x_n), so it evaluates no kernel.
+   d rho*/dt (eq 6 + mass term) and dm/dt (eq 7, driven by the cell's turgor). It
+   reuses the kernel gradients that the force pass stored per list entry (same
+   positions x_n), so it evaluates no kernel.
 5. ``drift``          (loop over particles): x, rho*, m advanced; stability check.
 
 Every loop gathers into its own particle (no scatter, no atomics), so it runs in
@@ -92,7 +94,7 @@ def _bond_force(i, j, b, pos, vel, topo, p, alive):
 
 @njit(inline="always", cache=True)
 def _fluid_forces(
-    i, pos, vel, mass, rho, p_over_rho2, inv_h, p, nbr_start, nbr_split, nbr_idx, grad_w
+    i, pos, vel, mass, rho, p_over_rho2, inv_h, topo, p, nbr_start, nbr_split, nbr_idx, grad_w
 ):
     """Eq (3) on fluid ``i`` from its same-cell fluid neighbours, plus the LJ contacts
     (eq 9) of the wall particles near it. Stores ``grad_i W_ij`` (1/m^3) of each fluid
@@ -121,18 +123,23 @@ def _fluid_forces(
         cv = viscous_pair_coef(mi, mass[j], p.mu, p.mu, ri, rho[j], inv_h, g)
         fx += cp * dx + cv * (vxi - vel[j, 0])
         fy += cp * dy + cv * (vyi - vel[j, 1])
-    cx, cy = _wall_fluid_contacts(i, pos, p, nbr_idx, nbr_split[i], nbr_start[i + 1])
+    cx, cy, _, _ = _wall_fluid_contacts(
+        i, pos, topo.particle_cell, -1, p, nbr_idx, nbr_split[i], nbr_start[i + 1]
+    )
     return fx + cx, fy + cy
 
 
 @njit(inline="always", cache=True)
-def _wall_fluid_contacts(i, pos, p, nbr_idx, first, last):
+def _wall_fluid_contacts(i, pos, cell, own, p, nbr_idx, first, last):
     """Wall-fluid LJ contacts (eq 9) on ``i`` from list entries ``first:last`` (the
-    other kind's segment of its list), N."""
+    other kind's segment of its list), N: (total x, y, and the part from particles of
+    cell ``own``, x, y; pass ``own = -1`` for none)."""
     xi, yi = pos[i, 0], pos[i, 1]
     r0wf2 = p.r0_wf * p.r0_wf
     fx = 0.0
     fy = 0.0
+    ox = 0.0
+    oy = 0.0
     for k in range(first, last):
         j = nbr_idx[k]
         dx = xi - pos[j, 0]
@@ -142,7 +149,26 @@ def _wall_fluid_contacts(i, pos, p, nbr_idx, first, last):
             f = lj_force_over_r(math.sqrt(r2), p.f0_wf, p.r0_wf)
             fx += f * dx
             fy += f * dy
-    return fx, fy
+            if cell[j] == own:
+                ox += f * dx
+                oy += f * dy
+    return fx, fy, ox, oy
+
+
+@njit(inline="always", cache=True)
+def _outward_load(i, pos, topo, ox, oy):
+    """The push ``(ox, oy)`` of a cell's own fluid on its wall particle ``i`` along the
+    outward normal (N): the normal is perpendicular to the chord from the particle's
+    ring predecessor to its successor (rings run anticlockwise)."""
+    a, b = topo.ring_prev[i], topo.ring_next[i]
+    if a < 0 or b < 0:
+        return 0.0
+    tx = pos[b, 0] - pos[a, 0]
+    ty = pos[b, 1] - pos[a, 1]
+    tn = math.sqrt(tx * tx + ty * ty)
+    if tn == 0.0:
+        return 0.0
+    return (ox * ty - oy * tx) / tn
 
 
 @njit(inline="always", cache=True)
@@ -173,7 +199,10 @@ def _wall_forces(i, pos, vel, cell, alive, lam_alive, topo, p, nbr_start, nbr_sp
     its two ring bonds (eq 15 and damping) and its middle-lamella bond, whose partner is
     excluded from the wall-wall repulsion."""
     xi, yi = pos[i, 0], pos[i, 1]
-    fx, fy = _wall_fluid_contacts(i, pos, p, nbr_idx, nbr_start[i], nbr_split[i])
+    fx, fy, ox, oy = _wall_fluid_contacts(
+        i, pos, cell, cell[i], p, nbr_idx, nbr_start[i], nbr_split[i]
+    )
+    load = _outward_load(i, pos, topo, ox, oy)
     prev, nxt = topo.ring_prev[i], topo.ring_next[i]
     bprev, bnext = topo.bond_prev[i], topo.bond_next[i]
     partner, lb = _lamella_partner(i, topo, lam_alive)
@@ -197,8 +226,8 @@ def _wall_forces(i, pos, vel, cell, alive, lam_alive, topo, p, nbr_start, nbr_sp
     cx, cy = _bond_force(i, prev, bprev, pos, vel, topo, p, alive)
     if partner >= 0:
         lx, ly = _lamella_force(i, partner, lb, pos, topo, p)
-        return fx + bx + cx + lx, fy + by + cy + ly
-    return fx + bx + cx, fy + by + cy
+        return fx + bx + cx + lx, fy + by + cy + ly, load
+    return fx + bx + cx, fy + by + cy, load
 
 
 @njit(inline="always", cache=True)
@@ -229,8 +258,11 @@ def force_kick(
     force,
     vel_new,
     plate_push,
+    wall_load,
 ):
     """Total force on every particle (N) and the kick into ``vel_new`` (see module).
+    ``wall_load[i]`` gets the outward push of wall particle i's own fluid (N), from
+    which :func:`cell_turgor` makes each cell's turgor.
     ``plate_push[i]`` gets the push of the (bottom, top) plate on particle i (N, >= 0);
     :func:`plate_totals` sums them in a fixed order, so the plate forces do not depend
     on how the threads split the loop."""
@@ -245,6 +277,7 @@ def force_kick(
                 rho,
                 p_over_rho2,
                 1.0 / depth[cell[i]],
+                topo,
                 p,
                 nbr_start,
                 nbr_split,
@@ -252,7 +285,7 @@ def force_kick(
                 grad_w,
             )
         else:
-            fx, fy = _wall_forces(
+            fx, fy, wall_load[i] = _wall_forces(
                 i, pos, vel, cell, alive, lam_alive, topo, p, nbr_start, nbr_split, nbr_idx
             )
             if p.plates:
@@ -264,6 +297,20 @@ def force_kick(
         force[i, 1] = fy
         vel_new[i, 0] = vel[i, 0] + dt * fx / mass[i]
         vel_new[i, 1] = vel[i, 1] + dt * fy / mass[i]
+
+
+@njit(cache=True)
+def cell_turgor(wall_load, kind, cell, perimeter, depth, turgor):
+    """Each cell's turgor, Pa: the outward load of its fluid on its wall particles,
+    summed, over the wall area perimeter x depth (docs/model.md 6). Serial, in particle
+    order, so it does not depend on the thread count."""
+    turgor[:] = 0.0
+    for i in range(kind.shape[0]):
+        if kind[i] != FLUID:
+            turgor[cell[i]] += wall_load[i]
+    for c in range(turgor.shape[0]):
+        area = perimeter[c] * depth[c]
+        turgor[c] = turgor[c] / area if area > 0.0 else 0.0
 
 
 @njit(cache=True)
@@ -307,7 +354,7 @@ def continuity(
     press,
     rho_star,
     surface,
-    cell_p,
+    cell_turgor,
     cell_rho,
     topo,
     p,
@@ -318,7 +365,8 @@ def continuity(
     dmass,
 ):
     """``d rho*_i/dt = sum_j m_j v_ij . grad W_ij + (rho*_i/m_i) dm_i/dt`` (eq 5-6, with
-    the half-step velocity) and ``dm_i/dt`` (eq 7), for the fluid particles. ``grad_w``
+    the half-step velocity) and ``dm_i/dt`` (eq 7 with the cell's turgor, its wall load,
+    and mean density; or each particle's own P and rho), for the fluid. ``grad_w``
     holds ``grad_i W_ij`` per list entry, from the force pass at the same positions."""
     kind, cell = topo.particle_kind, topo.particle_cell
     for i in prange(vel_new.shape[0]):
@@ -336,7 +384,7 @@ def continuity(
         dm = 0.0
         if p.lp > 0.0:
             if p.osmosis_cell_mean:
-                r_c, p_c = cell_rho[c], cell_p[c]
+                r_c, p_c = cell_rho[c], cell_turgor[c]
             else:
                 r_c, p_c = rho[i], press[i]
             dm = osmotic_mass_rate(

@@ -43,7 +43,7 @@ def inflation(out: Path) -> tuple[str, dict]:
                 "inflation_steps",
                 "inflation_time",
                 "final_mean_turgor",
-                "final_mean_wall_pressure",
+                "final_mean_eos_pressure",
                 "turgid_mean_stretch",
                 "laplace_relative_error",
                 "laplace_relative_error_eos_pressure",
@@ -57,11 +57,14 @@ def inflation(out: Path) -> tuple[str, dict]:
             "converged after",
             lambda r: f"{r['inflation_steps']:,} steps, {r['inflation_time'] * 1e6:.1f} us",
         ),
-        ("mean particle (EOS) pressure", lambda r: f"{r['final_mean_turgor'] / 1e3:.1f} kPa"),
-        ("wall load pressure", lambda r: f"{r['final_mean_wall_pressure'] / 1e3:.1f} kPa"),
+        ("turgor (wall load / wall area)", lambda r: f"{r['final_mean_turgor'] / 1e3:.1f} kPa"),
+        (
+            "mean particle (EOS) pressure",
+            lambda r: f"{r['final_mean_eos_pressure'] / 1e3:.1f} kPa",
+        ),
         ("mean turgid stretch", lambda r: f"{r['turgid_mean_stretch']:.4f}"),
         (
-            "Laplace `T = P R h`, P = wall load",
+            "Laplace `T = P R h`, P = turgor",
             lambda r: f"**{_pct(r['laplace_relative_error'])}**",
         ),
         (

@@ -19,8 +19,8 @@ def turgid_figures(eng, turgid_lengths: np.ndarray) -> dict:
     """Summary entries of a turgid state: mean EOS and wall-load pressure, mean stretch."""
     cells = cell_table(eng.model, eng.state, eng.work, eng.nl)
     return {
-        "turgid_mean_turgor": float(cells["pressure"].mean()),
-        "turgid_mean_wall_pressure": float(cells["wall_pressure"].mean()),
+        "turgid_mean_turgor": float(cells["turgor"].mean()),
+        "turgid_mean_eos_pressure": float(cells["eos_pressure"].mean()),
         "turgid_mean_stretch": float(np.mean(turgid_lengths / eng.model.topology.bond_l0)),
     }
 
@@ -144,7 +144,7 @@ class CellReport(Writer):
             eng.work.press,
             self.folder / "cell.png",
             title=f"{self.sc.name}: t = {eng.state.time * 1e6:.1f} us, "
-            f"mean turgor {cells['pressure'].mean() / 1e3:.1f} kPa",
+            f"mean turgor {cells['turgor'].mean() / 1e3:.1f} kPa",
             plate_y=tuple(eng.state.plate_y) if eng.model.params.plates else None,
         )
         n_w = self.sc.cell.wall_particles
@@ -152,8 +152,8 @@ class CellReport(Writer):
         t = eng.model.topology
         l_now = np.linalg.norm(eng.state.pos[t.bond_a] - eng.state.pos[t.bond_b], axis=1)
         out = {
-            "final_mean_turgor": float(cells["pressure"].mean()),
-            "final_mean_wall_pressure": float(cells["wall_pressure"].mean()),
+            "final_mean_turgor": float(cells["turgor"].mean()),
+            "final_mean_eos_pressure": float(cells["eos_pressure"].mean()),
             "final_mean_stretch": float(np.mean(l_now / t.bond_l0)),
             "final_max_stretch": float(lam.max()),
             "leaked_fluid_particles": int(len(leaked_fluid(eng.model, eng.state))),
@@ -161,9 +161,9 @@ class CellReport(Writer):
         if eng.model.n_cells > 1:
             out["final_void_fraction"] = void_fraction(eng.model, eng.state)
         if self.sc.protocol == "inflate" and eng.model.n_cells == 1:
-            out["laplace_relative_error"] = float(laplace_error(cells, n_w, "wall_pressure").mean())
+            out["laplace_relative_error"] = float(laplace_error(cells, n_w, "turgor").mean())
             out["laplace_relative_error_eos_pressure"] = float(
-                laplace_error(cells, n_w, "pressure").mean()
+                laplace_error(cells, n_w, "eos_pressure").mean()
             )
         return out
 

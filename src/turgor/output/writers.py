@@ -122,8 +122,8 @@ class RunLog(Writer):
             parts.append(f"strain {rec['strain'] * 100:5.1f} %")
         if "mean_turgor" in rec:
             parts.append(f"turgor {rec['mean_turgor'] / 1e3:6.1f} kPa")
-        if "min_cell_pressure" in rec and rec["min_cell_pressure"] != rec["max_cell_pressure"]:
-            lo, hi = rec["min_cell_pressure"] / 1e3, rec["max_cell_pressure"] / 1e3
+        if "min_cell_turgor" in rec and rec["min_cell_turgor"] != rec["max_cell_turgor"]:
+            lo, hi = rec["min_cell_turgor"] / 1e3, rec["max_cell_turgor"] / 1e3
             parts.append(f"cells {lo:.0f}-{hi:.0f} kPa")
         parts.append(f"{rate:,.0f} steps/s")
         prog = stage.progress()
@@ -165,10 +165,10 @@ class CellSeriesWriter(Writer):
     """Per-cell records over time (``cells_timeseries.csv``): at every ``period``-th
     record of every stage, one row per cell: ``stage``, ``time`` (s, the state's),
     ``strain`` (presses; empty otherwise), ``cell``, centroid ``x``, ``y`` (m), ``area``
-    (m^2), ``turgor`` (mean particle pressure, Pa), ``wall_pressure`` (wall load, Pa),
-    ``max_stretch`` (largest wall bond ``l/l0``)."""
+    (m^2), ``turgor`` (its fluid's load on its wall, Pa), ``eos_pressure`` (mean particle
+    pressure, Pa), ``max_stretch`` (largest wall bond ``l/l0``)."""
 
-    COLUMNS = ("x", "y", "area", "pressure", "wall_pressure", "max_stretch")
+    COLUMNS = ("x", "y", "area", "turgor", "eos_pressure", "max_stretch")
 
     def __init__(self, path: Path, period: int = 1):
         self.csv = AppendingCSV(path)
@@ -184,7 +184,7 @@ class CellSeriesWriter(Writer):
             row = {"stage": stage.name, "time": eng.state.time, "strain": rec.get("strain", "")}
             row["cell"] = c
             for k in self.COLUMNS:
-                row["turgor" if k == "pressure" else k] = float(cells[k][c])
+                row[k] = float(cells[k][c])
             self.csv.append(row)
 
     def close(self):

@@ -2,7 +2,8 @@
 
 Start flaccid (``P0`` as configured, normally 0), set the osmotic potential to
 ``Pi = -turgor`` and an artificially high ``L_p``, and run until, for every cell, the
-moving mean of its pressure over ``window`` is within ``tolerance`` of the target and
+moving mean of its turgor (the load its fluid puts on its wall per wall area,
+docs/model.md 6) over ``window`` is within ``tolerance`` of the target and
 its area changed by less than ``settle_tolerance`` between the last two windows (a
 relative criterion: the fluid never comes to rest, docs/model.md section 6). With
 ``damping_ratio >= 0`` the wall bonds are damped at that ratio meanwhile (the static
@@ -86,18 +87,20 @@ class Inflate(Stage):
         p_cell = np.bincount(t.particle_cell[fluid], weights=eng.work.press[fluid], minlength=nc)
         p_cell = p_cell / np.maximum(cnt, 1)
         lam, _ = bond_stretch_tension(eng.state.pos, t, eng.model.params)
+        turgor = eng.work.turgor_mean.copy()  # averaged over the chunk: the load is noisy
         rec = {
             "time": eng.state.time,
             "step": eng.state.step,
-            "mean_turgor": float(p_cell.mean()),
-            "min_cell_pressure": float(p_cell.min()),
-            "max_cell_pressure": float(p_cell.max()),
+            "mean_turgor": float(turgor.mean()),
+            "min_cell_turgor": float(turgor.min()),
+            "max_cell_turgor": float(turgor.max()),
+            "mean_eos_pressure": float(p_cell.mean()),
             "kinetic_energy": kinetic_energy(eng.state),
             "max_stretch": float(lam.max()),
             "mean_stretch": float(lam.mean()),
             "v_max": float(np.sqrt((eng.state.vel**2).sum(1).max())),
         }
-        return rec, p_cell, eng.work.cell_area.copy()
+        return rec, turgor, eng.work.cell_area.copy()
 
     def converged(self, times: np.ndarray, p: np.ndarray, area: np.ndarray) -> bool:
         """The criterion of the module docstring, on per-record arrays (times, cells)."""
