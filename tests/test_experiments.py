@@ -58,7 +58,7 @@ def test_fig7_viscosity_calms_the_impact_flow(tmp_path):
 @pytest.mark.slow
 @pytest.mark.xfail(
     reason="since commit 824ae8c (a reordering of floating-point sums) 0.2 vs 0.05 m/s "
-    "differ by 4.3 % at 10 % strain (2.5 % from 15 %): the 3 % claim does not hold; "
+    "differ by 4.3-4.5 % at 10 % strain (1-2.5 % from 15 %): the 3 % claim does not hold; "
     "docs/validation.md, 'How far these figures can be trusted'",
     strict=False,
 )
