@@ -6,13 +6,8 @@ import pytest
 
 from turgor.config import ConfigError, scenario_from_dict
 from turgor.engine import Engine
-from turgor.observe import (
-    clip_to_convex,
-    convex_hull,
-    lamella_forces,
-    polygon_area,
-    void_fraction,
-)
+from turgor.geometry import clip_to_convex, convex_hull, polygon_area
+from turgor.observe import lamella_forces, void_fraction
 from turgor.physics.lamella import lamella_energy, lamella_tension
 from turgor.plausibility import check_plausible
 from turgor.tissue import brick_centres, build_tissue

@@ -18,7 +18,6 @@ import numpy as np
 from .build import build_cell_grid, build_fluid_block, build_single_cell
 from .config import Scenario, scenario_from_dict
 from .engine import Engine
-from .engine.core import compute_forces
 from .engine.neighbours import build_neighbour_list
 from .engine.passes import cell_geometry, cell_means, continuity, drift, equation_of_state
 
@@ -73,20 +72,7 @@ def stage_times(eng: Engine, reps: int = 50) -> dict[str, float]:
             w.press,
             w.p_over_rho2,
         ),
-        "forces_and_kick": lambda: compute_forces(
-            0.0,
-            s.pos,
-            s.vel,
-            s.rho_star,
-            s.mass,
-            s.bond_alive,
-            s.lamella_alive,
-            s.plate_y,
-            t,
-            p,
-            w,
-            nl,
-        ),
+        "forces_and_kick": eng.refresh,
         "cell_means": lambda: cell_means(
             t.particle_kind, t.particle_cell, w.press, w.rho, m.n_cells
         ),

@@ -13,6 +13,7 @@ import math
 import numpy as np
 
 from .config import Scenario
+from .geometry import polygon_area
 from .model import FLUID, WALL, Model, Topology, no_lamella, params_from_scenario
 from .state import State
 
@@ -77,12 +78,6 @@ def cell_layout(sc: Scenario) -> tuple[np.ndarray, np.ndarray, float]:
         fluid = circle_fluid(c.size, c.fluid_particles, margin)
         area = polygon_area(wall)
     return wall, fluid, area
-
-
-def polygon_area(pts: np.ndarray) -> float:
-    """Shoelace area of a closed polygon (anticlockwise positive), m^2."""
-    x, y = pts[:, 0], pts[:, 1]
-    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
 
 
 def build_cells(sc: Scenario, centres: np.ndarray) -> tuple[Model, State]:

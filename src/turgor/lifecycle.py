@@ -57,7 +57,15 @@ def scenario_differences(a: dict[str, Any], b: dict[str, Any]) -> list[str]:
     return sorted(k for k in keys if a.get(k) != b.get(k))
 
 
-def _read_status(folder: Path) -> str:
+def describe_differences(theirs: dict[str, Any], ours: dict[str, Any]) -> str:
+    """The differing result-shaping keys of two flat scenarios, with both values
+    (at most six named), or "" if there are none."""
+    differ = scenario_differences(theirs, ours)
+    return "; ".join(f"{k} = {theirs.get(k)!r} there, {ours.get(k)!r} here" for k in differ[:6])
+
+
+def read_status(folder: Path) -> str:
+    """The status in ``folder/summary.json``; "partial" if it is missing or unreadable."""
     import json
 
     try:
@@ -81,7 +89,7 @@ def prepare_folder(out: Path, resume: bool, overwrite: bool) -> str:
             f"--out {str(out)!r}: the folder holds files that are not a turgor run; "
             "choose a new or empty folder (it is never cleared)"
         )
-    status = _read_status(out)
+    status = read_status(out)
     if resume:
         if status == "failed":
             raise ConfigError(
@@ -160,7 +168,6 @@ class Run:
         self.eng, self.plan, self.folder = eng, plan, folder
         self.summary, self.identity, self.log = summary, identity, log
         self.checkpoint_interval = checkpoint_interval
-        self.results: list[Any] = []
         self.stage_index = 0
         self.stage_begun = False
 
@@ -181,7 +188,6 @@ class Run:
             "writers": {name: w.state_dict() for name, w in self._writers()},
             "engine": self.eng.checkpoint(),
             "summary": self.summary,
-            "steps_run": self.eng.steps_run,
         }
         save_tree(path, tree)
         return path
@@ -199,7 +205,6 @@ class Run:
         self.summary.update(
             {k: v for k, v in tree["summary"].items() if k not in ("status", "provenance")}
         )
-        self.results = [s.result() for s, _ in self.plan.stages[: self.stage_index]]
 
     # -- the drive
     def execute(self, stop: StopSignals) -> str:
@@ -226,7 +231,6 @@ class Run:
                     if due():
                         self.save_checkpoint()
                 result = stage.finish(eng)
-                self.results.append(result)
                 self.summary.update(result.summary())
                 for w in active:
                     self.summary.update(w.end_stage(stage, result, eng) or {})
@@ -274,12 +278,8 @@ def check_identity(theirs: dict[str, Any], ours: dict[str, Any], where: Path) ->
             f"--resume: {where} was started with --turgid {theirs.get('turgid') or '(none)'!r}, "
             f"this run with {ours['turgid'] or '(none)'!r}: give the same --turgid"
         )
-    differ = scenario_differences(theirs.get("scenario", {}), ours["scenario"])
-    if differ:
-        shown = "; ".join(
-            f"{k} = {theirs['scenario'].get(k)!r} there, {ours['scenario'].get(k)!r} here"
-            for k in differ[:6]
-        )
+    shown = describe_differences(theirs.get("scenario", {}), ours["scenario"])
+    if shown:
         raise ConfigError(f"--resume: {where} belongs to another scenario: {shown}")
 
 

@@ -12,6 +12,7 @@ import numpy as np
 from matplotlib.path import Path as MplPath
 from numba import njit
 
+from .geometry import clip_to_convex, convex_hull, polygon_area, polygon_centroid
 from .model import FLUID, Model
 from .physics.contact import lj_force_over_r, lj_potential
 from .physics.fluid import tait_specific_energy
@@ -105,14 +106,7 @@ def cell_table(model: Model, state: State, work, nl) -> dict[str, np.ndarray]:
     ten_mean = np.bincount(t.bond_cell[alive], weights=ten[alive], minlength=nc)
     max_lam = np.full(nc, -np.inf)
     np.maximum.at(max_lam, t.bond_cell, lam)
-    cx, cy = np.zeros(nc), np.zeros(nc)
-    for c, poly in enumerate(ring_polygons(model, state.pos)):
-        x, y = poly[:, 0], poly[:, 1]
-        xn, yn = np.roll(x, -1), np.roll(y, -1)
-        cr = x * yn - xn * y
-        a = 0.5 * cr.sum()
-        cx[c] = ((x + xn) * cr).sum() / (6 * a)
-        cy[c] = ((y + yn) * cr).sum() / (6 * a)
+    cx, cy = np.array([polygon_centroid(poly) for poly in ring_polygons(model, state.pos)]).T
     return {
         "cell": np.arange(nc),
         "x": cx,
@@ -186,68 +180,6 @@ def laplace_error(cells: dict[str, np.ndarray], n_wall: int, pressure: str) -> n
     return cells["wall_tension"] / expected - 1.0
 
 
-def convex_hull(points: np.ndarray) -> np.ndarray:
-    """Convex hull of 2D points, anticlockwise (Andrew's monotone chain)."""
-    pts = sorted(map(tuple, np.asarray(points, dtype=float)))
-    if len(pts) < 3:
-        return np.array(pts)
-
-    def cross(o, a, b):
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    lower: list = []
-    for p in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
-            lower.pop()
-        lower.append(p)
-    upper: list = []
-    for p in reversed(pts):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
-            upper.pop()
-        upper.append(p)
-    return np.array(lower[:-1] + upper[:-1])
-
-
-def clip_to_convex(poly: np.ndarray, clip: np.ndarray) -> np.ndarray:
-    """The part of polygon ``poly`` inside the convex, anticlockwise polygon ``clip``
-    (Sutherland-Hodgman)."""
-    out = [tuple(p) for p in poly]
-    for k in range(len(clip)):
-        a, b = clip[k], clip[(k + 1) % len(clip)]
-        inp, out = out, []
-        if not inp:
-            break
-
-        def inside(p, a=a, b=b):
-            return (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]) >= 0
-
-        def cut(p, q, a=a, b=b):
-            d1 = np.subtract(q, p)
-            d2 = np.subtract(b, a)
-            den = d1[0] * d2[1] - d1[1] * d2[0]
-            s = ((a[0] - p[0]) * d2[1] - (a[1] - p[1]) * d2[0]) / den
-            return (p[0] + s * d1[0], p[1] + s * d1[1])
-
-        prev = inp[-1]
-        for cur in inp:
-            if inside(cur):
-                if not inside(prev):
-                    out.append(cut(prev, cur))
-                out.append(cur)
-            elif inside(prev):
-                out.append(cut(prev, cur))
-            prev = cur
-    return np.array(out)
-
-
-def polygon_area(pts: np.ndarray) -> float:
-    """Shoelace area of a closed polygon (anticlockwise positive), m^2."""
-    if len(pts) < 3:
-        return 0.0
-    x, y = pts[:, 0], pts[:, 1]
-    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
-
-
 def void_fraction(model: Model, state: State) -> float:
     """Share of the tissue that no cell covers: inside the convex hull of the cell
     centroids, ``1 - (cell area inside the hull) / (hull area)``; each cell's wall
@@ -262,15 +194,6 @@ def void_fraction(model: Model, state: State) -> float:
         return float("nan")
     covered = sum(polygon_area(clip_to_convex(p, hull)) for p in polys)
     return 1.0 - covered / hull_area
-
-
-def polygon_centroid(poly: np.ndarray) -> np.ndarray:
-    """Area centroid of a closed polygon, m."""
-    x, y = poly[:, 0], poly[:, 1]
-    xn, yn = np.roll(x, -1), np.roll(y, -1)
-    cr = x * yn - xn * y
-    a = 0.5 * cr.sum()
-    return np.array([((x + xn) * cr).sum() / (6 * a), ((y + yn) * cr).sum() / (6 * a)])
 
 
 def lamella_forces(model: Model, state: State) -> np.ndarray:

@@ -23,12 +23,13 @@ from .lifecycle import (
     Run,
     StopSignals,
     clear_folder,
+    describe_differences,
     finish_summary,
     flat_scenario,
     identity,
     load_checkpoint,
     prepare_folder,
-    scenario_differences,
+    read_status,
 )
 from .model import FLUID
 from .output.files import write_json
@@ -107,7 +108,7 @@ def plan(sc: Scenario, eng: Engine, out: Path, reuse_turgid: bool) -> Plan:
     else:
         if not reuse_turgid:
             series = "timeseries.csv" if sc.protocol == "inflate" else "inflation.csv"
-            infl = Inflate(sc.inflation, sc.fluid.conductivity, sc.engine.output_interval, series)
+            infl = Inflate(sc.inflation, sc.fluid.conductivity, sc.engine.output_interval)
             stages.append((infl, [SeriesWriter(out / series), InflationReport(out, sc)]))
         if sc.protocol in ("compress", "impact"):
             press_writers = [
@@ -180,7 +181,7 @@ def run_scenario(
     check_plausible(sc)
     ckpt = None
     if mode == "resume":
-        if (out / "summary.json").exists() and _status(out) == "completed":
+        if read_status(out) == "completed":
             import json
 
             return json.loads((out / "summary.json").read_text())
@@ -249,15 +250,6 @@ def _from_cache(sc: Scenario, eng: Engine):
         return None, None, f"cached turgid state {path} refused ({exc}); removed, inflating"
 
 
-def _status(out: Path) -> str:
-    import json
-
-    try:
-        return json.loads((out / "summary.json").read_text()).get("status", "")
-    except (OSError, ValueError):
-        return ""
-
-
 def _check_same_scenario(out: Path, sc: Scenario) -> None:
     """A resumed run must be given the scenario the folder was started with."""
     from .config import read_scenario_file, scenario_from_dict
@@ -266,9 +258,8 @@ def _check_same_scenario(out: Path, sc: Scenario) -> None:
     if not path.exists():
         return
     theirs = flat_scenario(scenario_from_dict(read_scenario_file(str(path))))
-    differ = scenario_differences(theirs, flat_scenario(sc))
-    if differ:
-        shown = "; ".join(f"{k} = {theirs.get(k)!r} there" for k in differ[:6])
+    shown = describe_differences(theirs, flat_scenario(sc))
+    if shown:
         raise ConfigError(
             f"--resume: {path} is another scenario than the one given ({shown}); "
             "give the same scenario and --set options"

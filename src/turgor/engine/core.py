@@ -253,7 +253,7 @@ class Engine:
         self.wall_time = 0.0
         self.steps_run = 0
         self._build_list()
-        self._refresh()
+        self.refresh()
         self.run(0)  # compile (or load from cache) now, so wall_time measures stepping only
         self.wall_time = 0.0
 
@@ -295,13 +295,13 @@ class Engine:
             built_at, t.particle_kind, t.particle_cell, self.cut_ff, self.cut_w, self.skin
         )
         self.work.pos_at_build[:] = built_at
-        self._refresh()
+        self.refresh()
         self.work.turgor_mean[:] = self.work.cell_turgor
 
     def rebuild(self) -> None:
         """Rebuild the neighbour list and derived buffers after the state was replaced."""
         self._build_list()
-        self._refresh()
+        self.refresh()
         self.work.turgor_mean[:] = self.work.cell_turgor
 
     def _build_list(self) -> None:
@@ -311,8 +311,9 @@ class Engine:
         )
         self.work.pos_at_build[:] = self.state.pos
 
-    def _refresh(self) -> None:
-        """Bring the derived buffers (geometry, rho, P, forces) up to date with the state."""
+    def refresh(self) -> None:
+        """Bring the derived buffers (geometry, rho, P, forces) up to date with the state:
+        one force evaluation at the current state, no step."""
         s = self.state
         numba.set_num_threads(self.threads)
         compute_forces(
@@ -371,7 +372,7 @@ class Engine:
                 f"escaped far from the system (more than 10 system sizes); first: particle "
                 f"{i} ({self._describe(i)}) at ({s.pos[i, 0]:.4g}, {s.pos[i, 1]:.4g}) m"
             )
-        self._refresh()
+        self.refresh()
 
     def diagnose(self) -> str:
         """Describe the worst particle of an unstable state."""

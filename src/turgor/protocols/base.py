@@ -20,12 +20,11 @@ Record = dict[str, float]
 
 
 class Stage:
-    """Base of the protocols. Subclasses set ``name``, ``series`` and ``CHECKPOINTED``
-    and implement ``begin``, ``advance`` and ``finish`` (which stores what ``result``
-    needs, so a finished stage's result can be rebuilt from its state alone)."""
+    """Base of the protocols. Subclasses set ``name`` and ``CHECKPOINTED`` and implement
+    ``begin``, ``advance`` and ``finish`` (which stores what ``result`` needs, so the
+    result is a function of the stage's state alone)."""
 
     name: ClassVar[str] = "stage"
-    series: str = "timeseries.csv"  # file of this stage's records in a run folder
     CHECKPOINTED: ClassVar[tuple[str, ...]] = ()
 
     def __init__(self) -> None:

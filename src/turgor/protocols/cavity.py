@@ -32,10 +32,9 @@ class Cavity(Stage):
     name = "cavity"
     CHECKPOINTED = ("sum_u", "sum_v", "count_u", "count_v", "samples")
 
-    def __init__(self, cfg: CavityConfig, series: str = "timeseries.csv"):
+    def __init__(self, cfg: CavityConfig):
         super().__init__()
         self.cfg = cfg
-        self.series = series
         n = cfg.resolution
         self.sum_u, self.sum_v, self.count_u, self.count_v = (np.zeros(n) for _ in range(4))
         self.samples = 0

@@ -63,13 +63,11 @@ class Inflate(Stage):
         cfg: InflationConfig,
         physical_lp: float,
         output_interval: float,
-        series: str = "inflation.csv",
     ):
         super().__init__()
         self.cfg = cfg
         self.physical_lp = physical_lp
         self.output_interval = output_interval
-        self.series = series
         self.status = "not_converged"
         self.t_start = self.t_end = 0.0
         self.step_start = self.step_end = 0
@@ -144,9 +142,6 @@ class Inflate(Stage):
         elif eng.state.time - self.t_start >= self.cfg.max_time:
             self.done = True
         return rec
-
-    def progress(self) -> None:
-        return None  # no ETA: when every cell settles is not known in advance
 
     def finish(self, eng: Engine) -> InflationResult:
         eng.model = eng.model.with_params(lp=self.physical_lp, gamma=self.gamma_after)

@@ -93,10 +93,9 @@ class Press(Stage):
     name = "press"
     CHECKPOINTED = ("gap0", "width0", "area0", "steps", "work", "t0", "step0", "notes")
 
-    def __init__(self, cfg: PlatesConfig, series: str = "timeseries.csv"):
+    def __init__(self, cfg: PlatesConfig):
         super().__init__()
         self.cfg = cfg
-        self.series = series
         self.gap0 = self.width0 = self.area0 = 0.0
         self.steps = 1
         self.work = 0.0  # J, done by the top plate so far
