@@ -165,3 +165,18 @@ def test_small_tissue_inflates_and_records_lamella_forces(tmp_path):
     assert data["lamella_f_eq"].shape == (s["n_lamella"],)
     assert (tmp_path / "run" / "lamella_feq.png").exists()
     assert json.loads((tmp_path / "run" / "summary.json").read_text())["n_lamella"] > 0
+
+
+def test_structure_and_size_shape_the_turgid_state_and_its_cache_name():
+    from turgor.turgid import cache_path, shaping_keys
+
+    base = {"system": "tissue", "tissue": {"rows": 2, "columns": 2}}
+    dense = scenario_from_dict(base)
+    sparse = scenario_from_dict(
+        {**base, "tissue": {"rows": 2, "columns": 2, "structure": "sparse"}}
+    )
+    cell = scenario_from_dict({})
+    assert shaping_keys(dense)["tissue.structure"] == "dense"
+    assert shaping_keys(sparse)["tissue.structure"] == "sparse"
+    assert shaping_keys(cell)["system"] == "cell"
+    assert len({cache_path(dense), cache_path(sparse), cache_path(cell)}) == 3

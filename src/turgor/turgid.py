@@ -22,7 +22,7 @@ import numpy as np
 from .config import ConfigError, Scenario, scenario_to_dict
 from .provenance import cache_root, code_hash
 
-SHAPING_SECTIONS = ("cell", "wall", "fluid", "contact", "lamella", "inflation", "engine")
+SHAPING_SECTIONS = ("cell", "tissue", "wall", "fluid", "contact", "lamella", "inflation", "engine")
 NOT_SHAPING = {
     "inflation.cache",
     "fluid.viscosity",
@@ -37,7 +37,7 @@ FORMAT = 2
 def shaping_keys(sc: Scenario) -> dict[str, object]:
     """``section.key -> value`` of every key that shapes the turgid state."""
     d = scenario_to_dict(sc)
-    out: dict[str, object] = {"seed": sc.seed}
+    out: dict[str, object] = {"seed": sc.seed, "system": sc.system}
     for sec in SHAPING_SECTIONS:
         for k, v in d[sec].items():
             if f"{sec}.{k}" not in NOT_SHAPING:
