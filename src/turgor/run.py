@@ -42,6 +42,7 @@ from .output.reports import (
 )
 from .output.writers import (
     CellSeriesWriter,
+    ContainmentWatch,
     MovieWriter,
     RunLog,
     SeriesWriter,
@@ -128,7 +129,7 @@ def plan(sc: Scenario, eng: Engine, out: Path, reuse_turgid: bool) -> Plan:
             MovieWriter(out / "movie.gif", eng, sc.inflation.turgor, sc.output.movie_every)
         )
     if sc.protocol != "cavity":
-        writers.append(CellReport(out, sc))
+        writers += [CellReport(out, sc), ContainmentWatch()]
     return Plan(stages, writers)
 
 

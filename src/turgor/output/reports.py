@@ -156,7 +156,7 @@ class CellReport(Writer):
             "final_mean_eos_pressure": float(cells["eos_pressure"].mean()),
             "final_mean_stretch": float(np.mean(l_now / t.bond_l0)),
             "final_max_stretch": float(lam.max()),
-            "leaked_fluid_particles": int(len(leaked_fluid(eng.model, eng.state))),
+            "final_leaked_fluid_particles": int(len(leaked_fluid(eng.model, eng.state))),
         }
         if eng.model.n_cells > 1:
             out["final_void_fraction"] = void_fraction(eng.model, eng.state)

@@ -198,6 +198,38 @@ class CellSeriesWriter(Writer):
         self.trigger.load_state_dict(d["trigger"])
 
 
+class ContainmentWatch(Writer):
+    """Containment at every record: the fluid particles found outside their own cell's
+    wall polygon. ``leaked_fluid_particles`` in the summary counts every particle found
+    outside at any record (a particle that slipped out and back counts);
+    ``first_leak`` says when the first was seen."""
+
+    def __init__(self):
+        self.ever = np.zeros(0, dtype=np.int64)
+        self.first: dict | None = None
+
+    def record(self, stage, rec, eng):
+        from ..observe import leaked_fluid
+
+        out = leaked_fluid(eng.model, eng.state)
+        if len(out):
+            if self.first is None:
+                self.first = {"stage": stage.name, "time": eng.state.time, "particles": len(out)}
+                if "strain" in rec:
+                    self.first["strain"] = float(rec["strain"])
+            self.ever = np.union1d(self.ever, out)
+
+    def end_run(self, eng):
+        return {"leaked_fluid_particles": int(len(self.ever)), "first_leak": self.first}
+
+    def state_dict(self):
+        return {"ever": self.ever, "first": self.first}
+
+    def load_state_dict(self, d):
+        self.ever = np.asarray(d["ever"], dtype=np.int64)
+        self.first = d["first"]
+
+
 class TextureWriter(SeriesWriter):
     """Texture-analyser export of a press: displacement (mm) and top-plate force (N)."""
 
