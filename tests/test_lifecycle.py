@@ -62,9 +62,10 @@ def _rows(path: Path) -> int:
 def _same_outputs(a: Path, b: Path) -> None:
     for f in sorted(a.glob("*.csv")):
         assert f.read_bytes() == (b / f.name).read_bytes(), f.name
-    ta, tb = np.load(a / "turgid_state.npz"), np.load(b / "turgid_state.npz")
-    for k in ta.files:
-        assert np.array_equal(ta[k], tb[k]), k
+    if (a / "turgid_state.npz").exists():
+        ta, tb = np.load(a / "turgid_state.npz"), np.load(b / "turgid_state.npz")
+        for k in ta.files:
+            assert np.array_equal(ta[k], tb[k]), k
     sa = json.loads((a / "summary.json").read_text())
     sb = json.loads((b / "summary.json").read_text())
     for k in set(sa) | set(sb):
@@ -111,6 +112,51 @@ def test_resume_after_kill_9_at_a_random_step_gives_the_same_outputs(tmp_path, s
     assert res.returncode == 0, res.stderr
     _same_outputs(straight_run, out)
     assert not (out / "checkpoint.npz").exists()
+
+
+# 2 x 2 small cells (700 particles), briefly inflated: a tissue impact that runs in seconds
+TISSUE = [
+    "tissue.rows=2",
+    "tissue.columns=2",
+    "cell.size=50e-6",
+    "cell.wall_particles=50",
+    "cell.fluid_particles=125",
+    "inflation.max_time=8e-6",
+    "output.movie=false",
+    "output.checkpoint_interval=0",
+    "output.cells_every=1",
+]
+
+
+def test_a_tissue_impact_killed_half_way_resumes_to_the_same_outputs(tmp_path):
+    """The tissue's state (lamella bonds, plates, neighbour list) survives kill -9 too:
+    every CSV, per-cell series included, is byte for byte the uninterrupted run's."""
+    turgid = tmp_path / "inflated"
+    run_scenario(load_scenario("tissue-inflate", TISSUE), turgid, progress=False)
+    args = ["tissue-impact", "--turgid", str(turgid / "turgid_state.npz"), *_sets(TISSUE)]
+    straight = tmp_path / "straight"
+    assert main(["run", *args, "--out", str(straight)]) == 0
+    half = _rows(straight / "timeseries.csv") // 2
+    out = tmp_path / "run"
+    proc = subprocess.Popen(
+        _cli("run", *args, "--out", str(out)), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+    )
+    t_end = time.monotonic() + 120
+    while time.monotonic() < t_end and proc.poll() is None:
+        if _rows(out / "timeseries.csv") >= half:
+            break
+        time.sleep(0.002)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert json.loads((out / "summary.json").read_text())["status"] == "running"
+    assert 0 < _rows(out / "timeseries.csv") < 2 * half
+    res = subprocess.run(
+        _cli("run", *args, "--out", str(out), "--resume"), capture_output=True, text=True
+    )
+    assert res.returncode == 0, res.stderr
+    assert json.loads((out / "summary.json").read_text())["resumed_from_step"] > 0
+    assert (out / "cells_timeseries.csv").exists()
+    _same_outputs(straight, out)  # every CSV, cells_timeseries.csv among them
 
 
 @pytest.mark.parametrize("sig,code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
