@@ -6,11 +6,18 @@ Cases:
          s = 5 um (comparable with other SPH codes)
   cells  60 square cells side by side (6 x 10, walls 2 um apart; 35,040 particles),
          inflating (osmosis on), with every term of the engine
+  impact the default dense tissue (``tissue-impact``: 60 cells, 35,040 particles, 2,531
+         lamella bonds), turgid, its top plate moving down at 5 m/s: every term, the
+         lamella, both plates and the neighbour rebuilds that the motion causes. The
+         turgid tissue comes from the cache; if it has none it is inflated once
+         (``turgor run tissue-inflate``, several minutes, with progress)
 """
 
 from __future__ import annotations
 
+import tempfile
 import time
+from pathlib import Path
 
 import numba
 import numpy as np
@@ -22,7 +29,28 @@ from .engine.neighbours import build_neighbour_list
 from .engine.passes import cell_geometry, cell_means, continuity, drift, equation_of_state
 
 
-def make_case(case: str, threads: int = 0) -> Engine:
+def turgid_impact(threads: int = 0, turgid: Path | None = None) -> Engine:
+    """The ``tissue-impact`` scenario's engine at its turgid state, plates moving."""
+    from .config import load_scenario
+    from .protocols import Press
+    from .run import build, run_scenario
+    from .turgid import cache_path, load_turgid
+
+    sc = load_scenario("tissue-impact", [f"engine.threads={threads}"])
+    path = turgid or cache_path(sc)
+    if not path.exists():
+        print(f"bench impact: no turgid tissue in the cache ({path}); inflating it once")
+        with tempfile.TemporaryDirectory() as tmp:
+            run_scenario(load_scenario("tissue-inflate"), Path(tmp) / "inflate", progress=True)
+    eng = build(sc)
+    load_turgid(path, sc, eng)
+    Press(sc.plates).begin(eng)
+    return eng
+
+
+def make_case(case: str, threads: int = 0, turgid: Path | None = None) -> Engine:
+    if case == "impact":
+        return turgid_impact(threads, turgid)
     sc = Scenario()
     if case == "cell":
         sc = scenario_from_dict({"cell": {"shape": "circle", "size": 112.8e-6}})
@@ -122,11 +150,13 @@ def stage_times(eng: Engine, reps: int = 50) -> dict[str, float]:
     return out
 
 
-def main(case: str = "all", steps: int = 300, stages: bool = False) -> int:
-    cases = ["fluid", "cells"] if case == "all" else [case]
+def main(
+    case: str = "all", steps: int = 300, stages: bool = False, turgid: Path | None = None
+) -> int:
+    cases = ["fluid", "cells", "impact"] if case == "all" else [case]
     threads = numba.config.NUMBA_NUM_THREADS
     for c in cases:
-        eng = make_case(c)
+        eng = make_case(c, turgid=turgid)
         rate, lo, hi = measure(eng, steps)
         n = eng.model.n_particles
         nbr = len(eng.nl.idx) / n

@@ -89,7 +89,7 @@ def _cmd_scenarios(args: argparse.Namespace) -> int:
 
 
 def _cmd_figure(args: argparse.Namespace) -> int:
-    from .experiments.registry import FIGURES
+    from .experiments.registry import FIGURES, TISSUE_FIGURES
 
     if args.name == "list" or args.name not in FIGURES:
         for name, (_, desc) in FIGURES.items():
@@ -99,7 +99,26 @@ def _cmd_figure(args: argparse.Namespace) -> int:
         print(f"turgor: error: figure {args.name!r}: not one of the above", file=sys.stderr)
         return 2
     fn, _ = FIGURES[args.name]
-    results = fn(Path(args.out))
+    kwargs = {}
+    if args.turgid:
+        if args.name not in TISSUE_FIGURES:
+            print(
+                f"turgor: error: --turgid: figure {args.name!r} inflates its own cells; "
+                "only " + ", ".join(sorted(TISSUE_FIGURES)) + " take turgid files",
+                file=sys.stderr,
+            )
+            return 2
+        kwargs["turgid"] = [Path(f) for f in args.turgid]
+    if args.set:
+        if args.name not in TISSUE_FIGURES:
+            print(f"turgor: error: --set: figure {args.name!r} takes no overrides", file=sys.stderr)
+            return 2
+        kwargs["sets"] = args.set
+    try:
+        results = fn(Path(args.out), **kwargs)
+    except ConfigError as exc:
+        print(f"turgor: error: {exc}", file=sys.stderr)
+        return 2
     print(f"{args.name}: written to {args.out}")
     for k, v in results.items():
         print(f"  {k}: {v}")
@@ -127,7 +146,11 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 def _cmd_bench(args: argparse.Namespace) -> int:
     from .bench import main as bench_main
 
-    return bench_main(args.case, args.steps, args.stages)
+    try:
+        return bench_main(args.case, args.steps, args.stages, args.turgid and Path(args.turgid))
+    except ConfigError as exc:
+        print(f"turgor: error: {exc}", file=sys.stderr)
+        return 2
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -157,6 +180,19 @@ def main(argv: list[str] | None = None) -> int:
     f = sub.add_parser("figure", help="run one of the paper's experiments ('list' lists them)")
     f.add_argument("name")
     f.add_argument("--out", default=None, help="folder to write (default runs/NAME)")
+    f.add_argument(
+        "--turgid",
+        action="append",
+        metavar="FILE",
+        help="tissue figures: start runs from this turgid_state.npz where its keys match "
+        "(repeatable; default: the cache, inflating where it has none)",
+    )
+    f.add_argument(
+        "--set",
+        action="append",
+        metavar="KEY=VALUE",
+        help="tissue figures: override a key in every run of the set",
+    )
     f.set_defaults(func=_cmd_figure)
     v = sub.add_parser("validate", help="run what docs/validation.md reports; write its tables")
     v.add_argument("--out", default="runs/validate", help="folder to write")
@@ -164,7 +200,8 @@ def main(argv: list[str] | None = None) -> int:
     v.add_argument("--docs", help="also replace the generated tables in this Markdown file")
     v.set_defaults(func=_cmd_validate)
     b = sub.add_parser("bench", help="particle-steps per second of the engine")
-    b.add_argument("--case", choices=["fluid", "cells", "all"], default="all")
+    b.add_argument("--case", choices=["fluid", "cells", "impact", "all"], default="all")
+    b.add_argument("--turgid", help="impact case: the turgid tissue to start from (default: cache)")
     b.add_argument("--steps", type=int, default=200, help="timed steps per repeat")
     b.add_argument("--stages", action="store_true", help="also time each stage")
     b.set_defaults(func=_cmd_bench)

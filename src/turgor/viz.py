@@ -127,13 +127,15 @@ def plot_histogram(values: np.ndarray, path: Path, xlabel: str, title: str = "",
     plt.close(fig)
 
 
-def plot_force_strain(curves: dict[str, tuple[np.ndarray, np.ndarray]], path: Path, title=""):
-    """Plate force (mN) against strain (%), one line per labelled curve."""
+def plot_curves(
+    curves: dict[str, tuple[np.ndarray, np.ndarray]], path: Path, ylabel: str, title: str = ""
+) -> None:
+    """One line per labelled curve of (strain, value): strain in %, value as given."""
     fig, ax = plt.subplots(figsize=(5.5, 4), dpi=150)
-    for label, (strain, force) in curves.items():
-        ax.plot(np.asarray(strain) * 100, np.asarray(force) * 1e3, label=label)
+    for label, (strain, value) in curves.items():
+        ax.plot(np.asarray(strain) * 100, np.asarray(value), label=label)
     ax.set_xlabel("strain (%)")
-    ax.set_ylabel("plate force (mN)")
+    ax.set_ylabel(ylabel)
     ax.legend(fontsize=8)
     if title:
         ax.set_title(title, fontsize=9)
@@ -141,6 +143,12 @@ def plot_force_strain(curves: dict[str, tuple[np.ndarray, np.ndarray]], path: Pa
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
+
+
+def plot_force_strain(curves: dict[str, tuple[np.ndarray, np.ndarray]], path: Path, title=""):
+    """Plate force (mN) against strain (%), one line per labelled curve."""
+    scaled = {k: (e, np.asarray(f) * 1e3) for k, (e, f) in curves.items()}
+    plot_curves(scaled, path, "plate force (mN)", title)
 
 
 class MovieRenderer:

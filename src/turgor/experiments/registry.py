@@ -5,11 +5,15 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-from . import single_cell, wall_stretch
+from . import single_cell, tissue, wall_stretch
 
 FIGURES: dict[str, tuple[Callable[[Path], dict], str]] = {
     "fig2a": (wall_stretch.run, "wall strip in uniaxial stretch for several A, B vs eq (15)"),
     "fig2b": (single_cell.fig2b, "single cell compressed to 45 %, uni- vs bi-phasic wall"),
     "fig7": (single_cell.fig7, "fluid velocities in a cell impacted at 5 m/s, at 7 % strain"),
     "rate-check": (single_cell.rate_check, "quasi-static protocol: 0.2 vs 0.05 m/s plates"),
+    "fig5b": (tissue.fig5b, "tissue compressed quasi-statically, dense vs sparse, uni/bi-phasic"),
+    "fig6": (tissue.fig6, "tissue hit at 5 m/s at 1, 10, 100, 1000 mu0, dense and sparse"),
+    "tissue-rate-check": (tissue.rate_check, "tissue compression at 1 vs 0.25 m/s, mu0, 10 mu0"),
 }
+TISSUE_FIGURES = {"fig5b", "fig6", "tissue-rate-check"}  # these accept --turgid files

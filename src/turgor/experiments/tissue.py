@@ -1,0 +1,257 @@
+"""Tissue experiments of the paper (sections 3.1-3.2): quasi-static compression (Fig 5b),
+5 m/s impacts at four viscosities (Fig 6), the tissue-scale rate check, and the paper's
+claims measured on their curves (docs/validation.md defines each measure).
+
+Every run is an ordinary run folder under the figure's folder (``turgor run`` would
+write the same), started with ``--resume`` semantics: a set that was interrupted
+continues where it stopped, and a finished run is not run again. The turgid tissues
+come from the cache (inflated by the first run that needs one) or from files given.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from ..config import Scenario, apply_overrides, read_scenario_file, scenario_from_dict
+from ..output.files import write_json
+from ..turgid import shaping_keys
+from ..viz import plot_curves
+from .common import write_results
+
+MU0 = 1e-3  # Pa s, the paper's reference viscosity (water)
+FACTORS = (1, 10, 100, 1000)  # impact viscosities, x mu0 (Fig 6)
+STRUCTURES = ("dense", "sparse")
+WINDOW = (0.05, 0.25)  # strain range over which the claims are measured
+ONSET_FRACTION = 0.1  # lag: strain where F_bottom first reaches this share of F_qs(25 %)
+
+
+def tissue_scenario(protocol: str, overrides: Sequence[str] = ()) -> Scenario:
+    """The built-in ``tissue-<protocol>`` scenario with ``--set``-style overrides."""
+    raw = read_scenario_file(f"tissue-{protocol}")
+    return scenario_from_dict(apply_overrides(raw, list(overrides)))
+
+
+def matching_turgid(files: Iterable[Path], sc: Scenario) -> Path | None:
+    """The first of ``files`` made from ``sc``'s shaping keys (docs/outputs.md), else None."""
+    ours = json.loads(json.dumps(shaping_keys(sc), sort_keys=True))
+    for f in files:
+        try:
+            with np.load(f, allow_pickle=False) as d:
+                if json.loads(str(d["shaped_by"])) == ours:
+                    return Path(f)
+        except (OSError, KeyError, ValueError):
+            continue
+    return None
+
+
+def run_one(sc: Scenario, out: Path, turgid: Sequence[Path] = ()) -> dict:
+    """Run (or resume, or just read back) one scenario into ``out``; its summary."""
+    from ..run import run_scenario
+
+    summary = run_scenario(sc, out, turgid=matching_turgid(turgid, sc), resume=True)
+    if summary["status"] != "completed":
+        raise RuntimeError(f"{out}: run ended {summary['status']}: {summary.get('diagnosis', '')}")
+    return summary
+
+
+def read_curve(folder: Path) -> dict[str, np.ndarray]:
+    """Columns of a press run's ``timeseries.csv`` as float arrays."""
+    data = np.genfromtxt(folder / "timeseries.csv", delimiter=",", names=True)
+    return {k: np.asarray(data[k], dtype=float) for k in data.dtype.names}
+
+
+def at(curve: dict[str, np.ndarray], key: str, strain: np.ndarray) -> np.ndarray:
+    return np.interp(strain, curve["strain"], curve[key])
+
+
+def grid() -> np.ndarray:
+    return np.linspace(WINDOW[0], WINDOW[1], 81)
+
+
+def rate_difference(fast: dict, slow: dict, key: str = "stress") -> float:
+    """max |fast/slow - 1| of ``key`` over the claims window (the slower run is the
+    reference)."""
+    g = grid()
+    return float(np.abs(at(fast, key, g) / at(slow, key, g) - 1.0).max())
+
+
+def oscillation(impact: dict, qs: dict, key: str = "force_bottom") -> float:
+    """RMS of (F_impact - F_qs) over the window, over the mean of F_qs there."""
+    g = grid()
+    f_qs = at(qs, key, g)
+    return float(np.sqrt(np.mean((at(impact, key, g) - f_qs) ** 2)) / f_qs.mean())
+
+
+def mean_force(curve: dict, key: str = "force_bottom") -> float:
+    """Mean of ``key`` over the claims window (N)."""
+    return float(at(curve, key, grid()).mean())
+
+
+def onset_strain(impact: dict, qs: dict, key: str = "force_bottom") -> float:
+    """First strain where the transmitted force reaches ONSET_FRACTION of the
+    quasi-static force at 25 % strain: the lag between strain and force."""
+    level = ONSET_FRACTION * float(at(qs, key, np.array([WINDOW[1]]))[0])
+    f, e = impact[key], impact["strain"]
+    above = np.nonzero(f >= level)[0]
+    if not len(above):
+        return float("nan")
+    k = above[0]
+    if k == 0:
+        return float(e[0])
+    # linear between the last record below the level and the first at or above it
+    return float(e[k - 1] + (level - f[k - 1]) / (f[k] - f[k - 1]) * (e[k] - e[k - 1]))
+
+
+def rate_check(
+    out: Path, turgid: Sequence[Path] = (), sets: Sequence[str] = (), factors=(1, 10), slow_by=4
+) -> dict:
+    """Tissue-scale rate check: compression at the scenario's plate speed and ``slow_by``
+    times slower, at each viscosity factor; the stress difference from 5 % strain. The
+    slow runs at different viscosities also test 'quasi-static stress does not depend on
+    viscosity'."""
+    base = tissue_scenario("compress", sets)
+    v = base.plates.speed
+    results: dict = {"plate_speed_m_per_s": v, "slower_speed_m_per_s": v / slow_by}
+    curves = {}
+    for f in factors:
+        for speed in (v, v / slow_by):
+            sc = tissue_scenario(
+                "compress", [*sets, f"fluid.viscosity={f * MU0}", f"plates.speed={speed}"]
+            )
+            label = f"{f}mu0_{speed:g}ms"
+            run_one(sc, out / label, turgid)
+            curves[label] = read_curve(out / label)
+        diff = rate_difference(curves[f"{f}mu0_{v:g}ms"], curves[f"{f}mu0_{v / slow_by:g}ms"])
+        results[f"{f}mu0_max_relative_stress_difference_from_5pct"] = diff
+    slow = [curves[f"{f}mu0_{v / slow_by:g}ms"] for f in factors]
+    results["viscosity_independence_max_relative_difference"] = max(
+        rate_difference(c, slow[0]) for c in slow[1:]
+    )
+    plot_curves(
+        {k: (c["strain"], c["stress"] * 1e-3) for k, c in curves.items()},
+        out / "tissue_rate_check.png",
+        "stress (kPa)",
+        title="tissue rate check (dense)",
+    )
+    write_results(out, results)
+    return results
+
+
+def fig5b(
+    out: Path, turgid: Sequence[Path] = (), sets: Sequence[str] = (), walls=("bi", "uni")
+) -> dict:
+    """Quasi-static stress-strain of the dense and the sparse tissue, with a bi-phasic
+    and a uni-phasic (B = 0) wall; dense is stiffer than sparse (paper Fig 5b)."""
+    curves, results = {}, {}
+    for wall in walls:
+        for structure in STRUCTURES:
+            these = [*sets, f"tissue.structure={structure}"] + (
+                ["wall.B=0"] if wall == "uni" else []
+            )
+            label = f"{structure}_{wall}"
+            run_one(tissue_scenario("compress", these), out / label, turgid)
+            curves[label] = c = read_curve(out / label)
+            results[label] = {
+                f"stress_at_{p}pct_kPa": float(at(c, "stress", np.array([p / 100]))[0]) * 1e-3
+                for p in (5, 10, 15, 20, 25)
+            }
+        d, s = curves[f"dense_{wall}"], curves[f"sparse_{wall}"]
+        g = grid()
+        results[f"{wall}_dense_over_sparse_stress_min"] = float(
+            (at(d, "stress", g) / at(s, "stress", g)).min()
+        )
+    plot_curves(
+        {k: (c["strain"], c["stress"] * 1e-3) for k, c in curves.items()},
+        out / "fig5b.png",
+        "stress (kPa)",
+        title="Fig 5b: quasi-static compression of the tissue",
+    )
+    write_results(out, results)
+    return results
+
+
+def fig6(
+    out: Path,
+    turgid: Sequence[Path] = (),
+    sets: Sequence[str] = (),
+    factors=FACTORS,
+    structures=STRUCTURES,
+) -> dict:
+    """5 m/s impacts to 25 % at each viscosity factor, dense and sparse, with the
+    quasi-static curve (paper Fig 6), and the claims measured on them."""
+    results: dict = {"measures": _MEASURES, "window_strain": list(WINDOW)}
+    for structure in structures:
+        st = [*sets, f"tissue.structure={structure}"]
+        qs_dir = out / f"{structure}_quasistatic"
+        run_one(tissue_scenario("compress", st), qs_dir, turgid)
+        qs = read_curve(qs_dir)
+        curves = {"quasi-static": qs}
+        rows = {}
+        for f in factors:
+            label = f"{structure}_{f}mu0"
+            summary = run_one(
+                tissue_scenario("impact", [*st, f"fluid.viscosity={f * MU0}"]), out / label, turgid
+            )
+            c = curves[f"{f} mu0"] = read_curve(out / label)
+            rows[f"{f}mu0"] = {
+                "oscillation": oscillation(c, qs),
+                "mean_force_bottom_mN": mean_force(c) * 1e3,
+                "onset_strain": onset_strain(c, qs),
+                "peak_force_bottom_mN": float(c["force_bottom"].max()) * 1e3,
+                "leaked_fluid_particles": summary.get("leaked_fluid_particles"),
+                "stepping_wall_time_s": summary.get("stepping_wall_time_s"),
+            }
+        base = rows[f"{factors[0]}mu0"]
+        for r in rows.values():
+            r["mean_force_over_lowest_viscosity"] = (
+                r["mean_force_bottom_mN"] / base["mean_force_bottom_mN"]
+            )
+        rows["quasi-static_mean_force_bottom_mN"] = mean_force(qs) * 1e3
+        results[structure] = rows
+        plot_curves(
+            {k: (c["strain"], c["force_bottom"] * 1e3) for k, c in curves.items()},
+            out / f"fig6_{structure}.png",
+            "transmitted (bottom-plate) force (mN)",
+            title=f"Fig 6: {structure} tissue hit at 5 m/s",
+        )
+    results["claims"] = _claims(results, factors, structures)
+    write_json(out / "results.json", results)
+    return results
+
+
+_MEASURES = {
+    "oscillation": "RMS over the window of (F_impact - F_qs), over the mean F_qs there "
+    "(F = bottom-plate force, F_qs from the quasi-static run of the same tissue)",
+    "mean_force_bottom_mN": "mean transmitted force over the window",
+    "onset_strain": f"first strain where F_impact reaches {ONSET_FRACTION:g} x F_qs(25 %)",
+}
+
+
+def _claims(results: dict, factors, structures) -> dict:
+    """Each claim of the paper as numbers and a verdict (True: the model agrees)."""
+    out = {}
+    for s in structures:
+        rows = [results[s][f"{f}mu0"] for f in factors]
+        osc = [r["oscillation"] for r in rows]
+        force = [r["mean_force_over_lowest_viscosity"] for r in rows]
+        onset = [r["onset_strain"] for r in rows]
+        out[s] = {
+            "oscillation_fades_with_viscosity": bool(np.all(np.diff(osc) < 0)),
+            "more_viscosity_more_force": bool(np.all(np.diff(force) > 0)),
+            "higher_viscosity_shorter_lag": bool(np.all(np.diff(onset) <= 0)),
+            "oscillation": osc,
+            "mean_force_over_lowest_viscosity": force,
+            "onset_strain": onset,
+        }
+    if set(STRUCTURES) <= set(structures):
+        d, sp = results["dense"][f"{factors[0]}mu0"], results["sparse"][f"{factors[0]}mu0"]
+        out["inertial_effect_stronger_in_dense"] = bool(d["oscillation"] > sp["oscillation"])
+        out["dense_transmits_more_quasistatically"] = bool(
+            results["dense"]["quasi-static_mean_force_bottom_mN"]
+            > results["sparse"]["quasi-static_mean_force_bottom_mN"]
+        )
+    return out

@@ -1,0 +1,88 @@
+"""The measures behind the tissue figures (Fig 5b, 6, tissue rate check), on curves
+whose answer is known, and the figure command's handling of its options."""
+
+import json
+
+import numpy as np
+import pytest
+
+from turgor.cli import main
+from turgor.experiments import tissue
+from turgor.turgid import shaping_keys
+
+
+def curve(strain, **cols):
+    return {
+        "strain": np.asarray(strain, float),
+        **{k: np.asarray(v, float) for k, v in cols.items()},
+    }
+
+
+E = np.linspace(0.0, 0.25, 201)
+
+
+def test_oscillation_is_the_rms_deviation_over_the_mean_quasistatic_force():
+    qs = curve(E, force_bottom=2.0 + 0 * E)
+    amp = 0.3
+    imp = curve(E, force_bottom=2.0 + amp * np.sin(2 * np.pi * E / 0.05))
+    # a sine over whole periods: RMS = amp / sqrt(2), over the mean 2.0
+    assert tissue.oscillation(imp, qs) == pytest.approx(amp / np.sqrt(2) / 2.0, rel=0.03)
+    assert tissue.oscillation(qs, qs) == 0.0
+
+
+def test_rate_difference_is_the_largest_relative_stress_gap_from_5pct():
+    slow = curve(E, stress=1e3 * (1 + E))
+    fast = curve(E, stress=1e3 * (1 + E) * np.where(E < 0.05, 1.5, 1.02))
+    # the 50 % gap below 5 % strain is outside the window
+    assert tissue.rate_difference(fast, slow) == pytest.approx(0.02, rel=1e-9)
+
+
+def test_onset_strain_is_where_the_force_reaches_a_tenth_of_the_quasistatic_final():
+    qs = curve(E, force_bottom=E)
+    imp = curve(E, force_bottom=np.maximum(0.0, E - 0.05))
+    # level 0.1 x 0.25 = 0.025, reached at 0.075
+    assert tissue.onset_strain(imp, qs) == pytest.approx(0.075, rel=1e-9)
+    assert np.isnan(tissue.onset_strain(curve(E, force_bottom=0 * E), qs))
+
+
+def test_mean_force_over_the_window():
+    assert tissue.mean_force(curve(E, force_bottom=E)) == pytest.approx(0.15)
+
+
+def test_claims_read_the_measures():
+    rows = {
+        f"{f}mu0": {
+            "oscillation": 1.0 / f,
+            "mean_force_over_lowest_viscosity": 1.0 + 0.01 * f,
+            "onset_strain": 0.1 - 0.001 * f,
+        }
+        for f in (1, 10)
+    }
+    res = {"dense": {**rows, "quasi-static_mean_force_bottom_mN": 2.0}}
+    c = tissue._claims(res, (1, 10), ("dense",))["dense"]
+    assert c["oscillation_fades_with_viscosity"] and c["more_viscosity_more_force"]
+    assert c["higher_viscosity_shorter_lag"]
+
+
+def test_matching_turgid_picks_the_file_made_from_the_same_keys(tmp_path):
+    dense = tissue.tissue_scenario("impact")
+    sparse = tissue.tissue_scenario("impact", ["tissue.structure=sparse"])
+    files = []
+    for name, sc in (("sparse", sparse), ("dense", dense)):
+        files.append(tmp_path / f"{name}.npz")
+        np.savez(files[-1], shaped_by=json.dumps(shaping_keys(sc), sort_keys=True))
+    broken = tmp_path / "broken.npz"
+    broken.write_text("not a file of turgid states")
+    assert tissue.matching_turgid([broken, *files], dense) == files[1]
+    assert tissue.matching_turgid([broken, *files], sparse) == files[0]
+    other = tissue.tissue_scenario("impact", ["tissue.rows=3"])
+    assert tissue.matching_turgid(files, other) is None
+
+
+def test_figure_options_are_refused_where_they_do_not_apply(tmp_path, capsys):
+    assert main(["figure", "fig2a", "--out", str(tmp_path), "--turgid", "x.npz"]) == 2
+    assert "--turgid" in capsys.readouterr().err
+    assert main(["figure", "fig6", "--out", str(tmp_path), "--set", "tissue.rowz=3"]) == 2
+    err = capsys.readouterr().err
+    assert "rowz" in err
+    assert not any(tmp_path.iterdir())
