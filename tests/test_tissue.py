@@ -160,7 +160,7 @@ def test_small_tissue_inflates_and_records_lamella_forces(tmp_path):
     s = run_scenario(sc, tmp_path / "run", progress=False)
     assert s["status"] == "completed" and s["leaked_fluid_particles"] == 0
     assert s["n_cells"] == 4 and s["lamella_bonds"] == s["n_lamella"] > 0
-    assert 0 <= s["turgid_void_fraction"] < flaccid  # the cells round up into the gaps
+    assert 0 <= s["void_fraction"] < flaccid  # the cells round up into the gaps
     data = np.load(tmp_path / "run" / "turgid_state.npz")
     assert data["lamella_f_eq"].shape == (s["n_lamella"],)
     assert (tmp_path / "run" / "lamella_feq.png").exists()

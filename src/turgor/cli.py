@@ -196,7 +196,10 @@ def main(argv: list[str] | None = None) -> int:
     f.set_defaults(func=_cmd_figure)
     v = sub.add_parser("validate", help="run what docs/validation.md reports; write its tables")
     v.add_argument("--out", default="runs/validate", help="folder to write")
-    v.add_argument("--only", help="comma-separated sections (default: all)")
+    v.add_argument(
+        "--only",
+        help="comma-separated sections (default: all but 'tissue', which takes hours)",
+    )
     v.add_argument("--docs", help="also replace the generated tables in this Markdown file")
     v.set_defaults(func=_cmd_validate)
     b = sub.add_parser("bench", help="particle-steps per second of the engine")

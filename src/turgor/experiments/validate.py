@@ -151,12 +151,192 @@ def cavity(out: Path) -> tuple[str, dict]:
     return "\n".join(md), {k: {kk: v[kk] for kk in keep} for k, v in res.items()}
 
 
+def _table(header: list[str], rows: list[list[str]]) -> str:
+    md = ["| " + " | ".join(header) + " |", "|---|" + "---|" * (len(header) - 1)]
+    return "\n".join(md + ["| " + " | ".join(r) + " |" for r in rows])
+
+
+def _void(summary: dict) -> float:
+    # run folders written before 2026-12-15 21:00 name it turgid_void_fraction
+    return summary.get("void_fraction", summary.get("turgid_void_fraction"))
+
+
+def tissue(out: Path) -> tuple[str, dict]:
+    """The 60-cell tissue: dense and sparse inflated, then Fig 6, the tissue rate check
+    and Fig 5b from those turgid states. Hours on 2 cores; every run resumes, so an
+    interrupted section continues where it stopped."""
+    from ..config import load_scenario
+    from ..run import run_scenario
+    from . import tissue as tx
+
+    infl, turgid = {}, []
+    for st in tx.STRUCTURES:
+        folder = out / f"inflate-{st}"
+        sc = load_scenario("tissue-inflate", [f"tissue.structure={st}"])
+        infl[st] = run_scenario(sc, folder, progress=False, resume=True)
+        turgid.append(folder / "turgid_state.npz")
+    f6 = tx.fig6(out / "fig6", turgid)
+    rc = tx.rate_check(out / "rate-check", turgid)
+    f5 = tx.fig5b(out / "fig5b", turgid)
+    d, sp = infl["dense"], infl["sparse"]
+
+    def both(fmt) -> list[str]:
+        return [fmt(d), fmt(sp)]
+
+    t_infl = _table(
+        ["60 cells, inflated", "dense", "sparse"],
+        [
+            [
+                "particles; lamella bonds",
+                *both(lambda r: f"{r['n_particles']:,}; {r['n_lamella']:,}"),
+            ],
+            [
+                "converged after",
+                *both(
+                    lambda r: (
+                        f"{r['inflation']}, {r['inflation_steps']:,} steps, "
+                        f"{r['inflation_time'] * 1e6:.0f} us, {r['wall_time_s']:.0f} s wall"
+                    )
+                ),
+            ],
+            [
+                "turgor (wall load), target 150 kPa",
+                *both(lambda r: f"{r['final_mean_turgor'] / 1e3:.1f} kPa"),
+            ],
+            [
+                "mean particle (EOS) pressure",
+                *both(lambda r: f"{r['final_mean_eos_pressure'] / 1e3:.0f} kPa"),
+            ],
+            [
+                "wall stretch, mean / max",
+                *both(lambda r: f"{r['turgid_mean_stretch']:.3f} / {r['final_max_stretch']:.2f}"),
+            ],
+            [
+                "**void fraction** (centroid hull)",
+                *both(lambda r: f"**{r['turgid_void_fraction'] * 100:.1f} %**"),
+            ],
+            [
+                "lamella F_eq: median (min, max)",
+                *both(
+                    lambda r: (
+                        f"{r['f_eq_median'] * 1e6:.0f} uN ({r['f_eq_min'] * 1e6:.0f}, "
+                        f"{r['f_eq_max'] * 1e6:.0f})"
+                    )
+                ),
+            ],
+            [
+                "bonds with F_eq above F_c = 100 uN",
+                *both(lambda r: f"{r['f_eq_fraction_above_f_c'] * 100:.1f} %"),
+            ],
+            ["fluid particles leaked", *both(lambda r: str(r["leaked_fluid_particles"]))],
+        ],
+    )
+    v0, v1 = rc["plate_speed_m_per_s"], rc["slower_speed_m_per_s"]
+    t_rate = _table(
+        ["dense tissue compression", f"{v0:g} vs {v1:g} m/s, max stress difference from 5 %"],
+        [
+            ["mu0", f"{rc['1mu0_max_relative_stress_difference_from_5pct'] * 100:.1f} %"],
+            ["10 mu0", f"{rc['10mu0_max_relative_stress_difference_from_5pct'] * 100:.1f} %"],
+            [
+                f"mu0 vs 10 mu0 at {v1:g} m/s",
+                f"{rc['viscosity_independence_max_relative_difference'] * 100:.1f} %",
+            ],
+        ],
+    )
+    strains = (5, 10, 15, 20, 25)
+    t_5b = _table(
+        ["quasi-static stress (kPa) at strain", *(f"{p} %" for p in strains)],
+        [
+            [
+                k.replace("_", ", ") + "-phasic",
+                *(f"{v[f'stress_at_{p}pct_kPa']:.1f}" for p in strains),
+            ]
+            for k, v in f5.items()
+            if isinstance(v, dict)
+        ],
+    )
+    rows = []
+    for st in tx.STRUCTURES:
+        r = f6[st]
+        for f in tx.FACTORS:
+            x = r[f"{f}mu0"]
+            rows.append(
+                [
+                    f"{st}, {f} mu0",
+                    f"{x['oscillation']:.2f}",
+                    f"{x['mean_force_bottom_mN']:.2f} "
+                    f"({x['mean_force_over_lowest_viscosity']:.2f})",
+                    f"{x['onset_strain'] * 100:.2f} %",
+                    f"{x['peak_force_bottom_mN']:.1f}",
+                    str(x["leaked_fluid_particles"]),
+                    f"{x['stepping_wall_time_s']:.0f} s",
+                ]
+            )
+        rows.append(
+            [
+                f"{st}, quasi-static",
+                "",
+                f"{r['quasi-static_mean_force_bottom_mN']:.2f}",
+                "",
+                "",
+                "",
+                "",
+            ]
+        )
+    t_6 = _table(
+        [
+            "impact 5 m/s to 25 %",
+            "oscillation",
+            "mean F_bottom 5-25 % (mN; / mu0)",
+            "onset strain",
+            "peak F_bottom (mN)",
+            "leaked",
+            "stepping",
+        ],
+        rows,
+    )
+    c = f6["claims"]
+    yes = {True: "yes", False: "**no**"}
+    t_claims = _table(
+        ["the paper's claim", "dense", "sparse"],
+        [
+            [
+                "oscillation fades with viscosity",
+                *(yes[c[s]["oscillation_fades_with_viscosity"]] for s in tx.STRUCTURES),
+            ],
+            [
+                "more viscosity transmits more force",
+                *(yes[c[s]["more_viscosity_more_force"]] for s in tx.STRUCTURES),
+            ],
+            [
+                "higher viscosity, shorter lag",
+                *(yes[c[s]["higher_viscosity_shorter_lag"]] for s in tx.STRUCTURES),
+            ],
+            [
+                "inertial effect stronger in dense (oscillation at mu0)",
+                yes[c["inertial_effect_stronger_in_dense"]],
+                "",
+            ],
+            [
+                "dense stiffer than sparse (min stress ratio 5-25 %, bi / uni)",
+                f"{f5['bi_dense_over_sparse_stress_min']:.2f} / "
+                f"{f5.get('uni_dense_over_sparse_stress_min', float('nan')):.2f}",
+                "",
+            ],
+        ],
+    )
+    md = "\n\n".join([t_infl, t_rate, t_5b, t_6, t_claims])
+    return md, {"inflation": infl, "fig6": f6, "rate_check": rc, "fig5b": f5}
+
+
 SECTIONS: dict[str, Section] = {
     "inflation": inflation,
     "single-cell-figures": single_cell_figures,
     "rate-check": rate_check,
     "cavity": cavity,
+    "tissue": tissue,
 }
+LONG = {"tissue"}  # hours on 2 cores: run only when named (--only tissue)
 
 
 def replace_blocks(text: str, tables: dict[str, str]) -> str:
@@ -180,7 +360,7 @@ def run(out: Path, only: list[str] | None = None, docs: Path | None = None) -> d
     """Run the sections (all, or ``only``), write the tables; update ``docs`` if given."""
     out.mkdir(parents=True, exist_ok=True)
     tables, results = {}, {}
-    for name in only or list(SECTIONS):
+    for name in only or [k for k in SECTIONS if k not in LONG]:
         t0 = time.perf_counter()
         tables[name], results[name] = SECTIONS[name](out / name)
         results[name + "_wall_time_s"] = time.perf_counter() - t0

@@ -61,7 +61,7 @@ def tissue_figures(eng, f_eq: np.ndarray, folder: Path, sc: Scenario) -> dict:
         title=f"{sc.name}: turgid tissue, t = {eng.state.time * 1e6:.1f} us",
     )
     return {
-        "turgid_void_fraction": void_fraction(eng.model, eng.state),
+        "void_fraction": void_fraction(eng.model, eng.state),
         "lamella_bonds": len(f_eq),
         "f_eq_median": float(np.median(f_eq)) if len(f_eq) else float("nan"),
         "f_eq_min": float(f_eq.min()) if len(f_eq) else float("nan"),
@@ -71,10 +71,24 @@ def tissue_figures(eng, f_eq: np.ndarray, folder: Path, sc: Scenario) -> dict:
 
 
 class InflationReport(Writer):
-    """End of inflation: ``inflation.png`` and ``turgid_state.npz`` (for reuse)."""
+    """Start of inflation, tissues: ``tissue_initial.png`` (the flaccid tissue and its
+    lamella bonds). End: ``inflation.png`` and ``turgid_state.npz`` (for reuse)."""
 
     def __init__(self, folder: Path, sc: Scenario):
         self.folder, self.sc = folder, sc
+
+    def begin_stage(self, stage, eng):
+        from ..viz import plot_snapshot
+
+        if eng.model.n_cells > 1:
+            plot_snapshot(
+                eng.model,
+                eng.state,
+                eng.work.press,
+                self.folder / "tissue_initial.png",
+                title=f"{self.sc.name}: the tissue as built (flaccid), "
+                f"{eng.model.n_lamella} lamella bonds",
+            )
 
     def end_stage(self, stage, result, eng):
         from ..viz import plot_inflation
