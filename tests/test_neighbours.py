@@ -1,4 +1,5 @@
-"""The Verlet list equals a brute-force scan, on random and on lattice configurations."""
+"""The Verlet list equals a brute-force scan, on random and on lattice configurations;
+its fluid half and the reverse of it hold every fluid pair exactly once each way."""
 
 import numpy as np
 import pytest
@@ -50,7 +51,10 @@ def test_lattice_configuration_with_exact_distances():
     )
     counts = np.diff(nl.start).reshape(20, 20)
     assert np.all(counts[5:15, 5:15] == counts[10, 10])
-    assert counts[10, 10] == 20  # lattice points within 10.5/4.5 = 2.33 spacings
+    # 20 lattice points within 10.5/4.5 = 2.33 spacings, half of them listed (j > i)
+    assert counts[10, 10] == 10
+    both = counts + np.diff(nl.rev_start).reshape(20, 20)
+    assert np.all(both[5:15, 5:15] == 20)
 
 
 def test_fluid_of_other_cells_is_never_listed():
@@ -59,4 +63,27 @@ def test_fluid_of_other_cells_is_never_listed():
     nl = build_neighbour_list(pos, kind, np.array([0, 1], np.int32), 10e-6, 3.5e-6, 0)
     assert len(nl.idx) == 0
     nl = build_neighbour_list(pos, kind, np.array([0, 0], np.int32), 10e-6, 3.5e-6, 0)
-    assert len(nl.idx) == 2
+    assert list(nl.idx) == [1] and list(nl.rev_owner) == [0]  # once, by the lower index
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_reverse_list_is_the_fluid_half_seen_from_the_other_side(seed):
+    rng = np.random.default_rng(seed)
+    pos = rng.uniform(0, 60e-6, (500, 2))
+    kind, cell = mixed(pos, rng)
+    nl = build_neighbour_list(pos, kind, cell, 10e-6, 3.5e-6, 0.5e-6)
+    half = {
+        (i, int(nl.idx[k]), k)
+        for i in range(len(pos))
+        if kind[i] == 0
+        for k in range(nl.start[i], nl.split[i])
+    }
+    rev = set()
+    for j in range(len(pos)):
+        owners = nl.rev_owner[nl.rev_start[j] : nl.rev_start[j + 1]]
+        assert np.all(np.diff(owners) > 0)  # ascending: the full list's summation order
+        for r in range(nl.rev_start[j], nl.rev_start[j + 1]):
+            k = int(nl.rev_entry[r])
+            assert nl.idx[k] == j
+            rev.add((int(nl.rev_owner[r]), j, k))
+    assert rev == half and all(i < j for i, j, _ in half)

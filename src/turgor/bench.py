@@ -105,7 +105,7 @@ def stage_times(eng: Engine, reps: int = 50) -> dict[str, float]:
             t.particle_kind, t.particle_cell, w.press, w.rho, m.n_cells
         ),
         "continuity": lambda: continuity(
-            nl.grad_w,
+            nl,
             w.vel_new,
             s.mass,
             w.rho,
@@ -116,9 +116,6 @@ def stage_times(eng: Engine, reps: int = 50) -> dict[str, float]:
             cr,
             t,
             p,
-            nl.start,
-            nl.split,
-            nl.idx,
             w.drho_star,
             w.dmass,
         ),

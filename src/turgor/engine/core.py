@@ -106,7 +106,7 @@ def compute_forces(dt, pos, vel, rho_star, mass, alive, lam_alive, plate_y, topo
     )
     force_kick(
         dt,
-        nl.grad_w,
+        nl,
         pos,
         vel,
         mass,
@@ -117,9 +117,6 @@ def compute_forces(dt, pos, vel, rho_star, mass, alive, lam_alive, plate_y, topo
         lam_alive,
         topo,
         p,
-        nl.start,
-        nl.split,
-        nl.idx,
         plate_y,
         w.force,
         w.vel_new,
@@ -180,7 +177,7 @@ def advance(
             w.turgor_mean[c] += w.cell_turgor[c]
         _, cell_rho = cell_means(topo.particle_kind, topo.particle_cell, w.press, w.rho, n_cells)
         continuity(
-            nl.grad_w,
+            nl,
             w.vel_new,
             mass,
             w.rho,
@@ -191,9 +188,6 @@ def advance(
             cell_rho,
             topo,
             p,
-            nl.start,
-            nl.split,
-            nl.idx,
             w.drho_star,
             w.dmass,
         )

@@ -1,15 +1,25 @@
 """Neighbour search: a bin grid over the particles, then a Verlet list with a skin.
 
-The list is *full* (each pair appears from both sides, so every particle gathers its own
-forces without atomics) and stored CSR-style: the neighbours of ``i`` are
+The list is stored CSR-style: the neighbours of ``i`` are
 ``nbr_idx[nbr_start[i]:nbr_start[i+1]]``, fluid ones first, in ascending order, up to
 ``nbr_split[i]``, then wall ones (so the loops need no kind test per pair). A pair is
 listed only if it can interact:
 
-* fluid-fluid of the same cell within ``cut_ff + skin`` (``cut_ff = 2 s``);
-* any pair with a wall particle within ``cut_w + skin`` (``cut_w`` = largest LJ cutoff).
+* fluid-fluid of the same cell within ``cut_ff + skin`` (``cut_ff = 2 s``), listed
+  *once*, by its lower index (a half list: the SPH pair terms, most of the work, are
+  evaluated once per pair);
+* any pair with a wall particle within ``cut_w + skin`` (``cut_w`` = largest LJ cutoff),
+  from both sides.
 
 Fluid of different cells never interacts (docs/model.md section 1), so it is never listed.
+
+Every loop still gathers into its own particle (no scatter, no atomics): a fluid pair's
+term is written into a per-entry buffer by the lower particle, and the higher one reads
+it back through the *reverse* list: ``rev_entry[rev_start[j]:rev_start[j+1]]`` are the
+entries ``k`` with ``nbr_idx[k] = j`` (owners ascending), ``rev_owner`` their lower
+particle. Summing the reverse entries first and the own ones after, each particle adds
+its pair terms in the same order as a full list would, so the results are those of a
+full list to the last bit.
 """
 
 from __future__ import annotations
@@ -23,20 +33,28 @@ FLUID = 0
 
 
 class NeighbourList(NamedTuple):
-    """CSR neighbour list: ``idx[start[i]:split[i]]`` fluid, ``idx[split[i]:start[i+1]]``
-    wall neighbours of particle ``i``."""
+    """CSR neighbour list: ``idx[start[i]:split[i]]`` fluid neighbours ``j > i`` of fluid
+    particle ``i`` (all fluid neighbours of a wall particle), ``idx[split[i]:start[i+1]]``
+    wall neighbours; the reverse of the fluid half (see the module)."""
 
     start: np.ndarray  # (N+1,) int64
     split: np.ndarray  # (N,) int64
-    idx: np.ndarray  # (n_pairs,) int32
-    grad_w: np.ndarray  # (n_pairs, 2) scratch: grad_i W_ij of each entry, written each step
+    idx: np.ndarray  # (n_entries,) int32
+    rev_start: np.ndarray  # (N+1,) int64
+    rev_entry: np.ndarray  # (n_half,) int64: entries k whose neighbour is the particle
+    rev_owner: np.ndarray  # (n_half,) int32: the lower particle of each of them
+    grad_w: np.ndarray  # (n_entries, 2) scratch: grad_i W_ij of each entry, each step
+    pair_force: np.ndarray  # (n_entries, 2) scratch: SPH pair force on the owner, N
+    pair_vg: np.ndarray  # (n_entries,) scratch: v_ij . grad_i W_ij, 1/(m^2 s)
 
 
 @njit(inline="always", cache=True)
-def pair_listed(ki: int, kj: int, ci: int, cj: int, r2: float, cff2: float, cw2: float) -> bool:
-    """Whether the pair (i, j) at squared distance ``r2`` belongs in the list."""
+def pair_listed(
+    i: int, j: int, ki: int, kj: int, ci: int, cj: int, r2: float, cff2: float, cw2: float
+) -> bool:
+    """Whether the entry (i, j) at squared distance ``r2`` belongs in ``i``'s list."""
     if ki == FLUID and kj == FLUID:
-        return ci == cj and r2 < cff2
+        return j > i and ci == cj and r2 < cff2
     return r2 < cw2
 
 
@@ -95,7 +113,7 @@ def _scan(
                     continue
                 dx = xi - pos[j, 0]
                 dy = yi - pos[j, 1]
-                if pair_listed(ki, kind[j], ci, cell[j], dx * dx + dy * dy, cff2, cw2):
+                if pair_listed(i, j, ki, kind[j], ci, cell[j], dx * dx + dy * dy, cff2, cw2):
                     if first >= 0:
                         out[first + k] = j
                     k += 1
@@ -154,7 +172,44 @@ def build_neighbour_list(pos, kind, cell, cut_ff: float, cut_w: float, skin: flo
             nbr_start[i],
         )
         nbr_split[i] = _fluid_first(nbr_idx, nbr_start[i], nbr_start[i + 1], kind)
-    return NeighbourList(nbr_start, nbr_split, nbr_idx, np.zeros((nbr_idx.shape[0], 2)))
+    rev_start, rev_entry, rev_owner = _reverse(nbr_start, nbr_split, nbr_idx, kind)
+    m = nbr_idx.shape[0]
+    return NeighbourList(
+        nbr_start,
+        nbr_split,
+        nbr_idx,
+        rev_start,
+        rev_entry,
+        rev_owner,
+        np.zeros((m, 2)),
+        np.zeros((m, 2)),
+        np.zeros(m),
+    )
+
+
+@njit(cache=True)
+def _reverse(nbr_start, nbr_split, nbr_idx, kind):
+    """The reverse of the fluid half list (module docstring), filled in entry order so
+    each particle's owners come out ascending."""
+    n = nbr_split.shape[0]
+    rev_start = np.zeros(n + 1, dtype=np.int64)
+    for i in range(n):
+        if kind[i] == FLUID:
+            for k in range(nbr_start[i], nbr_split[i]):
+                rev_start[nbr_idx[k] + 1] += 1
+    for i in range(n):
+        rev_start[i + 1] += rev_start[i]
+    cursor = rev_start[:-1].copy()
+    rev_entry = np.empty(rev_start[n], dtype=np.int64)
+    rev_owner = np.empty(rev_start[n], dtype=np.int32)
+    for i in range(n):
+        if kind[i] == FLUID:
+            for k in range(nbr_start[i], nbr_split[i]):
+                j = nbr_idx[k]
+                rev_entry[cursor[j]] = k
+                rev_owner[cursor[j]] = i
+                cursor[j] += 1
+    return rev_start, rev_entry, rev_owner
 
 
 @njit(inline="always", cache=True)
@@ -177,10 +232,12 @@ def _fluid_first(idx, a, b, kind):
 
 
 def brute_force_pairs(pos, kind, cell, cut_ff: float, cut_w: float) -> set[tuple[int, int]]:
-    """All ordered pairs (i, j) the list must hold, by an O(N^2) NumPy scan (for tests)."""
+    """All entries (i, j) the list must hold, by an O(N^2) NumPy scan (for tests):
+    fluid-fluid pairs once, as (lower, higher); pairs with a wall from both sides."""
     d2 = ((pos[:, None, :] - pos[None, :, :]) ** 2).sum(-1)
     both_fluid = (kind[:, None] == FLUID) & (kind[None, :] == FLUID)
     same = cell[:, None] == cell[None, :]
-    ok = np.where(both_fluid, same & (d2 < cut_ff**2), d2 < cut_w**2)
+    upper = np.arange(len(pos))[None, :] > np.arange(len(pos))[:, None]
+    ok = np.where(both_fluid, same & upper & (d2 < cut_ff**2), d2 < cut_w**2)
     np.fill_diagonal(ok, False)
     return set(zip(*np.nonzero(ok), strict=True))

@@ -2,21 +2,26 @@
 
 1. ``cell_geometry``  (loop over wall bonds): perimeter, area, depth h_c, surface A_c
 2. ``equation_of_state`` (loop over fluid): rho = rho*/h_c, P (eq 4)
-3. ``force_kick``     (loop over particles, one neighbour pass):
-   fluid i: pressure + viscosity (eq 3, same-cell fluid) + wall-fluid LJ (eq 9);
+3. ``force_kick``     (two loops over particles):
+   first, fluid i: the pressure + viscosity term (eq 3) of each same-cell fluid pair it
+   owns in the half list (evaluated once per pair, kept per list entry);
    wall i: wall-fluid and wall-wall LJ (eq 9) + ring bonds (eq 15) + bond damping
    + its middle-lamella bond (gathered by partner index) + plate contacts
    (docs/model.md 7), whose reactions are summed per plate; and the outward load of its
    own cell's fluid, summed per cell into the cell's turgor (docs/model.md 6);
-   then the kick ``v_{n+1/2} = v_{n-1/2} + dt F / m`` into a second velocity buffer.
-4. ``continuity``     (loop over fluid, second neighbour pass, with ``v_{n+1/2}``):
-   d rho*/dt (eq 6 + mass term) and dm/dt (eq 7, driven by the cell's turgor). It
-   reuses the kernel gradients that the force pass stored per list entry (same
-   positions x_n), so it evaluates no kernel.
+   then, fluid i: its pair terms gathered (through the reverse list for the pairs it
+   does not own) + wall-fluid LJ (eq 9); and for every particle the kick
+   ``v_{n+1/2} = v_{n-1/2} + dt F / m`` into a second velocity buffer.
+4. ``continuity``     (two loops over fluid, with ``v_{n+1/2}``): ``v_ij . grad W_ij``
+   per owned pair, then d rho*/dt (eq 6 + mass term) and dm/dt (eq 7, driven by the
+   cell's turgor). It reuses the kernel gradients that the force pass stored per list
+   entry (same positions x_n), so it evaluates no kernel.
 5. ``drift``          (loop over particles): x, rho*, m advanced; stability check.
 
 Every loop gathers into its own particle (no scatter, no atomics), so it runs in
-parallel on a CPU and maps one thread per particle on a GPU.
+parallel on a CPU and maps one thread per particle on a GPU. Each particle sums its
+pair terms in the order a full neighbour list would (engine/neighbours.py), so the
+half list changes no result, to the last bit.
 """
 
 from __future__ import annotations
@@ -93,19 +98,17 @@ def _bond_force(i, j, b, pos, vel, topo, p, alive):
 
 
 @njit(inline="always", cache=True)
-def _fluid_forces(
-    i, pos, vel, mass, rho, p_over_rho2, inv_h, topo, p, nbr_start, nbr_split, nbr_idx, grad_w
+def _fluid_pairs(
+    i, pos, vel, mass, rho, p_over_rho2, inv_h, p, nbr_start, nbr_split, nbr_idx, grad_w, pair_f
 ):
-    """Eq (3) on fluid ``i`` from its same-cell fluid neighbours, plus the LJ contacts
-    (eq 9) of the wall particles near it. Stores ``grad_i W_ij`` (1/m^3) of each fluid
-    list entry in ``grad_w`` (zero outside the support) for the continuity pass, which
-    works at the same positions."""
+    """Eq (3) for each fluid pair that fluid ``i`` owns (its half-list entries, ``j > i``,
+    same cell): the force on ``i`` into ``pair_f[k]`` (N; ``j`` gets its negative), and
+    ``grad_i W_ij`` (1/m^3, zero outside the support) into ``grad_w[k]`` for the
+    continuity pass, which works at the same positions."""
     xi, yi = pos[i, 0], pos[i, 1]
     vxi, vyi = vel[i, 0], vel[i, 1]
     mi, ri, pri = mass[i], rho[i], p_over_rho2[i]
     two_s2 = 4.0 * p.s * p.s
-    fx = 0.0
-    fy = 0.0
     for k in range(nbr_start[i], nbr_split[i]):
         j = nbr_idx[k]
         dx = xi - pos[j, 0]
@@ -114,6 +117,8 @@ def _fluid_forces(
         if r2 >= two_s2 or r2 == 0.0:
             grad_w[k, 0] = 0.0
             grad_w[k, 1] = 0.0
+            pair_f[k, 0] = 0.0
+            pair_f[k, 1] = 0.0
             continue
         r = math.sqrt(r2)
         g = kernel_dwdr(r, p.s) / r
@@ -121,8 +126,26 @@ def _fluid_forces(
         grad_w[k, 1] = g * dy
         cp = pressure_pair_coef(mi, mass[j], pri, p_over_rho2[j], inv_h, g)
         cv = viscous_pair_coef(mi, mass[j], p.mu, p.mu, ri, rho[j], inv_h, g)
-        fx += cp * dx + cv * (vxi - vel[j, 0])
-        fy += cp * dy + cv * (vyi - vel[j, 1])
+        pair_f[k, 0] = cp * dx + cv * (vxi - vel[j, 0])
+        pair_f[k, 1] = cp * dy + cv * (vyi - vel[j, 1])
+
+
+@njit(inline="always", cache=True)
+def _fluid_forces(i, pos, topo, p, nbr_start, nbr_split, nbr_idx, nl_rev, pair_f):
+    """Total force on fluid ``i`` (N): its pair forces, those it does not own (read back
+    negated through the reverse list) first and its own after, each set in ascending
+    neighbour order (the order of a full list), plus the LJ contacts (eq 9) of the wall
+    particles near it."""
+    rev_start, rev_entry = nl_rev
+    fx = 0.0
+    fy = 0.0
+    for r in range(rev_start[i], rev_start[i + 1]):
+        k = rev_entry[r]
+        fx += -pair_f[k, 0]
+        fy += -pair_f[k, 1]
+    for k in range(nbr_start[i], nbr_split[i]):
+        fx += pair_f[k, 0]
+        fy += pair_f[k, 1]
     cx, cy, _, _ = _wall_fluid_contacts(
         i, pos, topo.particle_cell, -1, p, nbr_idx, nbr_split[i], nbr_start[i + 1]
     )
@@ -240,7 +263,7 @@ def _plate_forces(yi, plate_y, k_plate):
 @njit(parallel=True, cache=True)
 def force_kick(
     dt,
-    grad_w,
+    nl,
     pos,
     vel,
     mass,
@@ -251,25 +274,25 @@ def force_kick(
     lam_alive,
     topo,
     p,
-    nbr_start,
-    nbr_split,
-    nbr_idx,
     plate_y,
     force,
     vel_new,
     plate_push,
     wall_load,
 ):
-    """Total force on every particle (N) and the kick into ``vel_new`` (see module).
+    """Total force on every particle (N) and the kick into ``vel_new`` (see module), in
+    two loops: the fluid pair terms, each evaluated once by the pair's lower particle
+    (and the wall particles' forces); then each fluid particle's sum, and every kick.
     ``wall_load[i]`` gets the outward push of wall particle i's own fluid (N), from
     which :func:`cell_turgor` makes each cell's turgor.
     ``plate_push[i]`` gets the push of the (bottom, top) plate on particle i (N, >= 0);
     :func:`plate_totals` sums them in a fixed order, so the plate forces do not depend
     on how the threads split the loop."""
     kind, cell = topo.particle_kind, topo.particle_cell
+    start, split, idx = nl.start, nl.split, nl.idx
     for i in prange(pos.shape[0]):
         if kind[i] == FLUID:
-            fx, fy = _fluid_forces(
+            _fluid_pairs(
                 i,
                 pos,
                 vel,
@@ -277,26 +300,32 @@ def force_kick(
                 rho,
                 p_over_rho2,
                 1.0 / depth[cell[i]],
-                topo,
                 p,
-                nbr_start,
-                nbr_split,
-                nbr_idx,
-                grad_w,
+                start,
+                split,
+                idx,
+                nl.grad_w,
+                nl.pair_force,
             )
         else:
             fx, fy, wall_load[i] = _wall_forces(
-                i, pos, vel, cell, alive, lam_alive, topo, p, nbr_start, nbr_split, nbr_idx
+                i, pos, vel, cell, alive, lam_alive, topo, p, start, split, idx
             )
             if p.plates:
                 up, down = _plate_forces(pos[i, 1], plate_y, p.plate_k)
                 fy += up - down
                 plate_push[i, 0] = up
                 plate_push[i, 1] = down
-        force[i, 0] = fx
-        force[i, 1] = fy
-        vel_new[i, 0] = vel[i, 0] + dt * fx / mass[i]
-        vel_new[i, 1] = vel[i, 1] + dt * fy / mass[i]
+            force[i, 0] = fx
+            force[i, 1] = fy
+    rev = (nl.rev_start, nl.rev_entry)
+    for i in prange(pos.shape[0]):
+        if kind[i] == FLUID:
+            fx, fy = _fluid_forces(i, pos, topo, p, start, split, idx, rev, nl.pair_force)
+            force[i, 0] = fx
+            force[i, 1] = fy
+        vel_new[i, 0] = vel[i, 0] + dt * force[i, 0] / mass[i]
+        vel_new[i, 1] = vel[i, 1] + dt * force[i, 1] / mass[i]
 
 
 @njit(cache=True)
@@ -347,7 +376,7 @@ def cell_means(kind, cell, press, rho, n_cells):
 
 @njit(parallel=True, cache=True)
 def continuity(
-    grad_w,
+    nl,
     vel_new,
     mass,
     rho,
@@ -358,28 +387,34 @@ def continuity(
     cell_rho,
     topo,
     p,
-    nbr_start,
-    nbr_split,
-    nbr_idx,
     drho_star,
     dmass,
 ):
     """``d rho*_i/dt = sum_j m_j v_ij . grad W_ij + (rho*_i/m_i) dm_i/dt`` (eq 5-6, with
     the half-step velocity) and ``dm_i/dt`` (eq 7 with the cell's turgor, its wall load,
-    and mean density; or each particle's own P and rho), for the fluid. ``grad_w``
-    holds ``grad_i W_ij`` per list entry, from the force pass at the same positions."""
+    and mean density; or each particle's own P and rho), for the fluid. ``nl.grad_w``
+    holds ``grad_i W_ij`` per owned pair, from the force pass at the same positions;
+    ``v_ij . grad_i W_ij`` is the same seen from either particle, so it is computed once
+    per pair and summed like the forces (reverse entries first)."""
     kind, cell = topo.particle_kind, topo.particle_cell
+    start, split, idx, grad_w, vg = nl.start, nl.split, nl.idx, nl.grad_w, nl.pair_vg
+    for i in prange(vel_new.shape[0]):
+        if kind[i] != FLUID:
+            continue
+        vxi, vyi = vel_new[i, 0], vel_new[i, 1]
+        for k in range(start[i], split[i]):
+            j = idx[k]
+            vg[k] = (vxi - vel_new[j, 0]) * grad_w[k, 0] + (vyi - vel_new[j, 1]) * grad_w[k, 1]
     for i in prange(vel_new.shape[0]):
         if kind[i] != FLUID:
             drho_star[i] = 0.0
             dmass[i] = 0.0
             continue
-        vxi, vyi = vel_new[i, 0], vel_new[i, 1]
         acc = 0.0
-        for k in range(nbr_start[i], nbr_split[i]):
-            j = nbr_idx[k]
-            vg = (vxi - vel_new[j, 0]) * grad_w[k, 0] + (vyi - vel_new[j, 1]) * grad_w[k, 1]
-            acc += continuity_pair(mass[j], vg)
+        for r in range(nl.rev_start[i], nl.rev_start[i + 1]):
+            acc += continuity_pair(mass[nl.rev_owner[r]], vg[nl.rev_entry[r]])
+        for k in range(start[i], split[i]):
+            acc += continuity_pair(mass[idx[k]], vg[k])
         c = cell[i]
         dm = 0.0
         if p.lp > 0.0:
