@@ -74,3 +74,29 @@ def test_free_cell_leaving_the_bottom_plate_is_reported(scenario):
     sc, eng = small(scenario, speed=5.0, max_strain=0.08, record_strain=0.002)
     res = Press(sc.plates).run(eng)
     assert any("left the bottom plate" in n for n in res.notes)
+
+
+def test_a_ramped_plate_starts_from_rest_and_reaches_its_speed_smoothly():
+    from turgor.config import PlatesConfig
+    from turgor.protocols import Press
+
+    press = Press(PlatesConfig(speed=2.0, ramp_strain=0.02))
+    press.gap0 = 100e-6
+    ramp = 2 * 0.02 * 100e-6 / 2.0  # T = 2 ramp_strain X / v = 2 us
+    assert press.speed_at(0.0) == 0.0
+    assert press.speed_at(ramp / 2) == pytest.approx(1.0)  # half way: half the speed
+    assert press.speed_at(ramp) == press.speed_at(5 * ramp) == 2.0
+    # the distance covered during the ramp is ramp_strain X
+    t = np.linspace(0, ramp, 20001)
+    dist = np.trapezoid([press.speed_at(x) for x in t], t)
+    assert dist == pytest.approx(0.02 * 100e-6, rel=1e-6)
+    assert Press(PlatesConfig(speed=2.0)).speed_at(0.0) == 2.0  # no ramp: full speed
+
+
+def test_a_ramp_longer_than_the_press_is_refused(tmp_path):
+    from turgor.cli import main
+
+    rc = main(
+        ["run", "cell-compress", "--out", str(tmp_path / "r"), "--set", "plates.ramp_strain=0.3"]
+    )
+    assert rc == 2 and not (tmp_path / "r").exists()

@@ -186,6 +186,14 @@ class PlatesConfig:
     max_strain: float = spec(0.25, "", "stop at this plate strain dX/X", gt=0, lt=1)
     stiffness: float = spec(5000.0, "N/m", "plate contact stiffness k_plate", gt=0)
     record_strain: float = spec(0.0025, "", "strain between records", gt=0, lt=1)
+    ramp_strain: float = spec(
+        0.0,
+        "",
+        "the top plate reaches its speed smoothly over this strain (0: starts at full "
+        "speed, an impact); see docs/model.md 7",
+        ge=0,
+        lt=1,
+    )
 
 
 @dataclass(frozen=True)

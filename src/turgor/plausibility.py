@@ -94,6 +94,12 @@ def check_plausible(sc: Scenario) -> None:
             )
     if sc.protocol == "cavity":
         return
+    pl = sc.plates
+    if sc.protocol in ("compress", "impact") and pl.ramp_strain >= pl.max_strain:
+        raise ConfigError(
+            f"plates.ramp_strain = {pl.ramp_strain:g}: must be below plates.max_strain "
+            f"({pl.max_strain:g}), or the plate never reaches its speed"
+        )
     if sc.system == "tissue":
         _check_tissue(sc)
     cell = sc.cell

@@ -5,10 +5,17 @@ highest one and moves down at ``speed`` until the strain ``(X - gap)/X`` reaches
 ``max_strain`` (``X`` the initial gap). Plates push wall particles only. The same
 protocol is the quasi-static compression (a plate speed low enough that the force no
 longer depends on it; see docs/validation.md for the rate check) and the impact (5 m/s).
+
+With ``ramp_strain > 0`` the top plate starts from rest and reaches ``speed`` smoothly,
+``v(t) = speed (1 - cos(pi t / T)) / 2`` for ``t < T = 2 ramp_strain X / speed`` (it has
+then moved ``ramp_strain X``): a quasi-static press started at full speed sets the
+tissue ringing (a sudden start is an impact), a smooth start does not. The speed is
+held over each record's steps at its value at the middle of them.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -118,10 +125,21 @@ class Press(Stage):
         self.steps = max(1, round(cfg.record_strain * self.gap0 / (cfg.speed * eng.dt)))
         self.t0, self.step0 = eng.state.time, eng.state.step
 
+    def speed_at(self, t: float) -> float:
+        """Top-plate speed (m/s, >= 0) at ``t`` s after the press began (module)."""
+        v, e_r = self.cfg.speed, self.cfg.ramp_strain
+        if e_r <= 0.0:
+            return v
+        ramp = 2.0 * e_r * self.gap0 / v
+        return v if t >= ramp else 0.5 * v * (1.0 - math.cos(math.pi * t / ramp))
+
     def advance(self, eng: Engine) -> Record:
         t = eng.model.topology
         fluid = t.particle_kind == FLUID
         gap_before = eng.state.plate_y[1] - eng.state.plate_y[0]
+        if self.cfg.ramp_strain > 0.0:
+            mid = eng.state.time - self.t0 + 0.5 * self.steps * eng.dt
+            eng.model = eng.model.with_params(plate_v=-self.speed_at(mid))
         eng.run(self.steps)
         gap = eng.state.plate_y[1] - eng.state.plate_y[0]
         self.work += eng.plate_force_top * (gap_before - gap)
