@@ -180,3 +180,33 @@ def test_structure_and_size_shape_the_turgid_state_and_its_cache_name():
     assert shaping_keys(sparse)["tissue.structure"] == "sparse"
     assert shaping_keys(cell)["system"] == "cell"
     assert len({cache_path(dense), cache_path(sparse), cache_path(cell)}) == 3
+
+
+@pytest.mark.slow
+def test_a_tissue_at_200_kpa_wall_load_sits_near_the_walls_limit_point(tmp_path):
+    """Why the tissue scenarios inflate to 150 kPa, not MODEL.md's 200 (docs/model.md 6):
+    on 3 x 4 cells both settle, but the walls stretch 4x faster per kPa between 150 and
+    200 kPa than up to 150 (the bi-phasic wall's limit point is near); 60 cells at
+    200 kPa never settled."""
+    from turgor.config import load_scenario
+    from turgor.run import run_scenario
+
+    stretch = {}
+    for p in (150e3, 200e3):
+        sc = load_scenario(
+            "tissue-inflate",
+            [
+                "tissue.rows=3",
+                "tissue.columns=4",
+                f"inflation.turgor={p}",
+                "inflation.window=10e-6",
+                "inflation.max_time=300e-6",
+                "inflation.cache=false",
+            ],
+        )
+        s = run_scenario(sc, tmp_path / f"p{p:.0f}", progress=False)
+        assert s["inflation"] == "converged" and s["leaked_fluid_particles"] == 0
+        stretch[p] = s["turgid_mean_stretch"]
+    low = (stretch[150e3] - 1.0) / 150e3
+    high = (stretch[200e3] - stretch[150e3]) / 50e3
+    assert high > 3.0 * low, stretch

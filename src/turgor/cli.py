@@ -119,6 +119,9 @@ def _cmd_figure(args: argparse.Namespace) -> int:
     except ConfigError as exc:
         print(f"turgor: error: {exc}", file=sys.stderr)
         return 2
+    except RuntimeError as exc:  # a run of the set failed or did not converge
+        print(f"turgor: figure {args.name}: {exc}", file=sys.stderr)
+        return 1
     print(f"{args.name}: written to {args.out}")
     for k, v in results.items():
         print(f"  {k}: {v}")

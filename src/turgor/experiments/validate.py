@@ -156,6 +156,11 @@ def _table(header: list[str], rows: list[list[str]]) -> str:
     return "\n".join(md + ["| " + " | ".join(r) + " |" for r in rows])
 
 
+# Fig 5b's uni-phasic tissues need two more inflations (an hour on 2 cores); their
+# stress-strain curves come from ``turgor figure fig5b``
+FIG5B_WALLS = ("bi",)
+
+
 def _void(summary: dict) -> float:
     # run folders written before 2026-12-15 21:00 name it turgid_void_fraction
     return summary.get("void_fraction", summary.get("turgid_void_fraction"))
@@ -177,7 +182,7 @@ def tissue(out: Path) -> tuple[str, dict]:
         turgid.append(folder / "turgid_state.npz")
     f6 = tx.fig6(out / "fig6", turgid)
     rc = tx.rate_check(out / "rate-check", turgid)
-    f5 = tx.fig5b(out / "fig5b", turgid)
+    f5 = tx.fig5b(out / "fig5b", turgid, walls=FIG5B_WALLS)
     d, sp = infl["dense"], infl["sparse"]
 
     def both(fmt) -> list[str]:
@@ -318,9 +323,10 @@ def tissue(out: Path) -> tuple[str, dict]:
                 "",
             ],
             [
-                "dense stiffer than sparse (min stress ratio 5-25 %, bi / uni)",
-                f"{f5['bi_dense_over_sparse_stress_min']:.2f} / "
-                f"{f5.get('uni_dense_over_sparse_stress_min', float('nan')):.2f}",
+                "dense stiffer than sparse (smallest stress ratio over 5-25 %, "
+                + ", ".join(f"{w}-phasic" for w in FIG5B_WALLS)
+                + ")",
+                ", ".join(f"{f5[f'{w}_dense_over_sparse_stress_min']:.2f}" for w in FIG5B_WALLS),
                 "",
             ],
         ],
