@@ -50,18 +50,30 @@ def test_mean_force_over_the_window():
 
 
 def test_claims_read_the_measures():
-    rows = {
-        f"{f}mu0": {
-            "oscillation": 1.0 / f,
-            "mean_force_over_lowest_viscosity": 1.0 + 0.01 * f,
-            "onset_strain": 0.1 - 0.001 * f,
+    def rows(force10, force100, onset1000):
+        force = {1: 1.0, 10: force10, 100: force100, 1000: 1.5}
+        onset = {1: 0.1, 10: 0.1, 100: 0.1, 1000: onset1000}
+        return {
+            f"{f}mu0": {
+                "oscillation": 1.0 / f,
+                "mean_force_over_lowest_viscosity": force[f],
+                "onset_strain": onset[f],
+            }
+            for f in tissue.FACTORS
         }
-        for f in (1, 10)
-    }
-    res = {"dense": {**rows, "quasi-static_mean_force_bottom_mN": 2.0}}
-    c = tissue._claims(res, (1, 10), ("dense",))["dense"]
-    assert c["oscillation_fades_with_viscosity"] and c["more_viscosity_more_force"]
-    assert c["higher_viscosity_shorter_lag"]
+
+    claims = tissue._claims(
+        {"agrees": rows(1.02, 1.2, 0.09), "differs": rows(0.9, 1.03, 0.099)},
+        tissue.FACTORS,
+        ("agrees", "differs"),
+    )
+    a, d = claims["agrees"], claims["differs"]
+    assert a["oscillation_fades_with_viscosity"] and a["more_viscosity_more_force"]
+    assert a["higher_viscosity_shorter_lag"]
+    # 10 % less force at 10 mu0 is not "small"; 3 % more at 100 mu0 is not "clear"
+    assert not d["more_viscosity_more_force"]
+    # an onset earlier by less than one record spacing is a tie, not a shorter lag
+    assert not d["higher_viscosity_shorter_lag"]
 
 
 def test_matching_turgid_picks_the_file_made_from_the_same_keys(tmp_path):

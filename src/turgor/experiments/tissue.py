@@ -79,11 +79,15 @@ def rate_difference(fast: dict, slow: dict, key: str = "stress") -> float:
     return float(np.abs(at(fast, key, g) / at(slow, key, g) - 1.0).max())
 
 
+def rms_deviation(impact: dict, qs: dict, key: str = "force_bottom") -> float:
+    """RMS of (F_impact - F_qs) over the window (N)."""
+    g = grid()
+    return float(np.sqrt(np.mean((at(impact, key, g) - at(qs, key, g)) ** 2)))
+
+
 def oscillation(impact: dict, qs: dict, key: str = "force_bottom") -> float:
     """RMS of (F_impact - F_qs) over the window, over the mean of F_qs there."""
-    g = grid()
-    f_qs = at(qs, key, g)
-    return float(np.sqrt(np.mean((at(impact, key, g) - f_qs) ** 2)) / f_qs.mean())
+    return rms_deviation(impact, qs, key) / float(at(qs, key, grid()).mean())
 
 
 def mean_force(curve: dict, key: str = "force_bottom") -> float:
@@ -199,6 +203,7 @@ def fig6(
             c = curves[f"{f} mu0"] = read_curve(out / label)
             rows[f"{f}mu0"] = {
                 "oscillation": oscillation(c, qs),
+                "rms_deviation_mN": rms_deviation(c, qs) * 1e3,
                 "mean_force_bottom_mN": mean_force(c) * 1e3,
                 "onset_strain": onset_strain(c, qs),
                 "peak_force_bottom_mN": float(c["force_bottom"].max()) * 1e3,
@@ -226,30 +231,47 @@ def fig6(
 _MEASURES = {
     "oscillation": "RMS over the window of (F_impact - F_qs), over the mean F_qs there "
     "(F = bottom-plate force, F_qs from the quasi-static run of the same tissue)",
+    "rms_deviation_mN": "RMS over the window of (F_impact - F_qs), mN",
     "mean_force_bottom_mN": "mean transmitted force over the window",
     "onset_strain": f"first strain where F_impact reaches {ONSET_FRACTION:g} x F_qs(25 %)",
 }
+SMALL = 0.05  # "small" / "clear" force changes: within / beyond 5 % of the mu0 impact
+RECORD_STRAIN = 0.0025  # the impacts' record spacing: lags closer than this are a tie
 
 
 def _claims(results: dict, factors, structures) -> dict:
-    """Each claim of the paper as numbers and a verdict (True: the model agrees)."""
+    """Each claim of the paper as numbers and a verdict (True: the model agrees); the
+    wording each verdict tests is in docs/validation.md."""
     out = {}
     for s in structures:
         rows = [results[s][f"{f}mu0"] for f in factors]
         osc = [r["oscillation"] for r in rows]
-        force = [r["mean_force_over_lowest_viscosity"] for r in rows]
+        force = {
+            f: r["mean_force_over_lowest_viscosity"] for f, r in zip(factors, rows, strict=True)
+        }
         onset = [r["onset_strain"] for r in rows]
-        out[s] = {
+        c = {
             "oscillation_fades_with_viscosity": bool(np.all(np.diff(osc) < 0)),
-            "more_viscosity_more_force": bool(np.all(np.diff(force) > 0)),
-            "higher_viscosity_shorter_lag": bool(np.all(np.diff(onset) <= 0)),
+            "higher_viscosity_shorter_lag": bool(onset[-1] < onset[0] - RECORD_STRAIN),
             "oscillation": osc,
-            "mean_force_over_lowest_viscosity": force,
+            "mean_force_over_lowest_viscosity": list(force.values()),
             "onset_strain": onset,
         }
+        if {10, 100, 1000} <= set(factors):
+            c["more_viscosity_more_force"] = bool(
+                abs(force[10] - 1.0) <= SMALL
+                and force[100] > 1.0 + SMALL
+                and force[1000] > force[100]
+            )
+        out[s] = c
     if set(STRUCTURES) <= set(structures):
         d, sp = results["dense"][f"{factors[0]}mu0"], results["sparse"][f"{factors[0]}mu0"]
-        out["inertial_effect_stronger_in_dense"] = bool(d["oscillation"] > sp["oscillation"])
+        out["inertial_effect_stronger_in_dense_relative"] = bool(
+            d["oscillation"] > sp["oscillation"]
+        )
+        out["inertial_effect_stronger_in_dense_absolute"] = bool(
+            d["rms_deviation_mN"] > sp["rms_deviation_mN"]
+        )
         out["dense_transmits_more_quasistatically"] = bool(
             results["dense"]["quasi-static_mean_force_bottom_mN"]
             > results["sparse"]["quasi-static_mean_force_bottom_mN"]

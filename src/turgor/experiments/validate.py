@@ -268,7 +268,7 @@ def tissue(out: Path) -> tuple[str, dict]:
             rows.append(
                 [
                     f"{st}, {f} mu0",
-                    f"{x['oscillation']:.2f}",
+                    f"{x['oscillation']:.2f} ({x['rms_deviation_mN']:.1f} mN)",
                     f"{x['mean_force_bottom_mN']:.2f} "
                     f"({x['mean_force_over_lowest_viscosity']:.2f})",
                     f"{x['onset_strain'] * 100:.2f} %",
@@ -291,7 +291,7 @@ def tissue(out: Path) -> tuple[str, dict]:
     t_6 = _table(
         [
             "impact 5 m/s to 25 %",
-            "oscillation",
+            "oscillation (RMS deviation)",
             "mean F_bottom 5-25 % (mN; / mu0)",
             "onset strain",
             "peak F_bottom (mN)",
@@ -318,8 +318,13 @@ def tissue(out: Path) -> tuple[str, dict]:
                 *(yes[c[s]["higher_viscosity_shorter_lag"]] for s in tx.STRUCTURES),
             ],
             [
-                "inertial effect stronger in dense (oscillation at mu0)",
-                yes[c["inertial_effect_stronger_in_dense"]],
+                "inertial effect stronger in dense: oscillation at mu0 (relative)",
+                yes[c["inertial_effect_stronger_in_dense_relative"]],
+                "",
+            ],
+            [
+                "the same, RMS deviation in mN (absolute)",
+                yes[c["inertial_effect_stronger_in_dense_absolute"]],
                 "",
             ],
             [
