@@ -91,6 +91,9 @@ def test_a_ramped_plate_starts_from_rest_and_reaches_its_speed_smoothly():
     dist = np.trapezoid([press.speed_at(x) for x in t], t)
     assert dist == pytest.approx(0.02 * 100e-6, rel=1e-6)
     assert Press(PlatesConfig(speed=2.0)).speed_at(0.0) == 2.0  # no ramp: full speed
+    # the press lasts max_strain X / v plus half the ramp (for the ETA of the log)
+    total = press.progress()[1]
+    assert total == pytest.approx(0.25 * 100e-6 / 2.0 + ramp / 2, rel=1e-12)
 
 
 def test_a_ramp_longer_than_the_press_is_refused(tmp_path):

@@ -175,7 +175,11 @@ class Press(Stage):
         return rec
 
     def progress(self) -> tuple[float, float]:
-        return (self.records[-1]["strain"] if self.records else 0.0, self.cfg.max_strain)
+        """(simulated time pressed, the time the press takes), s: the steps are
+        proportional to it, the strain is not while the plate speeds up."""
+        v, x = self.cfg.speed, self.gap0
+        total = self.cfg.max_strain * x / v + self.cfg.ramp_strain * x / v  # ramp: +T/2
+        return (self.records[-1]["time"] if self.records else 0.0, total)
 
     def finish(self, eng: Engine) -> PressResult:
         strain = np.array([r["strain"] for r in self.records])
