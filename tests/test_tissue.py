@@ -163,7 +163,8 @@ def test_small_tissue_inflates_and_records_lamella_forces(tmp_path):
     assert 0 <= s["void_fraction"] < flaccid  # the cells round up into the gaps
     data = np.load(tmp_path / "run" / "turgid_state.npz")
     assert data["lamella_f_eq"].shape == (s["n_lamella"],)
-    assert (tmp_path / "run" / "lamella_feq.png").exists()
+    for fig in ("lamella_feq.png", "tissue_initial.png", "tissue_turgid.png"):
+        assert (tmp_path / "run" / fig).exists(), fig
     assert json.loads((tmp_path / "run" / "summary.json").read_text())["n_lamella"] > 0
 
 

@@ -80,7 +80,8 @@ class InflationReport(Writer):
     def begin_stage(self, stage, eng):
         from ..viz import plot_snapshot
 
-        if eng.model.n_cells > 1:
+        # only as built: a resumed inflation begins the stage again, further on
+        if eng.model.n_cells > 1 and eng.state.step == stage.step_start:
             plot_snapshot(
                 eng.model,
                 eng.state,
