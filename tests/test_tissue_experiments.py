@@ -45,6 +45,13 @@ def test_onset_strain_is_where_the_force_reaches_a_tenth_of_the_quasistatic_fina
     assert np.isnan(tissue.onset_strain(curve(E, force_bottom=0 * E), qs))
 
 
+def test_smoothing_averages_over_the_records_around_each_strain():
+    c = curve(E, stress=E + 0.01 * (-1.0) ** np.arange(len(E)))  # a wiggle every record
+    sm = tissue.smoothed(c, width=11)
+    assert len(sm["strain"]) == len(E) - 10
+    assert np.allclose(sm["stress"], sm["strain"], atol=0.01 / 11 + 1e-12)
+
+
 def test_mean_force_over_the_window():
     assert tissue.mean_force(curve(E, force_bottom=E)) == pytest.approx(0.15)
 

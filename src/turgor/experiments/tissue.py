@@ -85,6 +85,14 @@ def rms_deviation(impact: dict, qs: dict, key: str = "force_bottom") -> float:
     return float(np.sqrt(np.mean((at(impact, key, g) - at(qs, key, g)) ** 2)))
 
 
+def smoothed(curve: dict, key: str = "stress", width: int = 11) -> dict:
+    """``curve`` with ``key`` averaged over ``width`` records (11: 2.5 % strain), the
+    strain taken at each window's centre."""
+    k = np.ones(width) / width
+    half = width // 2
+    return {"strain": curve["strain"][half:-half], key: np.convolve(curve[key], k, "valid")}
+
+
 def oscillation(impact: dict, qs: dict, key: str = "force_bottom") -> float:
     """RMS of (F_impact - F_qs) over the window, over the mean of F_qs there."""
     return rms_deviation(impact, qs, key) / float(at(qs, key, grid()).mean())
@@ -129,8 +137,11 @@ def rate_check(
             label = f"{f}mu0_{speed:g}ms"
             run_one(sc, out / label, turgid)
             curves[label] = read_curve(out / label)
-        diff = rate_difference(curves[f"{f}mu0_{v:g}ms"], curves[f"{f}mu0_{v / slow_by:g}ms"])
-        results[f"{f}mu0_max_relative_stress_difference_from_5pct"] = diff
+        fast, slow = curves[f"{f}mu0_{v:g}ms"], curves[f"{f}mu0_{v / slow_by:g}ms"]
+        results[f"{f}mu0_max_relative_stress_difference_from_5pct"] = rate_difference(fast, slow)
+        results[f"{f}mu0_the_same_on_curves_smoothed_over_2.5pct"] = rate_difference(
+            smoothed(fast), smoothed(slow)
+        )
     slow = [curves[f"{f}mu0_{v / slow_by:g}ms"] for f in factors]
     results["viscosity_independence_max_relative_difference"] = max(
         rate_difference(c, slow[0]) for c in slow[1:]

@@ -240,8 +240,14 @@ def tissue(out: Path) -> tuple[str, dict]:
     t_rate = _table(
         ["dense tissue compression", f"{v0:g} vs {v1:g} m/s, max stress difference from 5 %"],
         [
-            ["mu0", f"{rc['1mu0_max_relative_stress_difference_from_5pct'] * 100:.1f} %"],
-            ["10 mu0", f"{rc['10mu0_max_relative_stress_difference_from_5pct'] * 100:.1f} %"],
+            *(
+                [
+                    f"{f} mu0 (curves smoothed over 2.5 % strain)",
+                    f"{rc[f'{f}mu0_max_relative_stress_difference_from_5pct'] * 100:.1f} % "
+                    f"({rc[f'{f}mu0_the_same_on_curves_smoothed_over_2.5pct'] * 100:.1f} %)",
+                ]
+                for f in (1, 10)
+            ),
             [
                 f"mu0 vs 10 mu0 at {v1:g} m/s",
                 f"{rc['viscosity_independence_max_relative_difference'] * 100:.1f} %",
