@@ -87,3 +87,17 @@ def test_reverse_list_is_the_fluid_half_seen_from_the_other_side(seed):
             assert nl.idx[k] == j
             rev.add((int(nl.rev_owner[r]), j, k))
     assert rev == half and all(i < j for i, j, _ in half)
+
+
+def test_a_crowded_particle_overflowing_its_scratch_row_is_listed_in_full():
+    from turgor.engine.neighbours import ROW
+
+    rng = np.random.default_rng(3)
+    pos = rng.uniform(0, 8e-6, (3 * ROW, 2))  # everyone within everyone's cutoff
+    kind = np.zeros(len(pos), np.int8)
+    kind[::5] = 1
+    cell = np.zeros(len(pos), np.int32)
+    nl = build_neighbour_list(pos, kind, cell, 12e-6, 12e-6, 0.0)
+    assert np.diff(nl.start).max() > ROW  # the rescan path ran
+    got = listed_pairs(pos, kind, cell, 12e-6, 12e-6, 0.0)
+    assert got == brute_force_pairs(pos, kind, cell, 12e-6, 12e-6)

@@ -96,14 +96,31 @@ def bin_sort(pos: np.ndarray, bin_size: float):
 
 @njit(inline="always", cache=True)
 def _scan(
-    i, pos, kind, cell, x_min, y_min, nbx, nby, bin_size, bin_start, order, cff2, cw2, out, first
+    i,
+    pos,
+    kind,
+    cell,
+    x_min,
+    y_min,
+    nbx,
+    nby,
+    bin_size,
+    bin_start,
+    order,
+    cff2,
+    cw2,
+    out,
+    first_fluid,
+    first_wall,
 ):
-    """Visit the 3x3 bins around particle ``i``; count, or write from ``first`` if >= 0."""
+    """Visit the 3x3 bins around particle ``i``: count its fluid and its wall entries,
+    and, if ``first_fluid >= 0``, write them from ``first_fluid`` and ``first_wall``."""
     xi, yi = pos[i, 0], pos[i, 1]
     bx = int((xi - x_min) / bin_size)
     by = int((yi - y_min) / bin_size)
     ki, ci = kind[i], cell[i]
-    k = 0
+    kf = 0
+    kw = 0
     for gy in range(max(by - 1, 0), min(by + 2, nby)):
         for gx in range(max(bx - 1, 0), min(bx + 2, nbx)):
             b = gy * nbx + gx
@@ -114,64 +131,75 @@ def _scan(
                 dx = xi - pos[j, 0]
                 dy = yi - pos[j, 1]
                 if pair_listed(i, j, ki, kind[j], ci, cell[j], dx * dx + dy * dy, cff2, cw2):
-                    if first >= 0:
-                        out[first + k] = j
-                    k += 1
-    return k
+                    if kind[j] == FLUID:
+                        if first_fluid >= 0:
+                            out[first_fluid + kf] = j
+                        kf += 1
+                    else:
+                        if first_fluid >= 0:
+                            out[first_wall + kw] = j
+                        kw += 1
+    return kf, kw
+
+
+@njit(inline="always", cache=True)
+def _sort_segment(idx, a, b):
+    """Sort ``idx[a:b]`` ascending in place (insertion sort: segments are short, and
+    no allocation happens inside the parallel loop)."""
+    for k in range(a + 1, b):
+        v = idx[k]
+        m = k - 1
+        while m >= a and idx[m] > v:
+            idx[m + 1] = idx[m]
+            m -= 1
+        idx[m + 1] = v
+
+
+ROW = 48  # entries per particle in the one-pass build; a particle with more is rescanned
 
 
 @njit(parallel=True, cache=True)
 def build_neighbour_list(pos, kind, cell, cut_ff: float, cut_w: float, skin: float):
-    """Full Verlet list (CSR) of the pairs that can interact, with a skin. See module."""
+    """Verlet list (CSR) of the entries that can interact, with a skin. See module.
+
+    One scan per particle writes its fluid entries from the front of a scratch row of
+    ``ROW`` and its wall entries from the back; the rows are then packed, each segment
+    sorted ascending. A particle whose row overflowed is scanned again straight into
+    the packed list."""
     n = pos.shape[0]
     bin_size = max(cut_ff, cut_w) + skin
     x_min, y_min, nbx, nby, bin_start, order = bin_sort(pos, bin_size)
     cff2 = (cut_ff + skin) ** 2
     cw2 = (cut_w + skin) ** 2
-    counts = np.empty(n, dtype=np.int64)
-    dummy = np.empty(0, dtype=np.int32)
+    n_fluid = np.empty(n, dtype=np.int64)
+    n_wall = np.empty(n, dtype=np.int64)
+    rows = np.empty((n, ROW), dtype=np.int32)
     for i in prange(n):
-        counts[i] = _scan(
-            i,
-            pos,
-            kind,
-            cell,
-            x_min,
-            y_min,
-            nbx,
-            nby,
-            bin_size,
-            bin_start,
-            order,
-            cff2,
-            cw2,
-            dummy,
-            -1,
-        )
+        n_fluid[i], n_wall[i] = _scan_row(
+            i, pos, kind, cell, x_min, y_min, nbx, nby, bin_size, bin_start, order, cff2, cw2,
+            rows[i],
+        )  # fmt: skip
     nbr_start = np.zeros(n + 1, dtype=np.int64)
     for i in range(n):
-        nbr_start[i + 1] = nbr_start[i] + counts[i]
+        nbr_start[i + 1] = nbr_start[i] + n_fluid[i] + n_wall[i]
     nbr_idx = np.empty(nbr_start[n], dtype=np.int32)
     nbr_split = np.empty(n, dtype=np.int64)
     for i in prange(n):
-        _scan(
-            i,
-            pos,
-            kind,
-            cell,
-            x_min,
-            y_min,
-            nbx,
-            nby,
-            bin_size,
-            bin_start,
-            order,
-            cff2,
-            cw2,
-            nbr_idx,
-            nbr_start[i],
-        )
-        nbr_split[i] = _fluid_first(nbr_idx, nbr_start[i], nbr_start[i + 1], kind)
+        a, nf, nw = nbr_start[i], n_fluid[i], n_wall[i]
+        split = a + nf
+        if nf + nw <= ROW:
+            for k in range(nf):
+                nbr_idx[a + k] = rows[i, k]
+            for k in range(nw):
+                nbr_idx[split + k] = rows[i, ROW - 1 - k]
+        else:
+            _scan(
+                i, pos, kind, cell, x_min, y_min, nbx, nby, bin_size, bin_start, order, cff2,
+                cw2, nbr_idx, a, split,
+            )  # fmt: skip
+        _sort_segment(nbr_idx, a, split)
+        _sort_segment(nbr_idx, split, nbr_start[i + 1])
+        nbr_split[i] = split
     rev_start, rev_entry, rev_owner = _reverse(nbr_start, nbr_split, nbr_idx, kind)
     m = nbr_idx.shape[0]
     return NeighbourList(
@@ -181,10 +209,44 @@ def build_neighbour_list(pos, kind, cell, cut_ff: float, cut_w: float, skin: flo
         rev_start,
         rev_entry,
         rev_owner,
-        np.zeros((m, 2)),
-        np.zeros((m, 2)),
-        np.zeros(m),
+        np.empty((m, 2)),  # scratch, written before it is read (engine/passes.py)
+        np.empty((m, 2)),
+        np.empty(m),
     )
+
+
+@njit(inline="always", cache=True)
+def _scan_row(
+    i, pos, kind, cell, x_min, y_min, nbx, nby, bin_size, bin_start, order, cff2, cw2, row
+):
+    """Visit the 3x3 bins around particle ``i``; count its fluid and wall entries and
+    write them into ``row`` (fluid from the front, wall from the back) while they fit."""
+    xi, yi = pos[i, 0], pos[i, 1]
+    bx = int((xi - x_min) / bin_size)
+    by = int((yi - y_min) / bin_size)
+    ki, ci = kind[i], cell[i]
+    cap = row.shape[0]
+    kf = 0
+    kw = 0
+    for gy in range(max(by - 1, 0), min(by + 2, nby)):
+        for gx in range(max(bx - 1, 0), min(bx + 2, nbx)):
+            b = gy * nbx + gx
+            for t in range(bin_start[b], bin_start[b + 1]):
+                j = order[t]
+                if j == i:
+                    continue
+                dx = xi - pos[j, 0]
+                dy = yi - pos[j, 1]
+                if pair_listed(i, j, ki, kind[j], ci, cell[j], dx * dx + dy * dy, cff2, cw2):
+                    if kind[j] == FLUID:
+                        if kf + kw < cap:
+                            row[kf] = j
+                        kf += 1
+                    else:
+                        if kf + kw < cap:
+                            row[cap - 1 - kw] = j
+                        kw += 1
+    return kf, kw
 
 
 @njit(cache=True)
@@ -210,25 +272,6 @@ def _reverse(nbr_start, nbr_split, nbr_idx, kind):
                 rev_owner[cursor[j]] = i
                 cursor[j] += 1
     return rev_start, rev_entry, rev_owner
-
-
-@njit(inline="always", cache=True)
-def _fluid_first(idx, a, b, kind):
-    """Sort ``idx[a:b]`` ascending with fluid before wall; return where walls start."""
-    seg = idx[a:b]
-    seg.sort()
-    lo = a
-    buf = seg.copy()
-    for j in buf:
-        if kind[j] == FLUID:
-            idx[lo] = j
-            lo += 1
-    split = lo
-    for j in buf:
-        if kind[j] != FLUID:
-            idx[lo] = j
-            lo += 1
-    return split
 
 
 def brute_force_pairs(pos, kind, cell, cut_ff: float, cut_w: float) -> set[tuple[int, int]]:
