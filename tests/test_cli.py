@@ -202,7 +202,8 @@ def test_run_log_lines_on_a_terminal_and_off_it(tmp_path):
     from turgor.protocols.press import Press
 
     stage = Press(PlatesConfig(max_strain=0.25))
-    stage.records = [{"strain": 0.1}]
+    stage.gap0 = 100e-6
+    stage.records = [{"strain": 0.1, "time": 2e-6}]
     rec = {"time": 2e-6, "step": 1000, "strain": 0.1, "mean_turgor": 2e5}
     tty = io.StringIO()
     loud = RunLog(None, "x", interactive=True, every=3600, stream=tty)

@@ -72,10 +72,11 @@ def grid() -> np.ndarray:
     return np.linspace(WINDOW[0], WINDOW[1], 81)
 
 
-def rate_difference(fast: dict, slow: dict, key: str = "stress") -> float:
-    """max |fast/slow - 1| of ``key`` over the claims window (the slower run is the
-    reference)."""
+def rate_difference(fast: dict, slow: dict, key: str = "stress", start=WINDOW[0]) -> float:
+    """max |fast/slow - 1| of ``key`` from ``start`` to the end of the claims window (the
+    slower run is the reference)."""
     g = grid()
+    g = g[g >= start - 1e-12]
     return float(np.abs(at(fast, key, g) / at(slow, key, g) - 1.0).max())
 
 
@@ -119,33 +120,43 @@ def onset_strain(impact: dict, qs: dict, key: str = "force_bottom") -> float:
 
 
 def rate_check(
-    out: Path, turgid: Sequence[Path] = (), sets: Sequence[str] = (), factors=(1, 10), slow_by=4
+    out: Path,
+    turgid: Sequence[Path] = (),
+    sets: Sequence[str] = (),
+    factors=(1, 10),
+    slow_by=4,
+    slow_factors=(1, 10),
 ) -> dict:
-    """Tissue-scale rate check: compression at the scenario's plate speed and ``slow_by``
-    times slower, at each viscosity factor; the stress difference from 5 % strain. The
-    slow runs at different viscosities also test 'quasi-static stress does not depend on
-    viscosity'."""
+    """Tissue-scale rate check: compression at the scenario's plate speed for each
+    viscosity factor, and ``slow_by`` times slower for ``slow_factors``; the stress
+    difference from 5 % strain. The runs at different viscosities also test 'quasi-static
+    stress does not depend on viscosity'."""
     base = tissue_scenario("compress", sets)
     v = base.plates.speed
     results: dict = {"plate_speed_m_per_s": v, "slower_speed_m_per_s": v / slow_by}
     curves = {}
     for f in factors:
-        for speed in (v, v / slow_by):
+        for speed in (v, v / slow_by) if f in slow_factors else (v,):
             sc = tissue_scenario(
                 "compress", [*sets, f"fluid.viscosity={f * MU0}", f"plates.speed={speed}"]
             )
             label = f"{f}mu0_{speed:g}ms"
             run_one(sc, out / label, turgid)
             curves[label] = read_curve(out / label)
+        if f not in slow_factors:
+            continue
         fast, slow = curves[f"{f}mu0_{v:g}ms"], curves[f"{f}mu0_{v / slow_by:g}ms"]
         results[f"{f}mu0_max_relative_stress_difference_from_5pct"] = rate_difference(fast, slow)
         results[f"{f}mu0_the_same_on_curves_smoothed_over_2.5pct"] = rate_difference(
             smoothed(fast), smoothed(slow)
         )
-    slow = [curves[f"{f}mu0_{v / slow_by:g}ms"] for f in factors]
-    results["viscosity_independence_max_relative_difference"] = max(
-        rate_difference(c, slow[0]) for c in slow[1:]
-    )
+        results[f"{f}mu0_the_same_from_10pct"] = rate_difference(fast, slow, start=0.10)
+    for speed, fs in ((v, factors), (v / slow_by, slow_factors)):
+        if len(fs) > 1:
+            ref = curves[f"{fs[0]}mu0_{speed:g}ms"]
+            results[f"viscosity_independence_at_{speed:g}ms"] = max(
+                rate_difference(curves[f"{f}mu0_{speed:g}ms"], ref) for f in fs[1:]
+            )
     plot_curves(
         {k: (c["strain"], c["stress"] * 1e-3) for k, c in curves.items()},
         out / "tissue_rate_check.png",

@@ -156,6 +156,9 @@ def _table(header: list[str], rows: list[list[str]]) -> str:
     return "\n".join(md + ["| " + " | ".join(r) + " |" for r in rows])
 
 
+# the slower rate-check run takes half an hour a viscosity; at 10 mu0 it comes from
+# ``turgor figure tissue-rate-check``
+RATE_SLOW_FACTORS = (1,)
 # Fig 5b's uni-phasic tissues need two more inflations (an hour on 2 cores); their
 # stress-strain curves come from ``turgor figure fig5b``
 FIG5B_WALLS = ("bi",)
@@ -181,7 +184,7 @@ def tissue(out: Path) -> tuple[str, dict]:
         infl[st] = run_scenario(sc, folder, progress=False, resume=True)
         turgid.append(folder / "turgid_state.npz")
     f6 = tx.fig6(out / "fig6", turgid)
-    rc = tx.rate_check(out / "rate-check", turgid)
+    rc = tx.rate_check(out / "rate-check", turgid, slow_factors=RATE_SLOW_FACTORS)
     f5 = tx.fig5b(out / "fig5b", turgid, walls=FIG5B_WALLS)
     d, sp = infl["dense"], infl["sparse"]
 
@@ -237,23 +240,25 @@ def tissue(out: Path) -> tuple[str, dict]:
         ],
     )
     v0, v1 = rc["plate_speed_m_per_s"], rc["slower_speed_m_per_s"]
-    t_rate = _table(
-        ["dense tissue compression", f"{v0:g} vs {v1:g} m/s, max stress difference from 5 %"],
+    rate_rows = [
         [
-            *(
-                [
-                    f"{f} mu0 (curves smoothed over 2.5 % strain)",
-                    f"{rc[f'{f}mu0_max_relative_stress_difference_from_5pct'] * 100:.1f} % "
-                    f"({rc[f'{f}mu0_the_same_on_curves_smoothed_over_2.5pct'] * 100:.1f} %)",
-                ]
-                for f in (1, 10)
-            ),
-            [
-                f"mu0 vs 10 mu0 at {v1:g} m/s",
-                f"{rc['viscosity_independence_max_relative_difference'] * 100:.1f} %",
-            ],
-        ],
-    )
+            f"{f} mu0: {v0:g} vs {v1:g} m/s, max stress difference from 5 % (from 10 %; "
+            "curves smoothed over 2.5 % strain)",
+            f"{rc[f'{f}mu0_max_relative_stress_difference_from_5pct'] * 100:.1f} % "
+            f"({rc[f'{f}mu0_the_same_from_10pct'] * 100:.1f} %; "
+            f"{rc[f'{f}mu0_the_same_on_curves_smoothed_over_2.5pct'] * 100:.1f} %)",
+        ]
+        for f in RATE_SLOW_FACTORS
+    ]
+    rate_rows += [
+        [
+            f"mu0 vs 10 mu0 at {k.rsplit('_', 1)[1][:-2]} m/s, max difference from 5 %",
+            f"{x * 100:.1f} %",
+        ]
+        for k, x in rc.items()
+        if k.startswith("viscosity_independence_at_")
+    ]
+    t_rate = _table(["dense tissue compression", "measured"], rate_rows)
     strains = (5, 10, 15, 20, 25)
     t_5b = _table(
         ["quasi-static stress (kPa) at strain", *(f"{p} %" for p in strains)],
