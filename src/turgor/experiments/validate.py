@@ -159,9 +159,7 @@ def _table(header: list[str], rows: list[list[str]]) -> str:
 # the slower rate-check run takes half an hour a viscosity; at 10 mu0 it comes from
 # ``turgor figure tissue-rate-check``
 RATE_SLOW_FACTORS = (1,)
-# Fig 5b's uni-phasic tissues need two more inflations (an hour on 2 cores); their
-# stress-strain curves come from ``turgor figure fig5b``
-FIG5B_WALLS = ("bi",)
+FIG5B_WALLS = ("bi", "uni")  # uni-phasic: two more inflations (about 35 min)
 
 
 def _void(summary: dict) -> float:
