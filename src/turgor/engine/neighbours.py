@@ -112,9 +112,12 @@ def _scan(
     out,
     first_fluid,
     first_wall,
+    wall_step,
+    room,
 ):
     """Visit the 3x3 bins around particle ``i``: count its fluid and its wall entries,
-    and, if ``first_fluid >= 0``, write them from ``first_fluid`` and ``first_wall``."""
+    writing the k-th fluid one to ``out[first_fluid + k]`` and the k-th wall one to
+    ``out[first_wall + wall_step k]`` while fewer than ``room`` have been found."""
     xi, yi = pos[i, 0], pos[i, 1]
     bx = int((xi - x_min) / bin_size)
     by = int((yi - y_min) / bin_size)
@@ -132,12 +135,12 @@ def _scan(
                 dy = yi - pos[j, 1]
                 if pair_listed(i, j, ki, kind[j], ci, cell[j], dx * dx + dy * dy, cff2, cw2):
                     if kind[j] == FLUID:
-                        if first_fluid >= 0:
+                        if kf + kw < room:
                             out[first_fluid + kf] = j
                         kf += 1
                     else:
-                        if first_fluid >= 0:
-                            out[first_wall + kw] = j
+                        if kf + kw < room:
+                            out[first_wall + wall_step * kw] = j
                         kw += 1
     return kf, kw
 
@@ -175,9 +178,9 @@ def build_neighbour_list(pos, kind, cell, cut_ff: float, cut_w: float, skin: flo
     n_wall = np.empty(n, dtype=np.int64)
     rows = np.empty((n, ROW), dtype=np.int32)
     for i in prange(n):
-        n_fluid[i], n_wall[i] = _scan_row(
+        n_fluid[i], n_wall[i] = _scan(
             i, pos, kind, cell, x_min, y_min, nbx, nby, bin_size, bin_start, order, cff2, cw2,
-            rows[i],
+            rows[i], 0, ROW - 1, -1, ROW,
         )  # fmt: skip
     nbr_start = np.zeros(n + 1, dtype=np.int64)
     for i in range(n):
@@ -195,7 +198,7 @@ def build_neighbour_list(pos, kind, cell, cut_ff: float, cut_w: float, skin: flo
         else:
             _scan(
                 i, pos, kind, cell, x_min, y_min, nbx, nby, bin_size, bin_start, order, cff2,
-                cw2, nbr_idx, a, split,
+                cw2, nbr_idx, a, split, 1, nf + nw,
             )  # fmt: skip
         _sort_segment(nbr_idx, a, split)
         _sort_segment(nbr_idx, split, nbr_start[i + 1])
@@ -213,40 +216,6 @@ def build_neighbour_list(pos, kind, cell, cut_ff: float, cut_w: float, skin: flo
         np.empty((m, 2)),
         np.empty(m),
     )
-
-
-@njit(inline="always", cache=True)
-def _scan_row(
-    i, pos, kind, cell, x_min, y_min, nbx, nby, bin_size, bin_start, order, cff2, cw2, row
-):
-    """Visit the 3x3 bins around particle ``i``; count its fluid and wall entries and
-    write them into ``row`` (fluid from the front, wall from the back) while they fit."""
-    xi, yi = pos[i, 0], pos[i, 1]
-    bx = int((xi - x_min) / bin_size)
-    by = int((yi - y_min) / bin_size)
-    ki, ci = kind[i], cell[i]
-    cap = row.shape[0]
-    kf = 0
-    kw = 0
-    for gy in range(max(by - 1, 0), min(by + 2, nby)):
-        for gx in range(max(bx - 1, 0), min(bx + 2, nbx)):
-            b = gy * nbx + gx
-            for t in range(bin_start[b], bin_start[b + 1]):
-                j = order[t]
-                if j == i:
-                    continue
-                dx = xi - pos[j, 0]
-                dy = yi - pos[j, 1]
-                if pair_listed(i, j, ki, kind[j], ci, cell[j], dx * dx + dy * dy, cff2, cw2):
-                    if kind[j] == FLUID:
-                        if kf + kw < cap:
-                            row[kf] = j
-                        kf += 1
-                    else:
-                        if kf + kw < cap:
-                            row[cap - 1 - kw] = j
-                        kw += 1
-    return kf, kw
 
 
 @njit(cache=True)
