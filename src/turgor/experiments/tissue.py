@@ -140,12 +140,12 @@ def rate_check(
             sc = tissue_scenario(
                 "compress", [*sets, f"fluid.viscosity={f * MU0}", f"plates.speed={speed}"]
             )
-            label = f"{f}mu0_{speed:g}ms"
+            label = rate_label(f, speed)
             run_one(sc, out / label, turgid)
             curves[label] = read_curve(out / label)
         if f not in slow_factors:
             continue
-        fast, slow = curves[f"{f}mu0_{v:g}ms"], curves[f"{f}mu0_{v / slow_by:g}ms"]
+        fast, slow = curves[rate_label(f, v)], curves[rate_label(f, v / slow_by)]
         results[f"{f}mu0_max_relative_stress_difference_from_5pct"] = rate_difference(fast, slow)
         results[f"{f}mu0_the_same_on_curves_smoothed_over_2.5pct"] = rate_difference(
             smoothed(fast), smoothed(slow)
@@ -153,18 +153,33 @@ def rate_check(
         results[f"{f}mu0_the_same_from_10pct"] = rate_difference(fast, slow, start=0.10)
     for speed, fs in ((v, factors), (v / slow_by, slow_factors)):
         if len(fs) > 1:
-            ref = curves[f"{fs[0]}mu0_{speed:g}ms"]
-            results[f"viscosity_independence_at_{speed:g}ms"] = max(
-                rate_difference(curves[f"{f}mu0_{speed:g}ms"], ref) for f in fs[1:]
+            ref = curves[rate_label(fs[0], speed)]
+            results[viscosity_key(speed)] = max(
+                rate_difference(curves[rate_label(f, speed)], ref) for f in fs[1:]
             )
-    plot_curves(
-        {k: (c["strain"], c["stress"] * 1e-3) for k, c in curves.items()},
-        out / "tissue_rate_check.png",
-        "stress (kPa)",
-        title="tissue rate check (dense)",
-    )
+    _stress_figure(curves, out / "tissue_rate_check.png", "tissue rate check (dense)")
     write_results(out, results)
     return results
+
+
+def rate_label(factor: int, speed: float) -> str:
+    """Folder name of the rate-check run at ``factor`` x mu0 and ``speed`` m/s."""
+    return f"{factor}mu0_{speed:g}ms"
+
+
+def viscosity_key(speed: float) -> str:
+    """results.json key of the viscosity-independence measure at ``speed`` m/s."""
+    return f"viscosity_independence_at_{speed:g}ms"
+
+
+def _stress_figure(curves: dict, path: Path, title: str) -> None:
+    """Stress (kPa) against strain, one line per run of a set."""
+    plot_curves(
+        {k: (c["strain"], c["stress"] * 1e-3) for k, c in curves.items()},
+        path,
+        "stress (kPa)",
+        title=title,
+    )
 
 
 def fig5b(
@@ -190,12 +205,7 @@ def fig5b(
         results[f"{wall}_dense_over_sparse_stress_min"] = float(
             (at(d, "stress", g) / at(s, "stress", g)).min()
         )
-    plot_curves(
-        {k: (c["strain"], c["stress"] * 1e-3) for k, c in curves.items()},
-        out / "fig5b.png",
-        "stress (kPa)",
-        title="Fig 5b: quasi-static compression of the tissue",
-    )
+    _stress_figure(curves, out / "fig5b.png", "Fig 5b: quasi-static compression of the tissue")
     write_results(out, results)
     return results
 

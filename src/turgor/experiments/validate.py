@@ -249,12 +249,9 @@ def tissue(out: Path) -> tuple[str, dict]:
         for f in RATE_SLOW_FACTORS
     ]
     rate_rows += [
-        [
-            f"mu0 vs 10 mu0 at {k.rsplit('_', 1)[1][:-2]} m/s, max difference from 5 %",
-            f"{x * 100:.1f} %",
-        ]
-        for k, x in rc.items()
-        if k.startswith("viscosity_independence_at_")
+        [f"mu0 vs 10 mu0 at {v:g} m/s, max difference from 5 %", f"{rc[key] * 100:.1f} %"]
+        for v in (v0, v1)
+        if (key := tx.viscosity_key(v)) in rc
     ]
     t_rate = _table(["dense tissue compression", "measured"], rate_rows)
     strains = (5, 10, 15, 20, 25)
