@@ -93,6 +93,12 @@ def save_turgid(
     tmp.replace(path)
 
 
+def keys_that_differ(shaped_by: dict, sc: Scenario) -> list[str]:
+    """The shaping keys whose values in a turgid file's ``shaped_by`` are not ``sc``'s."""
+    ours = json.loads(json.dumps(shaping_keys(sc)))  # tuples as lists, as in the file
+    return sorted(k for k in set(shaped_by) | set(ours) if shaped_by.get(k) != ours.get(k))
+
+
 def load_turgid(path: Path, sc: Scenario, eng) -> np.ndarray:
     """Put a saved turgid state into ``eng``; returns the turgid bond lengths (m).
     ConfigError (naming the keys that differ) if the file was made from a scenario
@@ -108,7 +114,7 @@ def load_turgid(path: Path, sc: Scenario, eng) -> np.ndarray:
         )
     theirs = json.loads(str(data["shaped_by"]))
     ours = json.loads(json.dumps(shaping_keys(sc)))
-    differ = sorted(k for k in set(theirs) | set(ours) if theirs.get(k) != ours.get(k))
+    differ = keys_that_differ(theirs, sc)
     if differ:
         shown = "; ".join(
             f"{k} = {theirs.get(k)!r} there, {ours.get(k)!r} here" for k in differ[:6]

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..config import Scenario, apply_overrides, read_scenario_file, scenario_from_dict
 from ..output.files import write_json
-from ..turgid import shaping_keys
+from ..turgid import keys_that_differ
 from ..viz import plot_curves
 from .common import write_results
 
@@ -37,11 +37,10 @@ def tissue_scenario(protocol: str, overrides: Sequence[str] = ()) -> Scenario:
 
 def matching_turgid(files: Iterable[Path], sc: Scenario) -> Path | None:
     """The first of ``files`` made from ``sc``'s shaping keys (docs/outputs.md), else None."""
-    ours = json.loads(json.dumps(shaping_keys(sc), sort_keys=True))
     for f in files:
         try:
             with np.load(f, allow_pickle=False) as d:
-                if json.loads(str(d["shaped_by"])) == ours:
+                if not keys_that_differ(json.loads(str(d["shaped_by"])), sc):
                     return Path(f)
         except (OSError, KeyError, ValueError):
             continue

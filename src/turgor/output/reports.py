@@ -9,7 +9,7 @@ import numpy as np
 
 from ..config import Scenario
 from ..model import FLUID
-from ..observe import cell_table, lamella_forces, laplace_error, leaked_fluid, void_fraction
+from ..observe import cell_table, lamella_forces, laplace_error, void_fraction
 from ..turgid import save_turgid, store_in_cache
 from .files import write_csv
 from .writers import Writer
@@ -171,7 +171,6 @@ class CellReport(Writer):
             "final_mean_eos_pressure": float(cells["eos_pressure"].mean()),
             "final_mean_stretch": float(np.mean(l_now / t.bond_l0)),
             "final_max_stretch": float(lam.max()),
-            "final_leaked_fluid_particles": int(len(leaked_fluid(eng.model, eng.state))),
         }
         if eng.model.n_cells > 1:
             out["final_void_fraction"] = void_fraction(eng.model, eng.state)

@@ -201,17 +201,20 @@ class CellSeriesWriter(Writer):
 class ContainmentWatch(Writer):
     """Containment at every record: the fluid particles found outside their own cell's
     wall polygon. ``leaked_fluid_particles`` in the summary counts every particle found
-    outside at any record (a particle that slipped out and back counts);
-    ``first_leak`` says when the first was seen."""
+    outside at any record (a particle that slipped out and back counts),
+    ``final_leaked_fluid_particles`` those outside at the end; ``first_leak`` says when
+    the first was seen."""
 
     def __init__(self):
         self.ever = np.zeros(0, dtype=np.int64)
+        self.now = 0  # outside at the last record (the run's end state)
         self.first: dict | None = None
 
     def record(self, stage, rec, eng):
         from ..observe import leaked_fluid
 
         out = leaked_fluid(eng.model, eng.state)
+        self.now = len(out)
         if len(out):
             if self.first is None:
                 self.first = {"stage": stage.name, "time": eng.state.time, "particles": len(out)}
@@ -220,13 +223,18 @@ class ContainmentWatch(Writer):
             self.ever = np.union1d(self.ever, out)
 
     def end_run(self, eng):
-        return {"leaked_fluid_particles": int(len(self.ever)), "first_leak": self.first}
+        return {
+            "leaked_fluid_particles": int(len(self.ever)),
+            "final_leaked_fluid_particles": self.now,
+            "first_leak": self.first,
+        }
 
     def state_dict(self):
-        return {"ever": self.ever, "first": self.first}
+        return {"ever": self.ever, "now": self.now, "first": self.first}
 
     def load_state_dict(self, d):
         self.ever = np.asarray(d["ever"], dtype=np.int64)
+        self.now = int(d["now"])
         self.first = d["first"]
 
 
