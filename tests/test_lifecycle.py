@@ -281,7 +281,7 @@ def test_turgid_reuse_ignores_threads_and_names_the_keys_that_differ(
 def test_every_csv_of_a_run_parses_with_a_standard_reader(straight_run):
     for f in straight_run.glob("*.csv"):
         rows = list(csv.reader(f.open(newline="")))
-        assert len(rows) >= 2, f.name
+        assert len(rows) >= (1 if f.name == "breaks.csv" else 2), f.name  # nothing broke
         assert {len(r) for r in rows} == {len(rows[0])}, f.name
 
 

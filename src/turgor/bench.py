@@ -44,7 +44,7 @@ def turgid_impact(threads: int = 0, turgid: Path | None = None) -> Engine:
             run_scenario(load_scenario("tissue-inflate"), Path(tmp) / "inflate", progress=True)
     eng = build(sc)
     load_turgid(path, sc, eng)
-    Press(sc.plates).begin(eng)
+    Press(sc.plates, sc.failure).begin(eng)
     return eng
 
 
@@ -88,13 +88,21 @@ def stage_times(eng: Engine, reps: int = 50) -> dict[str, float]:
     vel_new, pos = w.vel_new.copy(), s.pos.copy()
     stages = {
         "cell_geometry": lambda: cell_geometry(
-            s.pos, t, p, w.cell_perimeter, w.cell_area, w.cell_depth, w.cell_surface
+            s.pos,
+            t,
+            p,
+            s.cell_open_depth,
+            w.cell_perimeter,
+            w.cell_area,
+            w.cell_depth,
+            w.cell_surface,
         ),
         "equation_of_state": lambda: equation_of_state(
             s.rho_star,
             t.particle_kind,
             t.particle_cell,
             w.cell_depth,
+            s.cell_open_depth,
             p,
             w.rho,
             w.press,
@@ -114,6 +122,7 @@ def stage_times(eng: Engine, reps: int = 50) -> dict[str, float]:
             w.cell_surface,
             w.cell_turgor,
             cr,
+            s.cell_open_depth,
             t,
             p,
             w.drho_star,

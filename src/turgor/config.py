@@ -197,6 +197,25 @@ class PlatesConfig:
 
 
 @dataclass(frozen=True)
+class FailureConfig:
+    wall_rupture: bool = spec(
+        False,
+        "",
+        "wall bonds break when stretched past critical_stretch of their turgid length "
+        "(presses only; docs/model.md 5)",
+    )
+    critical_stretch: float = spec(
+        1.05, "", "lambda_c: a wall bond breaks when l / l_turgid exceeds it", gt=1, lt=3
+    )
+    lamella: bool = spec(
+        False,
+        "",
+        "middle-lamella bonds break when |F| - |F_eq| exceeds lamella_force (presses only)",
+    )
+    lamella_force: float = spec(1e-4, "N", "F_c of lamella debonding", gt=0)
+
+
+@dataclass(frozen=True)
 class CavityConfig:
     reynolds: float = spec(1.0, "", "Reynolds number U L rho / mu (sets the viscosity)", gt=0)
     resolution: int = spec(22, "", "fluid particles per side of the box", ge=4, plausible=(4, 3000))
@@ -263,6 +282,7 @@ class Scenario:
     lamella: LamellaConfig = LamellaConfig()
     inflation: InflationConfig = InflationConfig()
     plates: PlatesConfig = PlatesConfig()
+    failure: FailureConfig = FailureConfig()
     cavity: CavityConfig = CavityConfig()
     output: OutputConfig = OutputConfig()
     engine: EngineConfig = EngineConfig()

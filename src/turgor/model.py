@@ -51,6 +51,10 @@ class Params(NamedTuple):
     plate_k: float  # N/m
     plate_v: float  # m/s, velocity of the top plate (negative: moving down)
     k_lamella: float = 500.0  # N/m, middle-lamella bond stiffness
+    rupture: bool = False  # wall bonds break past critical_stretch (docs/model.md 5)
+    critical_stretch: float = 1.05  # lambda_c, of the bond's turgid length
+    debond: bool = False  # lamella bonds break past lamella_force over their F_eq
+    lamella_force: float = 1e-4  # N, F_c
 
 
 class Topology(NamedTuple):
@@ -143,7 +147,7 @@ class Model:
         limits["contact_cross_cell"] = 0.2 * math.sqrt(
             self.wall_mass / lj_stiffness(p.f0_cc, p.r0_cc)
         )
-        limits["plate"] = 0.2 * math.sqrt(self.wall_mass / p.plate_k)
+        limits["plate"] = 0.2 * math.sqrt(m_min / p.plate_k)  # plates push fluid too
         if self.n_lamella:
             limits["lamella"] = 0.2 * math.sqrt(self.wall_mass / p.k_lamella)
         return limits
@@ -183,4 +187,6 @@ def params_from_scenario(sc: Scenario, wall_mass: float, l0: float) -> Params:
         plate_k=sc.plates.stiffness,
         plate_v=0.0,
         k_lamella=sc.lamella.stiffness,
+        critical_stretch=sc.failure.critical_stretch,
+        lamella_force=sc.failure.lamella_force,
     )

@@ -72,10 +72,15 @@ def ring_polygons(model: Model, pos: np.ndarray) -> list[np.ndarray]:
 
 
 def leaked_fluid(model: Model, state: State) -> np.ndarray:
-    """Indices of fluid particles that are not inside their own cell's wall polygon."""
+    """Indices of fluid particles that are not inside their own cell's wall polygon; the
+    fluid of a ruptured cell (one with a broken wall bond) is free to leave and is not
+    counted."""
     t = model.topology
     leaked = []
+    ruptured = state.ruptured_cells()
     for c, poly in enumerate(ring_polygons(model, state.pos)):
+        if ruptured[c]:
+            continue
         idx = np.flatnonzero((t.particle_kind == FLUID) & (t.particle_cell == c))
         inside = MplPath(poly).contains_points(state.pos[idx])
         leaked.append(idx[~inside])

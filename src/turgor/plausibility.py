@@ -92,6 +92,17 @@ def check_plausible(sc: Scenario) -> None:
                 f"({MAX_MACH * c:.3g} m/s, from fluid.compression_modulus and fluid.density): "
                 "the weakly compressible fluid is wrong beyond it"
             )
+    fail = sc.failure
+    for key, on in (("wall_rupture", fail.wall_rupture), ("lamella", fail.lamella)):
+        if on and sc.protocol not in ("compress", "impact"):
+            raise ConfigError(
+                f"failure.{key} = true: the failure laws act during presses only "
+                f"(protocol 'compress' or 'impact'), not with protocol {sc.protocol!r}"
+            )
+    if fail.lamella and sc.system != "tissue":
+        raise ConfigError(
+            "failure.lamella = true: a single cell has no middle lamella; use system = 'tissue'"
+        )
     if sc.protocol == "cavity":
         return
     pl = sc.plates

@@ -32,6 +32,7 @@ from .lifecycle import (
     read_status,
 )
 from .model import FLUID
+from .output.failure import BreakLog, DamageReport
 from .output.files import write_json
 from .output.reports import (
     CavityReport,
@@ -118,7 +119,9 @@ def plan(sc: Scenario, eng: Engine, out: Path, reuse_turgid: bool) -> Plan:
                 SnapshotWriter(out, sc.output.snapshot_strains, title),
                 PressReport(out, title),
             ]
-            stages.append((Press(sc.plates), press_writers))
+            if sc.failure.wall_rupture or sc.failure.lamella:
+                press_writers.append(DamageReport(out, title))
+            stages.append((Press(sc.plates, sc.failure), press_writers))
     writers: list = []
     if sc.system == "tissue":
         writers.append(CellSeriesWriter(out / "cells_timeseries.csv", sc.output.cells_every))
@@ -129,7 +132,7 @@ def plan(sc: Scenario, eng: Engine, out: Path, reuse_turgid: bool) -> Plan:
             MovieWriter(out / "movie.gif", eng, sc.inflation.turgor, sc.output.movie_every)
         )
     if sc.protocol != "cavity":
-        writers += [CellReport(out, sc), ContainmentWatch()]
+        writers += [CellReport(out, sc), ContainmentWatch(), BreakLog(out / "breaks.csv")]
     return Plan(stages, writers)
 
 

@@ -25,6 +25,13 @@ class State:
     lamella_alive: np.ndarray = field(  # (n_lamella,) bool: middle-lamella bonds intact
         default_factory=lambda: np.zeros(0, dtype=np.bool_)
     )
+    # (n_cells,) m: 0 for an intact cell; a ruptured cell's depth h_c, frozen when its
+    # first wall bond broke (the engine sizes it to the cells if a builder left it empty)
+    cell_open_depth: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    def ruptured_cells(self) -> np.ndarray:
+        """Bool per cell: at least one of its wall bonds has broken."""
+        return self.cell_open_depth > 0.0
 
     def copy(self) -> State:
         return State(
@@ -37,4 +44,5 @@ class State:
             self.bond_alive.copy(),
             self.plate_y.copy(),
             self.lamella_alive.copy(),
+            self.cell_open_depth.copy(),
         )

@@ -110,6 +110,115 @@ def plot_snapshot(
     plt.close(fig)
 
 
+def plot_damage_map(
+    model: Model,
+    state: State,
+    path: Path,
+    title: str = "",
+    plate_y: tuple[float, float] | None = None,
+    junctions: np.ndarray | None = None,
+):
+    """The tissue with its damage (Fig 8, 11, 13): intact wall bonds in green, ruptured
+    cells shaded red with their fluid in red, intact cells' fluid in light blue, broken
+    wall bonds as black crosses, intact lamella bonds orange and broken ones as magenta
+    dots, three-cell junctions as small grey circles, the plates as grey bars; um."""
+    from matplotlib.collections import LineCollection
+    from matplotlib.patches import Polygon
+
+    t = model.topology
+    um = 1e6
+    pos = state.pos * um
+    ruptured = state.ruptured_cells()
+    fluid = t.particle_kind == FLUID
+    span = np.ptp(pos, axis=0)
+    aspect = float(span[1] / span[0]) if span[0] > 0 else 1.0
+    fig, ax = plt.subplots(figsize=(8.0, max(3.0, 6.2 * aspect + 1.2)), dpi=150)
+    for c, poly in enumerate(ring_polygons(model, pos)):
+        if ruptured[c]:
+            ax.add_patch(Polygon(poly, closed=True, color="crimson", alpha=0.18, lw=0))
+    open_fluid = fluid & ruptured[t.particle_cell]
+    ax.scatter(*pos[fluid & ~open_fluid].T, s=1.5, color="lightsteelblue", linewidths=0)
+    ax.scatter(*pos[open_fluid].T, s=1.5, color="indianred", linewidths=0)
+    alive = state.bond_alive
+    segs = np.stack([pos[t.bond_a[alive]], pos[t.bond_b[alive]]], axis=1)
+    ax.add_collection(LineCollection(segs, colors="forestgreen", linewidths=0.7))
+    broken = ~alive
+    if broken.any():
+        mid = 0.5 * (pos[t.bond_a[broken]] + pos[t.bond_b[broken]])
+        ax.scatter(*mid.T, marker="x", s=14, color="k", linewidths=0.8, label="broken wall bond")
+    if model.n_lamella:
+        la = state.lamella_alive
+        segs = np.stack([pos[t.lamella_a[la]], pos[t.lamella_b[la]]], axis=1)
+        ax.add_collection(LineCollection(segs, colors="darkorange", linewidths=0.5))
+        if (~la).any():
+            mid = 0.5 * (pos[t.lamella_a[~la]] + pos[t.lamella_b[~la]])
+            ax.scatter(*mid.T, s=6, color="magenta", linewidths=0, label="broken lamella bond")
+    if junctions is not None and len(junctions):
+        ax.scatter(
+            *(np.asarray(junctions) * um).T, s=10, facecolors="none", edgecolors="0.5", lw=0.5
+        )
+    if plate_y is not None:
+        for y in plate_y:
+            ax.axhline(y * um, color="0.4", lw=2.5)
+    n_r = int(ruptured.sum())
+    label = f"ruptured cells {n_r} of {model.n_cells}"
+    if model.n_lamella:
+        label += f"; broken lamella bonds {int((~state.lamella_alive).sum())} of {model.n_lamella}"
+    ax.text(0.0, -0.12, label, transform=ax.transAxes, fontsize=8)
+    if broken.any() or (model.n_lamella and (~state.lamella_alive).any()):
+        ax.legend(fontsize=7, loc="upper right")
+    ax.set_aspect("equal")
+    ax.autoscale_view()
+    ax.set_xlabel("x (um)")
+    ax.set_ylabel("y (um)")
+    if title:
+        ax.set_title(title, fontsize=8, loc="left")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def plot_failure_set(
+    curves: dict[str, dict[str, np.ndarray]],
+    path: Path,
+    measure: str,
+    title: str = "",
+    n_cells: int = 60,
+):
+    """Fig 9, 10, 12: (a) the transmitted force against strain, (b) NRC (``measure`` =
+    ``ruptured_cells``) or NFB (``failed_bond_fraction``, %) against strain, one line per
+    run; the quasi-static run's curves dashed and the strain at which it first breaks
+    marked by an arrow on both panels."""
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(5.5, 6.2), dpi=150, sharex=True)
+    scale = 100.0 if measure == "failed_bond_fraction" else 1.0
+    for label, c in curves.items():
+        ls = "--" if label == "quasi-static" else "-"
+        a1.plot(c["strain"] * 100, c["force_bottom"] * 1e3, ls, label=label)
+        a2.plot(c["strain"] * 100, c[measure] * scale, ls, label=label)
+        if label == "quasi-static":
+            broke = np.flatnonzero(c[measure] > 0)
+            if len(broke):
+                e = c["strain"][broke[0]] * 100
+                for ax in (a1, a2):
+                    ax.annotate(
+                        "",
+                        xy=(e, 0),
+                        xytext=(e, ax.get_ylim()[1] * 0.25 if ax is a1 else n_cells * 0.15),
+                        arrowprops={"arrowstyle": "->", "color": "k"},
+                    )
+    a1.set_ylabel("transmitted force (mN)")
+    a2.set_ylabel("failed lamella bonds (%)" if scale == 100.0 else "ruptured cells (NRC)")
+    a2.set_xlabel("strain (%)")
+    a1.legend(fontsize=8)
+    for ax in (a1, a2):
+        ax.grid(alpha=0.3)
+    if title:
+        a1.set_title(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
 def plot_histogram(values: np.ndarray, path: Path, xlabel: str, title: str = "", marks=()):
     """A histogram of ``values`` with vertical dashed lines at ``marks`` (label, x)."""
     fig, ax = plt.subplots(figsize=(5.5, 3.8), dpi=150)

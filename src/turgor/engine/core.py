@@ -25,6 +25,7 @@ from ..physics.fluid import sound_speed
 from ..state import State
 from .neighbours import build_neighbour_list
 from .passes import (
+    break_bonds,
     cell_geometry,
     cell_means,
     cell_turgor,
@@ -65,6 +66,40 @@ class Work(NamedTuple):
     turgor_mean: np.ndarray  # (n_cells,) Pa, cell_turgor averaged over the steps of a run()
 
 
+class FailureReference(NamedTuple):
+    """What the failure laws compare with (docs/model.md 5): every wall bond's length
+    and every lamella bond's tension at the end of inflation, set when a press begins
+    (:meth:`Engine.set_failure_reference`)."""
+
+    bond_length: np.ndarray  # (n_bonds,) m, l_turgid
+    lamella_tension: np.ndarray  # (n_lamella,) N, F_eq
+
+
+class BreakLog(NamedTuple):
+    """The bonds broken during one :meth:`Engine.run`, in the order they broke (each bond
+    breaks once, so the capacity is the number of bonds)."""
+
+    count: np.ndarray  # (1,) int64
+    step: np.ndarray  # (cap,) int64: the step of the run() call, from 0
+    kind: np.ndarray  # (cap,) int8: 0 wall bond, 1 lamella bond
+    bond: np.ndarray  # (cap,) int64: the bond's index among its kind
+    x: np.ndarray  # (cap,) m: the bond's midpoint
+    y: np.ndarray  # (cap,) m
+    gap: np.ndarray  # (cap,) m: plate gap at that step
+
+
+def make_break_log(capacity: int) -> BreakLog:
+    return BreakLog(
+        np.zeros(1, dtype=np.int64),
+        np.zeros(capacity, dtype=np.int64),
+        np.zeros(capacity, dtype=np.int8),
+        np.zeros(capacity, dtype=np.int64),
+        np.zeros(capacity),
+        np.zeros(capacity),
+        np.zeros(capacity),
+    )
+
+
 def make_work(n: int, n_cells: int) -> Work:
     z2 = lambda: np.zeros((n, 2))  # noqa: E731
     z1 = lambda: np.zeros(n)  # noqa: E731
@@ -90,15 +125,20 @@ def make_work(n: int, n_cells: int) -> Work:
 
 
 @njit(cache=True)
-def compute_forces(dt, pos, vel, rho_star, mass, alive, lam_alive, plate_y, topo, p, w, nl):
+def compute_forces(
+    dt, pos, vel, rho_star, mass, alive, lam_alive, open_depth, plate_y, topo, p, w, nl
+):
     """Stages 1-3: geometry, EOS, forces and kick (``w.force``, ``w.vel_new``).
     Returns the compressive force on the (top, bottom) plate, N."""
-    cell_geometry(pos, topo, p, w.cell_perimeter, w.cell_area, w.cell_depth, w.cell_surface)
+    cell_geometry(
+        pos, topo, p, open_depth, w.cell_perimeter, w.cell_area, w.cell_depth, w.cell_surface
+    )
     equation_of_state(
         rho_star,
         topo.particle_kind,
         topo.particle_cell,
         w.cell_depth,
+        open_depth,
         p,
         w.rho,
         w.press,
@@ -132,7 +172,7 @@ def compute_forces(dt, pos, vel, rho_star, mass, alive, lam_alive, plate_y, topo
         w.cell_turgor,
     )
     if p.plates:
-        return plate_totals(w.plate_push, topo.particle_kind)
+        return plate_totals(w.plate_push)
     return 0.0, 0.0
 
 
@@ -146,11 +186,14 @@ def advance(
     mass,
     alive,
     lam_alive,
+    open_depth,
     plate_y,
     topo,
     p,
     w,
     nl,
+    ref,
+    log,
     cut_ff,
     cut_w,
     skin,
@@ -160,16 +203,22 @@ def advance(
     rebuilds, mean force on the top plate, on the bottom plate); ``w.turgor_mean`` gets
     each cell's turgor averaged over the steps (like the plate forces). Stops early, with
     status UNSTABLE, at the first step that leaves a non-finite or too-large velocity.
-    The top plate moves by ``p.plate_v dt`` per step."""
+    The top plate moves by ``p.plate_v dt`` per step. With a failure law on, each step
+    starts by breaking the bonds past it (:func:`break_bonds`, into ``log``)."""
     n_cells = w.cell_area.shape[0]
     half_skin2 = 0.25 * skin * skin
     rebuilds = 0
     sum_top = 0.0
     sum_bottom = 0.0
     w.turgor_mean[:] = 0.0
+    failing = p.rupture or p.debond
     for step in range(n_steps):
+        if failing:
+            break_bonds(
+                step, pos, alive, lam_alive, open_depth, w.cell_depth, plate_y, topo, p, ref, log
+            )
         f_top, f_bottom = compute_forces(
-            dt, pos, vel, rho_star, mass, alive, lam_alive, plate_y, topo, p, w, nl
+            dt, pos, vel, rho_star, mass, alive, lam_alive, open_depth, plate_y, topo, p, w, nl
         )
         sum_top += f_top
         sum_bottom += f_bottom
@@ -186,6 +235,7 @@ def advance(
             w.cell_surface,
             w.cell_turgor,
             cell_rho,
+            open_depth,
             topo,
             p,
             w.drho_star,
@@ -229,6 +279,8 @@ class Engine:
         v_limit: float | None = None,
     ):
         self.model = model
+        if len(state.cell_open_depth) != model.n_cells:  # a builder's state: all intact
+            state.cell_open_depth = np.zeros(model.n_cells)
         self.state = state
         p = model.params
         self.dt = dt if dt is not None else model.time_step()
@@ -238,6 +290,10 @@ class Engine:
         self.v_limit = v_limit if v_limit is not None else 0.5 * sound_speed(p.kappa, p.rho0)
         self.threads = choose_threads(model.n_particles, threads)
         self.work = make_work(model.n_particles, model.n_cells)
+        t = model.topology
+        self.failure_ref = FailureReference(t.bond_l0.copy(), np.zeros(model.n_lamella))
+        self.break_log = make_break_log(model.n_bonds + model.n_lamella)
+        self.breaks: list[tuple] = []  # (step, time, kind, bond, x, y, gap), not yet taken
         lo, hi = state.pos.min(axis=0), state.pos.max(axis=0)
         # a particle this far from the start box has escaped (checked after each run)
         self.escape_box = (lo - 10 * (hi - lo).max(), hi + 10 * (hi - lo).max())
@@ -251,7 +307,30 @@ class Engine:
         self.run(0)  # compile (or load from cache) now, so wall_time measures stepping only
         self.wall_time = 0.0
 
-    STATE_ARRAYS = ("pos", "vel", "rho_star", "mass", "bond_alive", "plate_y", "lamella_alive")
+    STATE_ARRAYS = (
+        "pos",
+        "vel",
+        "rho_star",
+        "mass",
+        "bond_alive",
+        "plate_y",
+        "lamella_alive",
+        "cell_open_depth",
+    )
+
+    def set_failure_reference(self) -> None:
+        """Take the state now as the turgid reference of the failure laws: each wall
+        bond's length (m) and each lamella bond's tension (N)."""
+        s, t, p = self.state, self.model.topology, self.model.params
+        length = np.linalg.norm(s.pos[t.bond_b] - s.pos[t.bond_a], axis=1)
+        d = np.linalg.norm(s.pos[t.lamella_b] - s.pos[t.lamella_a], axis=1)
+        self.failure_ref = FailureReference(length, p.k_lamella * (d - t.lamella_d0))
+
+    def take_breaks(self) -> list[tuple]:
+        """The breaks since the last call: (step, time s, kind 'wall' | 'lamella', bond,
+        midpoint x, y m, plate gap m) each, in the order they happened."""
+        out, self.breaks = self.breaks, []
+        return out
 
     def checkpoint(self) -> dict:
         """What a bitwise-identical continuation needs: the state, the positions the
@@ -260,6 +339,8 @@ class Engine:
         s = self.state
         out: dict = {f"state.{k}": getattr(s, k).copy() for k in self.STATE_ARRAYS}
         out["engine.pos_at_build"] = self.work.pos_at_build.copy()
+        out["engine.failure_bond_length"] = self.failure_ref.bond_length.copy()
+        out["engine.failure_lamella_tension"] = self.failure_ref.lamella_tension.copy()
         out["scalars"] = {
             "time": s.time,
             "step": s.step,
@@ -279,6 +360,11 @@ class Engine:
                     f"checkpoint {k}: shape {a.shape}, model has {getattr(s, k).shape}"
                 )
             getattr(s, k)[...] = a
+        if "engine.failure_bond_length" in data:
+            self.failure_ref = FailureReference(
+                np.array(data["engine.failure_bond_length"], dtype=float),
+                np.array(data["engine.failure_lamella_tension"], dtype=float),
+            )
         sc = data["scalars"]
         s.time, s.step = float(sc["time"]), int(sc["step"])
         self.dt, self.rebuilds = float(sc["dt"]), int(sc["rebuilds"])
@@ -318,6 +404,7 @@ class Engine:
             s.mass,
             s.bond_alive,
             s.lamella_alive,
+            s.cell_open_depth,
             s.plate_y,
             self.model.topology,
             self.model.params,
@@ -339,11 +426,14 @@ class Engine:
             s.mass,
             s.bond_alive,
             s.lamella_alive,
+            s.cell_open_depth,
             s.plate_y,
             self.model.topology,
             self.model.params,
             self.work,
             self.nl,
+            self.failure_ref,
+            self.break_log,
             self.cut_ff,
             self.cut_w,
             self.skin,
@@ -353,6 +443,7 @@ class Engine:
         if done == 0:
             self.work.turgor_mean[:] = self.work.cell_turgor
         self.rebuilds += reb
+        self._collect_breaks(s.step, s.time)
         s.step += done
         self.steps_run += done
         s.time += done * self.dt
@@ -367,6 +458,24 @@ class Engine:
                 f"{i} ({self._describe(i)}) at ({s.pos[i, 0]:.4g}, {s.pos[i, 1]:.4g}) m"
             )
         self.refresh()
+
+    def _collect_breaks(self, step0: int, time0: float) -> None:
+        log = self.break_log
+        for k in range(int(log.count[0])):
+            n = int(log.step[k])
+            kind = "wall" if log.kind[k] == 0 else "lamella"
+            self.breaks.append(
+                (
+                    step0 + n,
+                    time0 + n * self.dt,
+                    kind,
+                    int(log.bond[k]),
+                    float(log.x[k]),
+                    float(log.y[k]),
+                    float(log.gap[k]),
+                )
+            )
+        log.count[0] = 0
 
     def diagnose(self) -> str:
         """Describe the worst particle of an unstable state."""

@@ -32,6 +32,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..physics.contact import lj_force_over_r, plate_force
+from ..physics.failure import lamella_debonds, open_cell_pressure, wall_bond_ruptures
 from ..physics.fluid import (
     continuity_pair,
     osmotic_mass_rate,
@@ -45,12 +46,16 @@ from ..physics.wall import cell_depth, wall_tension
 
 FLUID = 0
 WALL = 1
+BREAK_WALL = 0  # kinds in the break log
+BREAK_LAMELLA = 1
 
 
 @njit(cache=True)
-def cell_geometry(pos, topo, p, perimeter, area, depth, surface):
+def cell_geometry(pos, topo, p, open_depth, perimeter, area, depth, surface):
     """Per-cell perimeter (m), area (m^2, shoelace), depth h_c (m) and surface A_c =
-    perimeter h_c + 2 area (m^2), from the wall rings."""
+    perimeter h_c + 2 area (m^2), from the wall rings. A ruptured cell keeps the depth
+    it had when its wall first broke (``open_depth > 0``): its wall no longer closes
+    round its fluid, so the depth closure no longer applies."""
     perimeter[:] = 0.0
     area[:] = 0.0
     for b in range(topo.bond_a.shape[0]):
@@ -61,21 +66,26 @@ def cell_geometry(pos, topo, p, perimeter, area, depth, surface):
         area[c] += 0.5 * (pos[i, 0] * pos[j, 1] - pos[j, 0] * pos[i, 1])
     for c in range(perimeter.shape[0]):
         h = p.z0
-        if p.depth_closure and topo.cell_perimeter0[c] > 0.0:
+        if open_depth[c] > 0.0:
+            h = open_depth[c]
+        elif p.depth_closure and topo.cell_perimeter0[c] > 0.0:
             h = cell_depth(p.z0, perimeter[c] / topo.cell_perimeter0[c], p.beta)
         depth[c] = h
         surface[c] = perimeter[c] * h + 2.0 * area[c]
 
 
 @njit(parallel=True, cache=True)
-def equation_of_state(rho_star, kind, cell, depth, p, rho, press, p_over_rho2):
+def equation_of_state(rho_star, kind, cell, depth, open_depth, p, rho, press, p_over_rho2):
     """3D density ``rho = rho*/h_c`` (kg/m^3), Tait pressure (eq 4, Pa) and ``P/rho^2``
-    (the per-particle factor of eq 3's pressure term) of the fluid."""
+    (the per-particle factor of eq 3's pressure term) of the fluid; a ruptured cell's
+    fluid carries no tension (physics/failure.py)."""
     for i in prange(rho_star.shape[0]):
         if kind[i] == FLUID:
             r = rho_star[i] / depth[cell[i]]
             rho[i] = r
             press[i] = tait_pressure(r, p.rho0, p.kappa, p.p0)
+            if open_depth[cell[i]] > 0.0:
+                press[i] = open_cell_pressure(press[i])
             p_over_rho2[i] = press[i] / (r * r)
         else:
             rho[i] = 0.0
@@ -285,7 +295,8 @@ def force_kick(
     (and the wall particles' forces); then each fluid particle's sum, and every kick.
     ``wall_load[i]`` gets the outward push of wall particle i's own fluid (N), from
     which :func:`cell_turgor` makes each cell's turgor.
-    ``plate_push[i]`` gets the push of the (bottom, top) plate on particle i (N, >= 0);
+    ``plate_push[i]`` gets the push of the (bottom, top) plate on particle i (N, >= 0;
+    the plates push fluid too, which only fluid that left a ruptured cell can reach);
     :func:`plate_totals` sums them in a fixed order, so the plate forces do not depend
     on how the threads split the loop."""
     kind, cell = topo.particle_kind, topo.particle_cell
@@ -322,6 +333,11 @@ def force_kick(
     for i in prange(pos.shape[0]):
         if kind[i] == FLUID:
             fx, fy = _fluid_forces(i, pos, topo, p, start, split, idx, rev, nl.pair_force)
+            if p.plates:  # only fluid that has left its cell ever reaches a plate
+                up, down = _plate_forces(pos[i, 1], plate_y, p.plate_k)
+                fy += up - down
+                plate_push[i, 0] = up
+                plate_push[i, 1] = down
             force[i, 0] = fx
             force[i, 1] = fy
         vel_new[i, 0] = vel[i, 0] + dt * force[i, 0] / mass[i]
@@ -343,15 +359,14 @@ def cell_turgor(wall_load, kind, cell, perimeter, depth, turgor):
 
 
 @njit(cache=True)
-def plate_totals(plate_push, kind):
+def plate_totals(plate_push):
     """Compressive force on the (top, bottom) plate, N: the pushes of
-    :func:`force_kick` summed serially over the wall particles."""
+    :func:`force_kick` summed serially over the particles."""
     f_top = 0.0
     f_bottom = 0.0
-    for i in range(kind.shape[0]):
-        if kind[i] != FLUID:
-            f_bottom += plate_push[i, 0]
-            f_top += plate_push[i, 1]
+    for i in range(plate_push.shape[0]):
+        f_bottom += plate_push[i, 0]
+        f_top += plate_push[i, 1]
     return f_top, f_bottom
 
 
@@ -385,6 +400,7 @@ def continuity(
     surface,
     cell_turgor,
     cell_rho,
+    open_depth,
     topo,
     p,
     drho_star,
@@ -395,7 +411,8 @@ def continuity(
     and mean density; or each particle's own P and rho), for the fluid. ``nl.grad_w``
     holds ``grad_i W_ij`` per owned pair, from the force pass at the same positions;
     ``v_ij . grad_i W_ij`` is the same seen from either particle, so it is computed once
-    per pair and summed like the forces (reverse entries first)."""
+    per pair and summed like the forces (reverse entries first). A ruptured cell is no
+    osmometer any more (its wall no longer encloses its fluid): its fluid's mass stays."""
     kind, cell = topo.particle_kind, topo.particle_cell
     start, split, idx, grad_w, vg = nl.start, nl.split, nl.idx, nl.grad_w, nl.pair_vg
     for i in prange(vel_new.shape[0]):
@@ -417,7 +434,7 @@ def continuity(
             acc += continuity_pair(mass[idx[k]], vg[k])
         c = cell[i]
         dm = 0.0
-        if p.lp > 0.0:
+        if p.lp > 0.0 and open_depth[c] == 0.0:
             if p.osmosis_cell_mean:
                 r_c, p_c = cell_rho[c], cell_turgor[c]
             else:
@@ -451,3 +468,55 @@ def drift(dt, pos, vel, vel_new, rho_star, mass, drho_star, dmass, pos_at_build,
         if not (vx * vx + vy * vy < lim2):
             bad += 1
     return max_d2, bad
+
+
+@njit(inline="always", cache=True)
+def _log_break(log, step, kind, bond, x, y, gap):
+    """Append one break to the engine's break log (see :func:`break_bonds`)."""
+    k = log.count[0]
+    log.step[k] = step
+    log.kind[k] = kind
+    log.bond[k] = bond
+    log.x[k] = x
+    log.y[k] = y
+    log.gap[k] = gap
+    log.count[0] = k + 1
+
+
+@njit(cache=True)
+def break_bonds(step, pos, alive, lam_alive, open_depth, depth, plate_y, topo, p, ref, log):
+    """The failure laws at the step's positions (physics/failure.py): each intact wall
+    bond stretched past ``lambda_c`` of its turgid length ``ref.bond_length`` and each
+    intact lamella bond loaded ``F_c`` past its ``ref.lamella_tension`` breaks. A cell's
+    first broken wall bond opens it: ``open_depth`` takes its depth now. Each break is
+    appended to ``log`` (BREAK_WALL or BREAK_LAMELLA, the bond, the midpoint, the plate
+    gap). Serial, in bond order, so the log does not depend on the threads."""
+    gap = plate_y[1] - plate_y[0]
+    if p.rupture:
+        for b in range(topo.bond_a.shape[0]):
+            if not alive[b]:
+                continue
+            i, j = topo.bond_a[b], topo.bond_b[b]
+            dx = pos[j, 0] - pos[i, 0]
+            dy = pos[j, 1] - pos[i, 1]
+            if wall_bond_ruptures(
+                math.sqrt(dx * dx + dy * dy), ref.bond_length[b], p.critical_stretch
+            ):
+                alive[b] = False
+                c = topo.bond_cell[b]
+                if open_depth[c] == 0.0:
+                    open_depth[c] = depth[c]
+                xm, ym = pos[i, 0] + 0.5 * dx, pos[i, 1] + 0.5 * dy
+                _log_break(log, step, BREAK_WALL, b, xm, ym, gap)
+    if p.debond:
+        for lb in range(topo.lamella_a.shape[0]):
+            if not lam_alive[lb]:
+                continue
+            i, j = topo.lamella_a[lb], topo.lamella_b[lb]
+            dx = pos[j, 0] - pos[i, 0]
+            dy = pos[j, 1] - pos[i, 1]
+            t = lamella_tension(math.sqrt(dx * dx + dy * dy), topo.lamella_d0[lb], p.k_lamella)
+            if lamella_debonds(t, ref.lamella_tension[lb], p.lamella_force):
+                lam_alive[lb] = False
+                xm, ym = pos[i, 0] + 0.5 * dx, pos[i, 1] + 0.5 * dy
+                _log_break(log, step, BREAK_LAMELLA, lb, xm, ym, gap)

@@ -44,7 +44,7 @@ def fork(eng: Engine, sc: Scenario) -> Engine:
 def press_curve(eng: Engine, sc: Scenario, on_record=None) -> dict[str, np.ndarray]:
     """Press ``eng`` with ``sc.plates``; arrays of strain, force_top, force_bottom, ...
     ``on_record(rec, eng)`` is called after each record."""
-    res = Press(sc.plates).run(eng, on_record and (lambda rec: on_record(rec, eng)))
+    res = Press(sc.plates, sc.failure).run(eng, on_record and (lambda rec: on_record(rec, eng)))
     keys = res.records[0].keys()
     out = {k: np.array([r[k] for r in res.records]) for k in keys}
     out["gap0"] = np.array(res.gap0)

@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-from . import single_cell, tissue, wall_stretch
+from . import failure, single_cell, tissue, wall_stretch
 
 FIGURES: dict[str, tuple[Callable[[Path], dict], str]] = {
     "fig2a": (wall_stretch.run, "wall strip in uniaxial stretch for several A, B vs eq (15)"),
@@ -15,5 +15,17 @@ FIGURES: dict[str, tuple[Callable[[Path], dict], str]] = {
     "fig5b": (tissue.fig5b, "tissue compressed quasi-statically, dense vs sparse, uni/bi-phasic"),
     "fig6": (tissue.fig6, "tissue hit at 5 m/s at 1, 10, 100, 1000 mu0, dense and sparse"),
     "tissue-rate-check": (tissue.rate_check, "tissue compression at 1 vs 0.25 m/s, mu0, 10 mu0"),
+    "fig9": (failure.fig9, "dense tissue hit at 5 m/s with wall rupture, mu0 and 100 mu0"),
+    "fig10": (failure.fig10, "sparse tissue hit at 5 m/s with wall rupture, 1-1000 mu0"),
+    "fig12": (failure.fig12, "dense tissue hit at 5 m/s with lamella debonding, mu0, 100 mu0"),
+    "rupture-sensitivity": (failure.rupture_sensitivity, "dense impact, lambda_c 1.05 vs 1.1"),
 }
-TISSUE_FIGURES = {"fig5b", "fig6", "tissue-rate-check"}  # these accept --turgid files
+TISSUE_FIGURES = {
+    "fig5b",
+    "fig6",
+    "tissue-rate-check",
+    "fig9",
+    "fig10",
+    "fig12",
+    "rupture-sensitivity",
+}  # these accept --turgid files

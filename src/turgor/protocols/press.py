@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..config import PlatesConfig
+from ..config import FailureConfig, PlatesConfig
 from ..engine import Engine
 from ..model import FLUID, WALL
 from ..observe import bond_stretch_tension, kinetic_energy
@@ -38,6 +38,7 @@ class PressResult:
     time: float = 0.0  # s of simulated pressing
     steps: int = 0
     notes: list[str] = field(default_factory=list)
+    fluid_mass_change: float = 0.0  # relative change of the total fluid mass
 
     def summary(self) -> dict:
         recs = self.records
@@ -53,6 +54,7 @@ class PressResult:
             "final_force_bottom": recs[-1]["force_bottom"],
             "final_ke_ratio": recs[-1]["ke_ratio"],
             "final_max_stretch": recs[-1]["max_stretch"],
+            "fluid_mass_change": self.fluid_mass_change,
             "notes": self.notes,
         }
 
@@ -95,14 +97,35 @@ def contact_notes(strain: np.ndarray, force_bottom: np.ndarray) -> list[str]:
 
 
 class Press(Stage):
-    """Move the top plate down at ``cfg.speed`` to ``cfg.max_strain``."""
+    """Move the top plate down at ``cfg.speed`` to ``cfg.max_strain``, with the failure
+    laws of ``failure`` on (each a switch). The bonds that break are kept in
+    :attr:`breaks`, one tuple each: (time s from the press start, strain, kind 'wall' or
+    'lamella', bond, midpoint x, y m)."""
 
     name = "press"
-    CHECKPOINTED = ("gap0", "width0", "area0", "steps", "work", "t0", "step0", "notes")
+    CHECKPOINTED = (
+        "gap0",
+        "width0",
+        "area0",
+        "steps",
+        "work",
+        "t0",
+        "step0",
+        "notes",
+        "lamella0",
+        "fluid_mass0",
+        "fluid_mass_end",
+        "breaks",
+    )
 
-    def __init__(self, cfg: PlatesConfig):
+    def __init__(self, cfg: PlatesConfig, failure: FailureConfig | None = None):
         super().__init__()
         self.cfg = cfg
+        self.failure = failure if failure is not None else FailureConfig()
+        self.lamella0 = 0  # intact lamella bonds when the press began
+        self.fluid_mass0 = 0.0  # kg, total fluid mass when the press began
+        self.fluid_mass_end = 0.0
+        self.breaks: list[tuple] = []
         self.gap0 = self.width0 = self.area0 = 0.0
         self.steps = 1
         self.work = 0.0  # J, done by the top plate so far
@@ -120,7 +143,16 @@ class Press(Stage):
         self.width0 = float(np.ptp(pos[wall, 0]))
         self.area0 = self.width0 * eng.model.params.z0
         eng.state.plate_y[:] = (y_bot, y_top)
-        eng.model = eng.model.with_params(plates=True, plate_k=cfg.stiffness, plate_v=-cfg.speed)
+        eng.model = eng.model.with_params(
+            plates=True,
+            plate_k=cfg.stiffness,
+            plate_v=-cfg.speed,
+            rupture=self.failure.wall_rupture,
+            debond=self.failure.lamella,
+        )
+        eng.set_failure_reference()  # the turgid state: l_turgid and F_eq
+        self.lamella0 = int(eng.state.lamella_alive.sum())
+        self.fluid_mass0 = float(eng.state.mass[t.particle_kind == FLUID].sum())
         eng.dt = min(eng.dt, eng.model.time_step(v_max=cfg.speed))
         self.steps = max(1, round(cfg.record_strain * self.gap0 / (cfg.speed * eng.dt)))
         self.t0, self.step0 = eng.state.time, eng.state.step
@@ -141,6 +173,9 @@ class Press(Stage):
             mid = eng.state.time - self.t0 + 0.5 * self.steps * eng.dt
             eng.model = eng.model.with_params(plate_v=-self.speed_at(mid))
         eng.run(self.steps)
+        for _step, time, kind, bond, x, y, gap_then in eng.take_breaks():
+            strain_then = (self.gap0 - gap_then) / self.gap0
+            self.breaks.append((time - self.t0, strain_then, kind, bond, x, y))
         gap = eng.state.plate_y[1] - eng.state.plate_y[0]
         self.work += eng.plate_force_top * (gap_before - gap)
         strain = (self.gap0 - gap) / self.gap0
@@ -168,11 +203,19 @@ class Press(Stage):
             "ke_ratio": ke / self.work if self.work > 0 else float("nan"),
             "max_stretch": float(lam.max()),
             "v_max": float(np.sqrt((eng.state.vel**2).sum(1).max())),
+            "ruptured_cells": int(eng.state.ruptured_cells().sum()),
+            "failed_bond_fraction": self.failed_bond_fraction(eng),
         }
         self.records.append(rec)
         if strain >= self.cfg.max_strain:
             self.done = True
         return rec
+
+    def failed_bond_fraction(self, eng: Engine) -> float:
+        """NFB: lamella bonds broken during the press over those intact when it began."""
+        if self.lamella0 == 0:
+            return 0.0
+        return (self.lamella0 - int(eng.state.lamella_alive.sum())) / self.lamella0
 
     def progress(self) -> tuple[float, float]:
         """(simulated time pressed, the time the press takes), s: the steps are
@@ -184,6 +227,7 @@ class Press(Stage):
     def finish(self, eng: Engine) -> PressResult:
         strain = np.array([r["strain"] for r in self.records])
         self.notes = contact_notes(strain, np.array([r["force_bottom"] for r in self.records]))
+        self.fluid_mass_end = float(eng.state.mass[eng.model.topology.particle_kind == FLUID].sum())
         return self.result()
 
     def result(self) -> PressResult:
@@ -195,4 +239,7 @@ class Press(Stage):
             time=last["time"],
             steps=int(last["step"] - self.step0),
             notes=self.notes,
+            fluid_mass_change=self.fluid_mass_end / self.fluid_mass0 - 1.0
+            if self.fluid_mass0 > 0
+            else 0.0,
         )

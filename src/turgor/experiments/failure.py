@@ -1,0 +1,194 @@
+"""Failure experiments of the paper (section 3.3): impacts with wall rupture (Fig 9 dense,
+Fig 10 sparse) and with lamella debonding (Fig 12), the onset of fracture in
+quasi-static compression, the sensitivity to the critical stretch, and the paper's
+claims measured on them (docs/validation.md words each).
+
+As for the tissue sets (experiments/tissue.py), each run is an ordinary run folder
+inside the set's folder, run with resume semantics, so a set continues where it
+stopped and finished runs are read back, not run again.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from ..output.files import write_json
+from ..viz import plot_failure_set
+from .tissue import MU0, read_curve, run_one, tissue_scenario
+
+RUPTURE = ("failure.wall_rupture=true",)
+DEBOND = ("failure.lamella=true",)
+RECORD_STRAIN = 0.0025  # records of the impacts: onsets closer than this are a tie
+
+
+def _row(summary: dict, curve: dict) -> dict:
+    """What a failure run's claims are measured on (its summary's damage measures)."""
+    keys = (
+        "damage_onset_strain",
+        "strain_at_nrc_10",
+        "strain_at_nrc_50",
+        "strain_at_nfb_10",
+        "ruptured_cells",
+        "ruptured_cell_fraction",
+        "failed_bond_fraction",
+        "mean_depth_of_damaged_cells",
+        "mean_depth_of_first_tenth",
+        "first_breaks_at_junction",
+        "wall_share_near_junction",
+        "lamella_breaks_peeling",
+        "nrc_sigmoid",
+        "leaked_fluid_particles",
+        "fluid_mass_change",
+        "stepping_wall_time_s",
+    )
+    out = {k: summary.get(k) for k in keys}
+    out["peak_force_bottom_mN"] = float(curve["force_bottom"].max()) * 1e3
+    return out
+
+
+def _set(
+    out: Path,
+    name: str,
+    structure: str,
+    law: Sequence[str],
+    factors: Sequence[int],
+    turgid: Sequence[Path],
+    sets: Sequence[str],
+    quasi_static: bool = True,
+) -> tuple[dict, dict]:
+    """The impacts of one figure (and its quasi-static compression with the same law)."""
+    st = [*sets, f"tissue.structure={structure}", *law]
+    rows, curves = {}, {}
+    if quasi_static:
+        qs_dir = out / f"{structure}_quasistatic"
+        s = run_one(tissue_scenario("compress", st), qs_dir, turgid)
+        curves["quasi-static"] = read_curve(qs_dir)
+        rows["quasi-static"] = _row(s, curves["quasi-static"])
+    for f in factors:
+        label = f"{structure}_{f}mu0"
+        sc = tissue_scenario("impact", [*st, f"fluid.viscosity={f * MU0}"])
+        s = run_one(sc, out / label, turgid)
+        curves[f"{f} mu0"] = read_curve(out / label)
+        rows[f"{f}mu0"] = _row(s, curves[f"{f} mu0"])
+    measure = "failed_bond_fraction" if law == DEBOND else "ruptured_cells"
+    plot_failure_set(curves, out / f"{name}.png", measure, title=_TITLES[name], n_cells=60)
+    return rows, curves
+
+
+_TITLES = {
+    "fig9": "Fig 9: dense tissue hit at 5 m/s, wall rupture (lambda_c 1.05)",
+    "fig10": "Fig 10: sparse tissue hit at 5 m/s, wall rupture (lambda_c 1.05)",
+    "fig12": "Fig 12: dense tissue hit at 5 m/s, lamella debonding (F_c 0.1 mN)",
+    "rupture-sensitivity": "dense tissue hit at 5 m/s, mu0: lambda_c 1.05 and 1.1",
+}
+
+
+def fig9(out: Path, turgid: Sequence[Path] = (), sets: Sequence[str] = (), factors=(1, 100)):
+    """Dense tissue, wall rupture: impacts at mu0 and 100 mu0 and the quasi-static
+    compression (paper Fig 8-9)."""
+    rows, _ = _set(out, "fig9", "dense", RUPTURE, factors, turgid, sets)
+    results = {"dense": rows, "claims": _rupture_claims(rows, factors)}
+    write_json(out / "results.json", results)
+    return results
+
+
+def fig10(out: Path, turgid: Sequence[Path] = (), sets: Sequence[str] = (), factors=(1, 100, 1000)):
+    """Sparse tissue, wall rupture: impacts at mu0, 100 and 1000 mu0 and the
+    quasi-static compression (paper Fig 10-11)."""
+    rows, _ = _set(out, "fig10", "sparse", RUPTURE, factors, turgid, sets)
+    claims = _rupture_claims(rows, factors)
+    # the dense tissue's mu0 impact with rupture, for the comparison of structures
+    dense = tissue_scenario("impact", [*sets, "tissue.structure=dense", *RUPTURE])
+    s = run_one(dense, out / "dense_1mu0", turgid)
+    rows["dense_1mu0"] = _row(s, read_curve(out / "dense_1mu0"))
+    claims["impact_damage_earlier_in_dense"] = _earlier(rows["dense_1mu0"], rows["1mu0"])
+    results = {"sparse": rows, "claims": claims}
+    write_json(out / "results.json", results)
+    return results
+
+
+def fig12(out: Path, turgid: Sequence[Path] = (), sets: Sequence[str] = (), factors=(1, 100)):
+    """Dense tissue, lamella debonding: impacts at mu0 and 100 mu0 (paper Fig 12-13)."""
+    rows, _ = _set(out, "fig12", "dense", DEBOND, factors, turgid, sets, quasi_static=False)
+    lo, hi = rows[f"{factors[0]}mu0"], rows[f"{factors[-1]}mu0"]
+    claims = {
+        "debonding_starts_at_junctions": _mainly(lo["first_breaks_at_junction"], lo),
+        "debonding_peels_along_the_lamella": bool((lo["lamella_breaks_peeling"] or 0) > 0.5),
+        "low_viscosity_earlier": _earlier(lo, hi),
+        "low_viscosity_nearer_the_plate": _shallower(lo, hi),
+    }
+    results = {"dense": rows, "claims": claims}
+    write_json(out / "results.json", results)
+    return results
+
+
+def rupture_sensitivity(out: Path, turgid: Sequence[Path] = (), sets: Sequence[str] = ()):
+    """Dense tissue hit at 5 m/s at mu0 with lambda_c 1.05 and 1.1: the paper finds the
+    same picture at higher strain."""
+    rows = {}
+    for lam in (1.05, 1.1):
+        r, _ = _set(
+            out / f"lambda_{lam:g}",
+            "rupture-sensitivity",
+            "dense",
+            (*RUPTURE, f"failure.critical_stretch={lam}"),
+            (1,),
+            turgid,
+            sets,
+            quasi_static=False,
+        )
+        rows[f"lambda_{lam:g}"] = r["1mu0"]
+    a, b = rows["lambda_1.05"], rows["lambda_1.1"]
+    claims = {
+        "higher_lambda_later_damage": _earlier(a, b),
+        "higher_lambda_nrc_still_a_sigmoid": bool((b["nrc_sigmoid"] or {}).get("sigmoid")),
+    }
+    results = {"dense_1mu0": rows, "claims": claims}
+    write_json(out / "results.json", results)
+    return results
+
+
+def _earlier(a: dict, b: dict) -> bool:
+    """Damage starts in ``a`` at a lower strain than in ``b``, by more than a record."""
+    ea, eb = a["damage_onset_strain"], b["damage_onset_strain"]
+    if ea is None or not np.isfinite(ea):
+        return False
+    return bool(eb is None or not np.isfinite(eb) or ea < eb - RECORD_STRAIN)
+
+
+def _shallower(a: dict, b: dict) -> bool:
+    """The first tenth of the cells damaged sit nearer the top plate in ``a`` than in
+    ``b`` (mean centroid depth)."""
+    da, db = a["mean_depth_of_first_tenth"], b["mean_depth_of_first_tenth"]
+    return bool(da is not None and db is not None and np.isfinite(da) and da < db)
+
+
+def _mainly(share, row: dict) -> bool:
+    """More than half of the first breaks at a junction, and more than the share of the
+    wall that lies that near one (breaks falling anywhere)."""
+    base = row["wall_share_near_junction"]
+    return bool(share is not None and np.isfinite(share) and share > 0.5 and share > base)
+
+
+def _rupture_claims(rows: dict, factors: Sequence[int]) -> dict:
+    lo, hi = rows[f"{factors[0]}mu0"], rows[f"{factors[-1]}mu0"]
+    qs = rows["quasi-static"]
+    impacts = [rows[f"{f}mu0"] for f in factors]
+    return {
+        "nrc_grows_like_a_sigmoid": [
+            bool((r["nrc_sigmoid"] or {}).get("sigmoid")) for r in impacts
+        ],
+        "impact_damage_starts_before_quasistatic": [_earlier(r, qs) for r in impacts],
+        "low_viscosity_earlier": _earlier(lo, hi),
+        "low_viscosity_nearer_the_plate": _shallower(lo, hi),
+        "fewer_than_half_survive_at_25pct": [
+            bool((r["ruptured_cell_fraction"] or 0) > 0.5) for r in impacts
+        ],
+        "first_breaks_mainly_at_junctions": [
+            _mainly(r["first_breaks_at_junction"], r) for r in impacts
+        ],
+        "quasistatic_onset_strain": qs["damage_onset_strain"],
+    }

@@ -1,0 +1,263 @@
+"""Writers of a press with failure: the break log, the per-cell damage table, the
+damage-depth profile, the damage measures in ``summary.json`` and the damage maps
+(docs/outputs.md). They read what the press stage keeps (``stage.breaks``, its records)
+and the state; they compute nothing the protocol does not already know, except where
+the damage sits.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .. import damage
+from ..protocols.press import Press
+from .files import AppendingCSV, write_csv
+from .writers import Writer
+
+BREAK_COLUMNS = (
+    "time",
+    "strain",
+    "kind",
+    "bond",
+    "particle_a",
+    "particle_b",
+    "cell_a",
+    "cell_b",
+    "x",
+    "y",
+)
+
+
+class BreakLog(Writer):
+    """``breaks.csv``: one row per broken bond, in the order they broke: time (s from the
+    press start), strain, kind (``wall`` or ``lamella``), the bond's index among its
+    kind, its two particles and their cells, and its midpoint x, y (m). Written with
+    every run (only the header where nothing broke)."""
+
+    def __init__(self, path: Path):
+        self.path = path
+        self.csv = AppendingCSV(path)
+        self.written = 0  # breaks of the stage already in the file
+
+    def record(self, stage, rec, eng):
+        if not isinstance(stage, Press):
+            return
+        t = eng.model.topology
+        for time, strain, kind, bond, x, y in stage.breaks[self.written :]:
+            if kind == "wall":
+                a, b = int(t.bond_a[bond]), int(t.bond_b[bond])
+            else:
+                a, b = int(t.lamella_a[bond]), int(t.lamella_b[bond])
+            row = {"time": time, "strain": strain, "kind": kind, "bond": bond}
+            row.update(particle_a=a, particle_b=b)
+            row.update(cell_a=int(t.particle_cell[a]), cell_b=int(t.particle_cell[b]), x=x, y=y)
+            self.csv.append(row)
+        self.written = len(stage.breaks)
+
+    def end_run(self, eng):
+        if self.csv.fields is None:
+            self.csv.close()
+            self.path.write_text(",".join(BREAK_COLUMNS) + "\n")
+        return None
+
+    def close(self):
+        self.csv.close()
+
+    def state_dict(self):
+        return {"csv": self.csv.state_dict(), "written": self.written}
+
+    def load_state_dict(self, d):
+        self.csv.load_state_dict(d["csv"])
+        self.written = int(d["written"])
+
+
+class DamageReport(Writer):
+    """Where and when the tissue broke. At the press start it takes the turgid layout
+    (cell centroids and rows, the three-cell junctions); during the press it draws the
+    damage map at the onset of damage, when a quarter of the cells have ruptured (or a
+    quarter of the lamella bonds failed) and at the end; at the end it writes
+    ``damage_cells.csv`` (one row per cell), ``damage_profile.csv`` (damaged cells per row
+    against depth) and the damage measures of ``summary.json``."""
+
+    MAPS = ("onset", "quarter", "end")
+
+    def __init__(self, folder: Path, title: str):
+        self.folder = folder
+        self.title = title
+        self.layout: dict | None = None
+        self.drawn: list[str] = []
+
+    def begin_stage(self, stage, eng):
+        if not isinstance(stage, Press):
+            return
+        m, pos = eng.model, eng.state.pos
+        cen = damage.cell_centroids(m, pos)
+        size = damage.mean_cell_size(m, pos)
+        junctions = damage.junction_points(m, pos)
+        near = damage.distance_to_nearest(junctions, damage.bond_midpoints(m, pos))
+        self.layout = {
+            "centroid": cen,
+            "size": size,
+            "row": damage.cell_rows(cen[:, 1], size),
+            "depth": float(eng.state.plate_y[1]) - cen[:, 1],
+            "junctions": junctions,
+            "bond_share_at_junction": float(np.mean(near <= damage.JUNCTION_RADIUS * size)),
+        }
+
+    def record(self, stage, rec, eng):
+        if not isinstance(stage, Press) or self.layout is None:
+            return
+        share = max(rec["ruptured_cells"] / eng.model.n_cells, rec["failed_bond_fraction"])
+        if "onset" not in self.drawn and stage.breaks:
+            self._draw("onset", stage, rec, eng)
+        if "quarter" not in self.drawn and share >= 0.25:
+            self._draw("quarter", stage, rec, eng)
+
+    def _draw(self, which: str, stage: Press, rec, eng) -> None:
+        from ..viz import plot_damage_map
+
+        plot_damage_map(
+            eng.model,
+            eng.state,
+            self.folder / f"damage_{which}.png",
+            title=f"{self.title}: {which}, strain {rec['strain'] * 100:.1f} %",
+            plate_y=tuple(eng.state.plate_y),
+            junctions=self.layout["junctions"],
+        )
+        self.drawn.append(which)
+
+    def end_stage(self, stage, result, eng):
+        if not isinstance(stage, Press) or self.layout is None:
+            return None
+        if stage.records:
+            self._draw("end", stage, stage.records[-1], eng)
+        return self.summarise(stage, eng)
+
+    def summarise(self, stage: Press, eng) -> dict:
+        m, lay = eng.model, self.layout
+        t = m.topology
+        n = m.n_cells
+        strain = np.array([r["strain"] for r in stage.records])
+        nrc = np.array([r["ruptured_cells"] for r in stage.records]) / n
+        nfb = np.array([r["failed_bond_fraction"] for r in stage.records])
+        radius = damage.JUNCTION_RADIUS * lay["size"]
+        first: dict[int, tuple] = {}
+        breaks = stage.breaks
+        for time, e, kind, bond, x, y in breaks:
+            cells = (
+                [int(t.bond_cell[bond])]
+                if kind == "wall"
+                else [
+                    int(t.particle_cell[t.lamella_a[bond]]),
+                    int(t.particle_cell[t.lamella_b[bond]]),
+                ]
+            )
+            for c in cells:
+                first.setdefault(c, (time, e, kind, x, y))
+        ruptured = eng.state.ruptured_cells()
+        broken_wall = np.bincount(t.bond_cell[~eng.state.bond_alive], minlength=n)
+        rows = []
+        for c in range(n):
+            f = first.get(c)
+            d_j = (
+                float(damage.distance_to_nearest(lay["junctions"], np.array([f[3:5]]))[0])
+                if f
+                else float("nan")
+            )
+            rows.append(
+                {
+                    "cell": c,
+                    "row": int(lay["row"][c]),
+                    "depth": float(lay["depth"][c]),
+                    "ruptured": bool(ruptured[c]),
+                    "broken_wall_bonds": int(broken_wall[c]),
+                    "first_break_time": f[0] if f else float("nan"),
+                    "first_break_strain": f[1] if f else float("nan"),
+                    "first_break_kind": f[2] if f else "",
+                    "first_break_junction_distance": d_j,
+                    "first_break_at_junction": bool(f) and d_j <= radius,
+                }
+            )
+        write_csv(self.folder / "damage_cells.csv", rows)
+        damaged = np.array([c in first for c in range(n)])
+        profile = []
+        for r in range(int(lay["row"].max()) + 1):
+            in_row = lay["row"] == r
+            profile.append(
+                {
+                    "row": r,
+                    "depth": float(lay["depth"][in_row].mean()),
+                    "cells": int(in_row.sum()),
+                    "damaged": int((damaged & in_row).sum()),
+                    "ruptured": int((ruptured & in_row).sum()),
+                }
+            )
+        write_csv(self.folder / "damage_profile.csv", profile)
+        at_j = [r["first_break_at_junction"] for r in rows if r["first_break_kind"]]
+        wall_breaks = [b for b in breaks if b[2] == "wall"]
+        lam_breaks = [b for b in breaks if b[2] == "lamella"]
+        onset = min((b[1] for b in breaks), default=float("nan"))
+        depth_damaged = lay["depth"][damaged]
+        out = {
+            "ruptured_cells": int(ruptured.sum()),
+            "ruptured_cell_fraction": float(ruptured.mean()),
+            "failed_bond_fraction": float(nfb[-1]) if len(nfb) else 0.0,
+            "broken_wall_bonds": len(wall_breaks),
+            "broken_lamella_bonds": len(lam_breaks),
+            "damage_onset_strain": onset,
+            "strain_at_nrc_10": damage.first_crossing(strain, nrc, 0.10),
+            "strain_at_nrc_50": damage.first_crossing(strain, nrc, 0.50),
+            "strain_at_nfb_10": damage.first_crossing(strain, nfb, 0.10),
+            "damaged_cells": int(damaged.sum()),
+            "mean_depth_of_damaged_cells": float(depth_damaged.mean())
+            if len(depth_damaged)
+            else float("nan"),
+            "mean_depth_of_first_tenth": self._depth_of_first(first, lay, max(1, n // 10)),
+            "first_breaks_at_junction": float(np.mean(at_j)) if at_j else float("nan"),
+            "lamella_breaks_peeling": peeling_share(m, lam_breaks),
+            "wall_share_near_junction": lay["bond_share_at_junction"],
+            "nrc_sigmoid": damage.sigmoid_fit(strain, nrc),
+            "damage_maps": [f"damage_{w}.png" for w in self.drawn],
+        }
+        return out
+
+    @staticmethod
+    def _depth_of_first(first: dict, lay: dict, k: int) -> float:
+        """Mean depth (m from the top plate) of the first ``k`` cells to be damaged."""
+        order = sorted(first, key=lambda c: first[c][0])[:k]
+        return float(lay["depth"][order].mean()) if order else float("nan")
+
+    def state_dict(self):
+        return {"layout": self.layout, "drawn": self.drawn}
+
+    def load_state_dict(self, d):
+        self.layout = d["layout"]
+        if self.layout is not None:
+            self.layout = {
+                k: (np.asarray(v) if isinstance(v, list) else v) for k, v in self.layout.items()
+            }
+        self.drawn = list(d["drawn"])
+
+
+def peeling_share(model, lamella_breaks: list) -> float:
+    """Share of the lamella breaks that happen next to a lamella bond already broken
+    (one whose wall particle is a ring neighbour of this bond's), among all lamella
+    breaks but the first of each pair of cells: near 1 when debonding peels along the
+    shared lamella from where it started, low when breaks are scattered. NaN if no
+    pair of cells lost more than one bond."""
+    t = model.topology
+    broken = np.zeros(model.n_lamella, dtype=bool)
+    seen_pairs: set = set()
+    peel = total = 0
+    for _time, _e, _kind, bond, _x, _y in lamella_breaks:
+        a, b = int(t.lamella_a[bond]), int(t.lamella_b[bond])
+        pair = tuple(sorted((int(t.particle_cell[a]), int(t.particle_cell[b]))))
+        if pair in seen_pairs:
+            total += 1
+            near = [t.particle_lamella[q] for p in (a, b) for q in (t.ring_prev[p], t.ring_next[p])]
+            peel += any(lb >= 0 and broken[lb] for lb in near)
+        seen_pairs.add(pair)
+        broken[bond] = True
+    return peel / total if total else float("nan")

@@ -1,0 +1,231 @@
+"""Failure: the rupture and debonding laws against their formulas, the engine breaking
+bonds (and only past the laws), what a ruptured cell's fluid does, the break log and the
+damage measures."""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from turgor import damage
+from turgor.config import load_scenario
+from turgor.physics.failure import lamella_debonds, open_cell_pressure, wall_bond_ruptures
+from turgor.run import run_scenario
+from turgor.tissue import build_tissue
+
+# 2 x 2 small cells (700 particles), briefly inflated: a tissue impact in seconds
+SMALL = [
+    "tissue.rows=2",
+    "tissue.columns=2",
+    "cell.size=50e-6",
+    "cell.wall_particles=50",
+    "cell.fluid_particles=125",
+    "inflation.max_time=8e-6",
+    "output.movie=false",
+]
+
+
+def test_wall_rupture_law_is_stretch_over_turgid_length_past_lambda_c():
+    law = wall_bond_ruptures.py_func
+    assert not law(1.05e-6, 1e-6, 1.05)  # at lambda_c exactly: still intact
+    assert law(1.0501e-6, 1e-6, 1.05)
+    assert not law(1.09e-6, 1e-6, 1.1)
+    assert law(1.2e-6, 1.1e-6, 1.05)  # 1.0909 of its turgid length
+    assert not law(0.5e-6, 1e-6, 1.05)  # compression never ruptures
+
+
+def test_debonding_law_is_the_excess_of_load_over_the_turgid_load():
+    law = lamella_debonds.py_func
+    f_c = 1e-4
+    assert not law(1.5e-4, 0.5e-4, f_c)  # |F| - |F_eq| = F_c exactly: intact
+    assert law(1.51e-4, 0.5e-4, f_c)
+    assert law(-1.51e-4, 0.5e-4, f_c)  # pushed together as hard: the magnitude counts
+    assert not law(0.2e-4, -1.1e-4, f_c)  # less load than at turgor
+    assert law(-2.5e-4, -1.4e-4, f_c)
+
+
+def test_a_ruptured_cells_fluid_carries_no_tension():
+    assert open_cell_pressure.py_func(-3.0e4) == 0.0
+    assert open_cell_pressure.py_func(2.0e5) == 2.0e5
+
+
+@pytest.fixture(scope="module")
+def turgid(tmp_path_factory):
+    out = tmp_path_factory.mktemp("turgid") / "inflated"
+    run_scenario(load_scenario("tissue-inflate", SMALL), out, progress=False)
+    return out / "turgid_state.npz"
+
+
+def _impact(tmp, turgid, *sets, name="run"):
+    sc = load_scenario("tissue-impact", [*SMALL, "plates.max_strain=0.2", *sets])
+    out = tmp / name
+    summary = run_scenario(sc, out, progress=False, turgid=turgid)
+    return out, summary
+
+
+def _rows(path):
+    with path.open() as fh:
+        return list(csv.DictReader(fh))
+
+
+def test_failure_laws_change_nothing_until_a_bond_breaks(tmp_path, turgid):
+    """Rupture and debonding switched on with thresholds no bond reaches: every output
+    byte for byte that of the run without them (the laws only act by breaking)."""
+    off, _ = _impact(tmp_path, turgid, name="off")
+    on, s_on = _impact(
+        tmp_path,
+        turgid,
+        "failure.wall_rupture=true",
+        "failure.critical_stretch=2.9",
+        "failure.lamella=true",
+        "failure.lamella_force=1.0",
+        name="on",
+    )
+    assert s_on["ruptured_cells"] == 0 and s_on["failed_bond_fraction"] == 0.0
+    assert _rows(off / "timeseries.csv") == _rows(on / "timeseries.csv")
+    assert (off / "cells_timeseries.csv").read_bytes() == (on / "cells_timeseries.csv").read_bytes()
+    assert _rows(off / "breaks.csv") == [] and _rows(on / "breaks.csv") == []
+
+
+def test_wall_rupture_breaks_bonds_past_lambda_c_and_logs_each(tmp_path, turgid):
+    out, s = _impact(tmp_path, turgid, "failure.wall_rupture=true")
+    assert s["status"] == "completed"
+    rows = _rows(out / "breaks.csv")
+    assert rows and all(r["kind"] == "wall" for r in rows)
+    assert s["broken_wall_bonds"] == len(rows)
+    assert len({r["bond"] for r in rows}) == len(rows)  # a bond breaks once
+    strain = [float(r["strain"]) for r in rows]
+    assert strain == sorted(strain) and s["damage_onset_strain"] == pytest.approx(strain[0])
+    cells = {int(r["cell_a"]) for r in rows}
+    assert (
+        s["ruptured_cells"]
+        == len(cells)
+        == sum(r["ruptured"] == "True" for r in _rows(out / "damage_cells.csv"))
+    )
+    series = _rows(out / "timeseries.csv")
+    nrc = [int(r["ruptured_cells"]) for r in series]
+    assert nrc == sorted(nrc) and nrc[-1] == s["ruptured_cells"]  # broken stays broken
+    # the fluid of a ruptured cell may leave; every other cell's stays in
+    assert s["leaked_fluid_particles"] == 0
+    assert abs(s["fluid_mass_change"]) < 1e-6
+    assert (out / "damage_end.png").exists() and (out / "damage_onset.png").exists()
+    profile = _rows(out / "damage_profile.csv")
+    assert sum(int(r["cells"]) for r in profile) == 4
+
+
+def test_each_broken_wall_bond_was_stretched_past_lambda_c(turgid):
+    """Step by step from the press start: the bonds that break in a step are exactly
+    those the law says, at the positions the step starts from."""
+    from turgor.protocols import Press
+    from turgor.run import build
+    from turgor.turgid import load_turgid
+
+    sc = load_scenario("tissue-impact", [*SMALL, "failure.wall_rupture=true"])
+    eng = build(sc)
+    load_turgid(turgid, sc, eng)
+    Press(sc.plates, sc.failure).begin(eng)
+    t = eng.model.topology
+    l_turgid = eng.failure_ref.bond_length
+    broke_in_steps = 0
+    for _ in range(20000):
+        pos, alive = eng.state.pos.copy(), eng.state.bond_alive.copy()
+        eng.run(1)
+        length = np.linalg.norm(pos[t.bond_b] - pos[t.bond_a], axis=1)
+        expected = alive & (length > sc.failure.critical_stretch * l_turgid)
+        assert np.array_equal(alive & ~eng.state.bond_alive, expected)
+        broke_in_steps += int(expected.any())
+        if broke_in_steps >= 3:
+            break
+    assert broke_in_steps >= 3
+    assert len(eng.take_breaks()) == int((~eng.state.bond_alive).sum())
+
+
+def test_lamella_debonding_counts_nfb_and_the_fluid_stays_in(tmp_path, turgid):
+    out, s = _impact(tmp_path, turgid, "failure.lamella=true", "failure.lamella_force=2e-5")
+    rows = _rows(out / "breaks.csv")
+    assert rows and all(r["kind"] == "lamella" for r in rows)
+    assert all(r["cell_a"] != r["cell_b"] for r in rows)
+    n_lam = json.loads((out / "summary.json").read_text())["n_lamella"]
+    assert s["failed_bond_fraction"] == pytest.approx(len(rows) / n_lam)
+    assert s["ruptured_cells"] == 0 and s["leaked_fluid_particles"] == 0
+    nfb = [float(r["failed_bond_fraction"]) for r in _rows(out / "timeseries.csv")]
+    assert nfb == sorted(nfb) and nfb[-1] == pytest.approx(s["failed_bond_fraction"])
+
+
+def test_escaped_fluid_stays_between_the_plates_and_nothing_goes_nan(turgid):
+    """A brittle wall (lambda_c = 1.01): every cell ruptures at once (about 120 of the
+    200 wall bonds break) and its fluid spills out; the plates hold it (no fluid
+    particle more than 0.5 um past a plate), an open cell's fluid mass stays (no
+    osmosis), nothing is NaN."""
+    from turgor.model import FLUID
+    from turgor.protocols import Press
+    from turgor.run import build
+    from turgor.turgid import load_turgid
+
+    sc = load_scenario(
+        "tissue-impact",
+        [*SMALL, "failure.wall_rupture=true", "failure.critical_stretch=1.01"],
+    )
+    eng = build(sc)
+    load_turgid(turgid, sc, eng)
+    res = Press(sc.plates, sc.failure).run(eng)
+    s = eng.state
+    assert s.ruptured_cells().all()
+    assert abs(res.fluid_mass_change) < 1e-7  # the cells' osmosis before they broke
+    fluid = eng.model.topology.particle_kind == FLUID
+    mass = s.mass[fluid].copy()
+    eng.run(200)
+    assert np.array_equal(s.mass[fluid], mass)  # every cell open: no mass moves at all
+    y = s.pos[fluid, 1]
+    assert y.min() > s.plate_y[0] - 0.5e-6 and y.max() < s.plate_y[1] + 0.5e-6
+    assert np.isfinite(s.pos).all() and np.isfinite(eng.work.press).all()
+    assert eng.work.press[fluid].min() >= 0.0  # no tension in a ruptured cell
+    assert all(np.isfinite(r["force_bottom"]) for r in res.records)
+
+
+def test_junctions_of_a_brick_tissue_lie_where_three_cells_meet():
+    sc = load_scenario(
+        "tissue-inflate", [*SMALL, "tissue.rows=2", "tissue.columns=3", "tissue.jitter=0"]
+    )
+    model, state = build_tissue(sc)
+    pts = damage.junction_points(model, state.pos)
+    assert len(pts) >= 3
+    t = model.topology
+    wall = t.particle_kind == 1
+    for q in pts:  # three cells' walls within a few um of each junction
+        d = np.linalg.norm(state.pos[wall] - q, axis=1)
+        near = {int(c) for c in t.particle_cell[wall][d < 6e-6]}
+        assert len(near) >= 3
+
+
+def test_cell_rows_count_from_the_top():
+    y = np.array([0.0, 1.0, 100.0, 101.0, 200.0])
+    assert list(damage.cell_rows(y, 100.0)) == [2, 2, 1, 1, 0]
+
+
+def test_a_logistic_nrc_is_a_sigmoid_a_straight_one_is_not():
+    e = np.linspace(0, 0.25, 101)
+    share = 0.8 / (1 + np.exp(-(e - 0.12) / 0.015))
+    fit = damage.sigmoid_fit(e, share)
+    assert fit["sigmoid"] and fit["e50"] == pytest.approx(0.12, abs=1e-3)
+    assert fit["amplitude"] == pytest.approx(0.8, rel=1e-3)
+    line = np.clip((e - 0.05) * 3.0, 0, None)
+    assert not damage.sigmoid_fit(e, line)["sigmoid"]
+    assert not damage.sigmoid_fit(e, np.zeros_like(e))["sigmoid"]
+
+
+@pytest.mark.parametrize(
+    "sets,words",
+    [
+        (["failure.wall_rupture=true"], "presses only"),
+        (["failure.lamella=true", "system=cell", "protocol=impact"], "no middle lamella"),
+        (["failure.critical_stretch=0.9"], "failure.critical_stretch = 0.9: must be"),
+    ],
+)
+def test_failure_keys_that_cannot_act_are_refused_by_name(sets, words):
+    from turgor.config import ConfigError
+    from turgor.plausibility import check_plausible
+
+    with pytest.raises(ConfigError, match=words):
+        check_plausible(load_scenario("tissue-inflate", sets))
