@@ -39,6 +39,7 @@ def _row(summary: dict, curve: dict) -> dict:
         "first_breaks_at_junction",
         "wall_share_near_junction",
         "lamella_breaks_peeling",
+        "first_wall_breaks_at_top_plate",
         "nrc_sigmoid",
         "leaked_fluid_particles",
         "fluid_mass_change",
@@ -83,6 +84,7 @@ _TITLES = {
     "fig10": "Fig 10: sparse tissue hit at 5 m/s, wall rupture (lambda_c 1.05)",
     "fig12": "Fig 12: dense tissue hit at 5 m/s, lamella debonding (F_c 0.1 mN)",
     "rupture-sensitivity": "dense tissue hit at 5 m/s, mu0: lambda_c 1.05 and 1.1",
+    "causes": "3 x 4 dense cells, wall rupture (lambda_c 1.05): what moves the onset",
 }
 
 
@@ -192,3 +194,35 @@ def _rupture_claims(rows: dict, factors: Sequence[int]) -> dict:
         ],
         "quasistatic_onset_strain": qs["damage_onset_strain"],
     }
+
+
+# Why do the walls rupture so early? Variants of a 3 x 4 dense tissue hit at 5 m/s
+# (mu0, lambda_c 1.05), each changing one suspect (issue: plate contact, wall resolution,
+# the bi-phasic wall's compliance near turgor, dynamic overshoot)
+CAUSES: dict[str, tuple[str, tuple[str, ...]]] = {
+    "impact": ("impact", ()),
+    "quasi-static 1 m/s": ("compress", ()),
+    "quasi-static 0.25 m/s": ("compress", ("plates.speed=0.25", "plates.ramp_strain=0.01")),
+    "impact, uni-phasic wall (B = 0)": ("impact", ("wall.B=0",)),
+    "impact, 200 wall particles": ("impact", ("cell.wall_particles=200",)),
+    "impact, plate 10x softer": ("impact", ("plates.stiffness=500",)),
+}
+SMALL_TISSUE = ("tissue.rows=3", "tissue.columns=4")
+
+
+def rupture_causes(out: Path, turgid: Sequence[Path] = (), sets: Sequence[str] = ()) -> dict:
+    """The onset and growth of wall rupture in a 3 x 4 dense tissue under each variant of
+    :data:`CAUSES` (the uni-phasic and the finer wall inflate tissues of their own)."""
+    rows, curves = {}, {}
+    for label, (protocol, extra) in CAUSES.items():
+        folder = out / label.replace(" ", "_").replace(",", "").replace("(", "").replace(")", "")
+        sc = tissue_scenario(protocol, [*SMALL_TISSUE, *sets, *RUPTURE, *extra])
+        s = run_one(sc, folder, turgid)
+        curves[label] = read_curve(folder)
+        rows[label] = _row(s, curves[label])
+    plot_failure_set(
+        curves, out / "rupture_causes.png", "ruptured_cells", title=_TITLES["causes"], n_cells=12
+    )
+    results = {"variants": rows}
+    write_json(out / "results.json", results)
+    return results

@@ -19,6 +19,7 @@ FIGURES: dict[str, tuple[Callable[[Path], dict], str]] = {
     "fig10": (failure.fig10, "sparse tissue hit at 5 m/s with wall rupture, 1-1000 mu0"),
     "fig12": (failure.fig12, "dense tissue hit at 5 m/s with lamella debonding, mu0, 100 mu0"),
     "rupture-sensitivity": (failure.rupture_sensitivity, "dense impact, lambda_c 1.05 vs 1.1"),
+    "rupture-causes": (failure.rupture_causes, "3 x 4 cells: impact, slow press, wall, plate"),
 }
 TISSUE_FIGURES = {
     "fig5b",
@@ -28,4 +29,5 @@ TISSUE_FIGURES = {
     "fig10",
     "fig12",
     "rupture-sensitivity",
+    "rupture-causes",
 }  # these accept --turgid files

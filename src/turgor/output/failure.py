@@ -16,6 +16,7 @@ from ..protocols.press import Press
 from .files import AppendingCSV, write_csv
 from .writers import Writer
 
+AT_PLATE = 2e-6  # m: a break this near the top plate is one at the plate contact
 BREAK_COLUMNS = (
     "time",
     "strain",
@@ -102,6 +103,7 @@ class DamageReport(Writer):
             "size": size,
             "row": damage.cell_rows(cen[:, 1], size),
             "depth": float(eng.state.plate_y[1]) - cen[:, 1],
+            "plate_bottom": float(eng.state.plate_y[0]),
             "junctions": junctions,
             "bond_share_at_junction": float(np.mean(near <= damage.JUNCTION_RADIUS * size)),
         }
@@ -199,6 +201,10 @@ class DamageReport(Writer):
         wall_breaks = [b for b in breaks if b[2] == "wall"]
         lam_breaks = [b for b in breaks if b[2] == "lamella"]
         onset = min((b[1] for b in breaks), default=float("nan"))
+        # the first tenth of the wall breaks: how many lie at the top plate then
+        first_wall = wall_breaks[: max(1, len(wall_breaks) // 10)]
+        top = [lay["plate_bottom"] + stage.gap0 * (1.0 - b[1]) for b in first_wall]
+        at_plate = [top_y - b[5] <= AT_PLATE for b, top_y in zip(first_wall, top, strict=True)]
         depth_damaged = lay["depth"][damaged]
         out = {
             "ruptured_cells": int(ruptured.sum()),
@@ -217,6 +223,9 @@ class DamageReport(Writer):
             "mean_depth_of_first_tenth": self._depth_of_first(first, lay, max(1, n // 10)),
             "first_breaks_at_junction": float(np.mean(at_j)) if at_j else float("nan"),
             "lamella_breaks_peeling": peeling_share(m, lam_breaks),
+            "first_wall_breaks_at_top_plate": float(np.mean(at_plate))
+            if at_plate
+            else float("nan"),
             "wall_share_near_junction": lay["bond_share_at_junction"],
             "nrc_sigmoid": damage.sigmoid_fit(strain, nrc),
             "damage_maps": [f"damage_{w}.png" for w in self.drawn],
