@@ -229,3 +229,42 @@ def test_failure_keys_that_cannot_act_are_refused_by_name(sets, words):
 
     with pytest.raises(ConfigError, match=words):
         check_plausible(load_scenario("tissue-inflate", sets))
+
+
+def test_failure_claims_read_the_measures():
+    from turgor.experiments.failure import _earlier, _mainly, _shallower
+
+    a = {"damage_onset_strain": 0.01, "mean_depth_of_first_tenth": 20e-6}
+    b = {"damage_onset_strain": 0.05, "mean_depth_of_first_tenth": 150e-6}
+    tie = {"damage_onset_strain": 0.011, "mean_depth_of_first_tenth": 20e-6}
+    none = {"damage_onset_strain": float("nan"), "mean_depth_of_first_tenth": float("nan")}
+    assert _earlier(a, b) and not _earlier(b, a)
+    assert not _earlier(a, tie)  # within a record spacing: a tie
+    assert _earlier(a, none) and not _earlier(none, a)  # damage against none at all
+    assert _shallower(a, b) and not _shallower(b, a) and not _shallower(none, a)
+    assert _mainly(0.8, {"wall_share_near_junction": 0.35})
+    assert not _mainly(0.4, {"wall_share_near_junction": 0.1})  # not most of them
+    assert not _mainly(0.6, {"wall_share_near_junction": 0.7})  # no more than by chance
+
+
+def test_peeling_counts_breaks_next_to_a_broken_lamella_bond():
+    from turgor.output.failure import peeling_share
+
+    model, _ = build_tissue(load_scenario("tissue-inflate", [*SMALL, "tissue.jitter=0"]))
+    t = model.topology
+    first = 0
+    a = t.lamella_a[first]
+    nxt = t.particle_lamella[t.ring_next[a]]  # the bond beside it along the face
+    assert nxt >= 0
+    far = next(
+        lb
+        for lb in range(model.n_lamella)
+        if lb not in (first, nxt)
+        and {t.particle_cell[t.lamella_a[lb]], t.particle_cell[t.lamella_b[lb]]}
+        == {t.particle_cell[a], t.particle_cell[t.lamella_b[first]]}
+        and abs(int(t.lamella_a[lb]) - int(a)) > 3
+    )
+    brk = lambda lb: (0.0, 0.0, "lamella", int(lb), 0.0, 0.0)  # noqa: E731
+    assert peeling_share(model, [brk(first), brk(nxt)]) == 1.0
+    assert peeling_share(model, [brk(first), brk(far)]) == 0.0
+    assert np.isnan(peeling_share(model, [brk(first)]))

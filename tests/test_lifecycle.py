@@ -128,12 +128,15 @@ TISSUE = [
 ]
 
 
-def test_a_tissue_impact_killed_half_way_resumes_to_the_same_outputs(tmp_path):
-    """The tissue's state (lamella bonds, plates, neighbour list) survives kill -9 too:
-    every CSV, per-cell series included, is byte for byte the uninterrupted run's."""
+@pytest.mark.parametrize("scenario", ["tissue-impact", "tissue-impact-rupture"])
+def test_a_tissue_impact_killed_half_way_resumes_to_the_same_outputs(tmp_path, scenario):
+    """The tissue's state (lamella bonds, plates, neighbour list; with rupture, the broken
+    bonds, the open cells and the turgid reference) survives kill -9 too: every CSV,
+    per-cell series, break log and damage tables included, is byte for byte the
+    uninterrupted run's."""
     turgid = tmp_path / "inflated"
     run_scenario(load_scenario("tissue-inflate", TISSUE), turgid, progress=False)
-    args = ["tissue-impact", "--turgid", str(turgid / "turgid_state.npz"), *_sets(TISSUE)]
+    args = [scenario, "--turgid", str(turgid / "turgid_state.npz"), *_sets(TISSUE)]
     straight = tmp_path / "straight"
     assert main(["run", *args, "--out", str(straight)]) == 0
     half = _rows(straight / "timeseries.csv") // 2
@@ -156,6 +159,8 @@ def test_a_tissue_impact_killed_half_way_resumes_to_the_same_outputs(tmp_path):
     assert res.returncode == 0, res.stderr
     assert json.loads((out / "summary.json").read_text())["resumed_from_step"] > 0
     assert (out / "cells_timeseries.csv").exists()
+    if scenario.endswith("rupture"):
+        assert _rows(straight / "breaks.csv") > 0 and (out / "damage_cells.csv").exists()
     _same_outputs(straight, out)  # every CSV, cells_timeseries.csv among them
 
 

@@ -346,14 +346,218 @@ def tissue(out: Path) -> tuple[str, dict]:
     return md, {"inflation": infl, "fig6": f6, "rate_check": rc, "fig5b": f5}
 
 
+def _strain(x) -> str:
+    return "none" if x is None or x != x else f"{x * 100:.2f} %"
+
+
+def _damage_row(label: str, r: dict, n_cells: int = 60) -> list[str]:
+    sig = r.get("nrc_sigmoid") or {}
+    e50 = sig.get("e50")
+    sig_txt = "yes" if sig.get("sigmoid") else "no"
+    if e50 is not None and e50 == e50:
+        sig_txt += f" (e50 {e50 * 100:.1f} %)"
+    depth = r.get("mean_depth_of_first_tenth")
+    return [
+        label,
+        _strain(r["damage_onset_strain"]),
+        _strain(r["strain_at_nrc_10"]),
+        _strain(r["strain_at_nrc_50"]),
+        f"{r['ruptured_cells']} of {n_cells}",
+        _um(depth),
+        _share(r.get("first_wall_breaks_at_top_plate")),
+        _vs(r.get("first_breaks_at_junction"), r.get("wall_share_near_junction")),
+        sig_txt,
+        str(r.get("leaked_fluid_particles")),
+    ]
+
+
+def _um(x) -> str:
+    return "" if x is None or x != x else f"{x * 1e6:.0f} um"
+
+
+def _share(x) -> str:
+    return "" if x is None or x != x else f"{x * 100:.0f} %"
+
+
+def _vs(share, base) -> str:
+    """A share with the share expected by chance in brackets."""
+    return f"{_share(share)} ({_share(base)})"
+
+
+def _yes(v) -> str:
+    if isinstance(v, list):
+        return ", ".join(_yes(x) for x in v)
+    return "yes" if v else "**no**"
+
+
+def failure(out: Path) -> tuple[str, dict]:
+    """Wall rupture and lamella debonding under impact (Fig 9, 10, 12), the quasi-static
+    onset, the critical-stretch sensitivity and the runs that separate the causes of the
+    early rupture, from the same inflated tissues as the tissue section. Hours on 2
+    cores; every run resumes."""
+    from ..config import load_scenario
+    from ..run import run_scenario
+    from . import failure as fx
+    from . import tissue as tx
+
+    turgid = []
+    for st in tx.STRUCTURES:
+        folder = out / f"inflate-{st}"
+        sc = load_scenario("tissue-inflate", [f"tissue.structure={st}"])
+        run_scenario(sc, folder, progress=False, resume=True)
+        turgid.append(folder / "turgid_state.npz")
+    f9 = fx.fig9(out / "fig9", turgid)
+    f10 = fx.fig10(out / "fig10", turgid)
+    f12 = fx.fig12(out / "fig12", turgid)
+    sens = fx.rupture_sensitivity(out / "sensitivity", turgid)
+    causes = fx.rupture_causes(out / "causes")
+    head = [
+        "wall rupture, lambda_c 1.05",
+        "onset",
+        "NRC 10 % at",
+        "NRC 50 % at",
+        "NRC at 25 %",
+        "depth of the first tenth",
+        "first breaks at the top plate",
+        "first breaks at a junction (wall near one)",
+        "NRC a sigmoid",
+        "leaked",
+    ]
+    d, sp = f9["dense"], f10["sparse"]
+    rows = [
+        _damage_row("dense, 5 m/s, 1 mu0", d["1mu0"]),
+        _damage_row("dense, 5 m/s, 100 mu0", d["100mu0"]),
+        _damage_row("dense, quasi-static (1 m/s)", d["quasi-static"]),
+        _damage_row("sparse, 5 m/s, 1 mu0", sp["1mu0"]),
+        _damage_row("sparse, 5 m/s, 100 mu0", sp["100mu0"]),
+        _damage_row("sparse, 5 m/s, 1000 mu0", sp["1000mu0"]),
+        _damage_row("sparse, quasi-static (1 m/s)", sp["quasi-static"]),
+        _damage_row("dense, 5 m/s, 1 mu0, lambda_c 1.1", sens["dense_1mu0"]["lambda_1.1"]),
+    ]
+    t_rupture = _table(head, rows)
+    lam = f12["dense"]
+    t_debond = _table(
+        [
+            "lamella debonding, F_c 0.1 mN",
+            "onset",
+            "NFB 10 % at",
+            "NFB at 25 %",
+            "depth of the first tenth",
+            "first breaks at a junction (wall near one)",
+            "breaks next to a broken bond (peeling)",
+            "ruptured cells",
+            "leaked",
+        ],
+        [
+            [
+                f"dense, 5 m/s, {k}",
+                _strain(r["damage_onset_strain"]),
+                _strain(r["strain_at_nfb_10"]),
+                _share(r["failed_bond_fraction"]),
+                _um(r["mean_depth_of_first_tenth"]),
+                _vs(r["first_breaks_at_junction"], r["wall_share_near_junction"]),
+                _share(r["lamella_breaks_peeling"]),
+                str(r["ruptured_cells"]),
+                str(r["leaked_fluid_particles"]),
+            ]
+            for k, r in (("1 mu0", lam["1mu0"]), ("100 mu0", lam["100mu0"]))
+        ],
+    )
+    t_causes = _table(
+        [
+            "3 x 4 dense cells, rupture",
+            "onset",
+            "NRC 10 % at",
+            "NRC 50 % at",
+            "NRC at 25 %",
+            "first breaks at the top plate",
+        ],
+        [
+            [
+                k,
+                _strain(r["damage_onset_strain"]),
+                _strain(r["strain_at_nrc_10"]),
+                _strain(r["strain_at_nrc_50"]),
+                f"{r['ruptured_cells']} of 12",
+                _share(r.get("first_wall_breaks_at_top_plate")),
+            ]
+            for k, r in causes["variants"].items()
+        ],
+    )
+    c9, c10, c12, cs = f9["claims"], f10["claims"], f12["claims"], sens["claims"]
+    t_claims = _table(
+        ["the paper's claim", "dense (1, 100 mu0)", "sparse (1, 100, 1000 mu0)"],
+        [
+            [
+                "NRC grows like a sigmoid",
+                _yes(c9["nrc_grows_like_a_sigmoid"]),
+                _yes(c10["nrc_grows_like_a_sigmoid"]),
+            ],
+            [
+                "impact damage starts at a lower strain than quasi-static",
+                _yes(c9["impact_damage_starts_before_quasistatic"]),
+                _yes(c10["impact_damage_starts_before_quasistatic"]),
+            ],
+            [
+                "damage starts earlier in dense than in sparse tissue (mu0)",
+                _yes(c10["impact_damage_earlier_in_dense"]),
+                "",
+            ],
+            [
+                "low viscosity: damage earlier",
+                _yes(c9["low_viscosity_earlier"]),
+                _yes(c10["low_viscosity_earlier"]),
+            ],
+            [
+                "low viscosity: damage nearer the plate (high: deeper)",
+                _yes(c9["low_viscosity_nearer_the_plate"]),
+                _yes(c10["low_viscosity_nearer_the_plate"]),
+            ],
+            [
+                "fewer than half the cells survive at 25 %",
+                _yes(c9["fewer_than_half_survive_at_25pct"]),
+                _yes(c10["fewer_than_half_survive_at_25pct"]),
+            ],
+            [
+                "first breaks mainly at three-cell junctions",
+                _yes(c9["first_breaks_mainly_at_junctions"]),
+                _yes(c10["first_breaks_mainly_at_junctions"]),
+            ],
+            [
+                "debonding starts at three-cell junctions (mu0)",
+                _yes(c12["debonding_starts_at_junctions"]),
+                "",
+            ],
+            [
+                "debonding peels along the shared lamella (mu0)",
+                _yes(c12["debonding_peels_along_the_lamella"]),
+                "",
+            ],
+            [
+                "debonding: low viscosity earlier, nearer the plate",
+                _yes([c12["low_viscosity_earlier"], c12["low_viscosity_nearer_the_plate"]]),
+                "",
+            ],
+            [
+                "lambda_c 1.1: later damage, still a sigmoid (mu0)",
+                _yes([cs["higher_lambda_later_damage"], cs["higher_lambda_nrc_still_a_sigmoid"]]),
+                "",
+            ],
+        ],
+    )
+    md = "\n\n".join([t_rupture, t_debond, t_causes, t_claims])
+    return md, {"fig9": f9, "fig10": f10, "fig12": f12, "sensitivity": sens, "causes": causes}
+
+
 SECTIONS: dict[str, Section] = {
     "inflation": inflation,
     "single-cell-figures": single_cell_figures,
     "rate-check": rate_check,
     "cavity": cavity,
     "tissue": tissue,
+    "failure": failure,
 }
-LONG = {"tissue"}  # hours on 2 cores: run only when named (--only tissue)
+LONG = {"tissue", "failure"}  # hours on 2 cores: run only when named (--only tissue)
 
 
 def replace_blocks(text: str, tables: dict[str, str]) -> str:

@@ -91,8 +91,8 @@ class DamageReport(Writer):
         self.drawn: list[str] = []
 
     def begin_stage(self, stage, eng):
-        if not isinstance(stage, Press):
-            return
+        if not isinstance(stage, Press) or self.layout is not None:
+            return  # a resumed press keeps the layout taken when it began
         m, pos = eng.model, eng.state.pos
         cen = damage.cell_centroids(m, pos)
         size = damage.mean_cell_size(m, pos)
