@@ -15,6 +15,17 @@ import pytest  # noqa: E402
 
 from turgor.config import scenario_from_dict  # noqa: E402
 
+# 2 x 2 small cells (700 particles), briefly inflated: a tissue impact in seconds
+TINY_TISSUE = [
+    "tissue.rows=2",
+    "tissue.columns=2",
+    "cell.size=50e-6",
+    "cell.wall_particles=50",
+    "cell.fluid_particles=125",
+    "inflation.max_time=8e-6",
+    "output.movie=false",
+]
+
 
 @pytest.fixture
 def scenario():

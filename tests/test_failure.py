@@ -7,23 +7,13 @@ import json
 
 import numpy as np
 import pytest
+from conftest import TINY_TISSUE as SMALL
 
 from turgor import damage
 from turgor.config import load_scenario
 from turgor.physics.failure import lamella_debonds, open_cell_pressure, wall_bond_ruptures
 from turgor.run import run_scenario
 from turgor.tissue import build_tissue
-
-# 2 x 2 small cells (700 particles), briefly inflated: a tissue impact in seconds
-SMALL = [
-    "tissue.rows=2",
-    "tissue.columns=2",
-    "cell.size=50e-6",
-    "cell.wall_particles=50",
-    "cell.fluid_particles=125",
-    "inflation.max_time=8e-6",
-    "output.movie=false",
-]
 
 
 def test_wall_rupture_law_is_stretch_over_turgid_length_past_lambda_c():

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import TINY_TISSUE
 
 from turgor.cli import main
 from turgor.config import load_scenario
@@ -114,18 +115,7 @@ def test_resume_after_kill_9_at_a_random_step_gives_the_same_outputs(tmp_path, s
     assert not (out / "checkpoint.npz").exists()
 
 
-# 2 x 2 small cells (700 particles), briefly inflated: a tissue impact that runs in seconds
-TISSUE = [
-    "tissue.rows=2",
-    "tissue.columns=2",
-    "cell.size=50e-6",
-    "cell.wall_particles=50",
-    "cell.fluid_particles=125",
-    "inflation.max_time=8e-6",
-    "output.movie=false",
-    "output.checkpoint_interval=0",
-    "output.cells_every=1",
-]
+TISSUE = [*TINY_TISSUE, "output.checkpoint_interval=0", "output.cells_every=1"]
 
 
 @pytest.mark.parametrize("scenario", ["tissue-impact", "tissue-impact-rupture"])

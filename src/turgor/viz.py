@@ -40,6 +40,26 @@ def plot_inflation(records: list[dict], target: float, path: Path):
     plt.close(fig)
 
 
+def _map_axes(pos: np.ndarray):
+    """A figure sized to the particles' extent (m), for a map drawn in um."""
+    span = np.ptp(pos, axis=0)
+    aspect = float(span[1] / span[0]) if span[0] > 0 else 1.0
+    size = (5.5, 5.2) if 0.7 < aspect < 1.4 else (8.0, max(3.0, 6.2 * aspect + 1.2))
+    return plt.subplots(figsize=size, dpi=150)
+
+
+def _finish_map(fig, ax, path: Path, title: str) -> None:
+    """Equal axes in um, the title above on the left; saved and closed."""
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (um)")
+    ax.set_ylabel("y (um)")
+    if title:
+        ax.set_title(title, fontsize=8, loc="left")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
 def plot_snapshot(
     model: Model,
     state: State,
@@ -55,10 +75,7 @@ def plot_snapshot(
     t = model.topology
     fluid = t.particle_kind == FLUID
     um = 1e6
-    span = np.ptp(state.pos, axis=0)
-    aspect = float(span[1] / span[0]) if span[0] > 0 else 1.0
-    size = (5.5, 5.2) if 0.7 < aspect < 1.4 else (8.0, max(3.0, 6.2 * aspect + 1.2))
-    fig, ax = plt.subplots(figsize=size, dpi=150)
+    fig, ax = _map_axes(state.pos)
     lo, hi = np.percentile(pressure[fluid] / 1e3, [2, 98])
     sc = ax.scatter(
         state.pos[fluid, 0] * um,
@@ -100,14 +117,7 @@ def plot_snapshot(
         )
         ax.quiverkey(q, 0.8, 1.02, ref, f"{ref:.2g} m/s", labelpos="E", fontproperties={"size": 8})
     fig.colorbar(sc, ax=ax, label="fluid pressure (kPa, 2-98 % range)")
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (um)")
-    ax.set_ylabel("y (um)")
-    if title:
-        ax.set_title(title, fontsize=8, loc="left")
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
+    _finish_map(fig, ax, path, title)
 
 
 def plot_damage_map(
@@ -130,9 +140,7 @@ def plot_damage_map(
     pos = state.pos * um
     ruptured = state.ruptured_cells()
     fluid = t.particle_kind == FLUID
-    span = np.ptp(pos, axis=0)
-    aspect = float(span[1] / span[0]) if span[0] > 0 else 1.0
-    fig, ax = plt.subplots(figsize=(8.0, max(3.0, 6.2 * aspect + 1.2)), dpi=150)
+    fig, ax = _map_axes(state.pos)
     for c, poly in enumerate(ring_polygons(model, pos)):
         if ruptured[c]:
             ax.add_patch(Polygon(poly, closed=True, color="crimson", alpha=0.18, lw=0))
@@ -167,15 +175,8 @@ def plot_damage_map(
     ax.text(0.0, -0.12, label, transform=ax.transAxes, fontsize=8)
     if broken.any() or (model.n_lamella and (~state.lamella_alive).any()):
         ax.legend(fontsize=7, loc="upper right")
-    ax.set_aspect("equal")
     ax.autoscale_view()
-    ax.set_xlabel("x (um)")
-    ax.set_ylabel("y (um)")
-    if title:
-        ax.set_title(title, fontsize=8, loc="left")
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
+    _finish_map(fig, ax, path, title)
 
 
 def plot_failure_set(
