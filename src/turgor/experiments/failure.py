@@ -204,6 +204,7 @@ CAUSES: dict[str, tuple[str, tuple[str, ...]]] = {
     "quasi-static 1 m/s": ("compress", ()),
     "quasi-static 0.25 m/s": ("compress", ("plates.speed=0.25", "plates.ramp_strain=0.01")),
     "impact, uni-phasic wall (B = 0)": ("impact", ("wall.B=0",)),
+    "impact, turgor 100 kPa": ("impact", ("inflation.turgor=100e3",)),
     "impact, 200 wall particles": ("impact", ("cell.wall_particles=200",)),
     "impact, plate 10x softer": ("impact", ("plates.stiffness=500",)),
 }
