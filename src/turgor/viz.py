@@ -238,13 +238,19 @@ def plot_histogram(values: np.ndarray, path: Path, xlabel: str, title: str = "",
 
 
 def plot_curves(
-    curves: dict[str, tuple[np.ndarray, np.ndarray]], path: Path, ylabel: str, title: str = ""
+    curves: dict[str, tuple[np.ndarray, np.ndarray]],
+    path: Path,
+    ylabel: str,
+    title: str = "",
+    xlabel: str = "strain (%)",
+    xscale: float = 100.0,
 ) -> None:
-    """One line per labelled curve of (strain, value): strain in %, value as given."""
+    """One line per labelled curve of (x, value): x times ``xscale`` (strain in % by
+    default), value as given."""
     fig, ax = plt.subplots(figsize=(5.5, 4), dpi=150)
     for label, (strain, value) in curves.items():
-        ax.plot(np.asarray(strain) * 100, np.asarray(value), label=label)
-    ax.set_xlabel("strain (%)")
+        ax.plot(np.asarray(strain) * xscale, np.asarray(value), label=label)
+    ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.legend(fontsize=8)
     if title:

@@ -227,3 +227,75 @@ def rupture_causes(out: Path, turgid: Sequence[Path] = (), sets: Sequence[str] =
     results = {"variants": rows}
     write_json(out / "results.json", results)
     return results
+
+
+def rupture_chain(
+    out: Path, turgid: Sequence[Path] = (), sets: Sequence[str] = (), duration: float = 40e-6
+) -> dict:
+    """No load at all: in the turgid dense tissue one wall bond of a central cell is cut
+    (wall rupture on, lambda_c 1.05) and the tissue is left alone for ``duration`` s.
+    If its neighbours rupture too, rupture spreads by itself: an opened cell no longer
+    pushes back on its neighbours' shared walls, which then bulge into it past
+    lambda_c. NRC against time, the cells in the order they broke, the damage map."""
+    from ..config import Scenario
+    from ..run import build
+    from ..turgid import load_turgid
+    from ..viz import plot_curves, plot_damage_map
+    from .tissue import matching_turgid
+
+    sc: Scenario = tissue_scenario("impact", [*sets, *RUPTURE])
+    path = matching_turgid(turgid, sc)
+    if path is None:
+        raise RuntimeError("rupture-chain needs the turgid dense tissue: give it with --turgid")
+    out.mkdir(parents=True, exist_ok=True)
+    eng = build(sc)
+    load_turgid(path, sc, eng)
+    eng.model = eng.model.with_params(rupture=True, critical_stretch=sc.failure.critical_stretch)
+    eng.set_failure_reference()
+    m, st = eng.model, eng.state
+    t = m.topology
+    from .. import damage
+
+    cen = damage.cell_centroids(m, st.pos)
+    first = int(np.argmin(np.linalg.norm(cen - cen.mean(axis=0), axis=1)))
+    bond = int(np.flatnonzero(t.bond_cell == first)[0])
+    st.bond_alive[bond] = False
+    st.cell_open_depth[first] = eng.work.cell_depth[first]
+    eng.refresh()
+    steps = max(1, round(0.5e-6 / eng.dt))
+    times, nrc, order = [0.0], [1], [first]
+    while times[-1] < duration:
+        eng.run(steps)
+        now = np.flatnonzero(st.ruptured_cells())
+        order += [int(c) for c in now if c not in order]
+        times.append(times[-1] + steps * eng.dt)
+        nrc.append(len(now))
+    neighbours = _neighbours(m, first)
+    plot_curves(
+        {"ruptured cells": (np.array(times), np.array(nrc))},
+        out / "rupture_chain_nrc.png",
+        "ruptured cells (NRC)",
+        title="one cell opened in the turgid dense tissue, no load",
+        xlabel="time (us)",
+        xscale=1e6,
+    )
+    plot_damage_map(m, st, out / "rupture_chain_end.png", title=f"{duration * 1e6:.0f} us later")
+    results = {
+        "opened_cell": first,
+        "its_neighbours": sorted(neighbours),
+        "neighbours_ruptured": int(sum(st.ruptured_cells()[list(neighbours)])),
+        "ruptured_cells_at_end": int(nrc[-1]),
+        "time_us": [x * 1e6 for x in times],
+        "ruptured_cells": nrc,
+        "order": order,
+        "rupture_spreads_without_load": bool(nrc[-1] > 1),
+    }
+    write_json(out / "results.json", results)
+    return results
+
+
+def _neighbours(model, cell: int) -> set[int]:
+    """The cells that share a lamella bond with ``cell``."""
+    t = model.topology
+    ca, cb = t.particle_cell[t.lamella_a], t.particle_cell[t.lamella_b]
+    return {int(x) for x in np.concatenate([cb[ca == cell], ca[cb == cell]])}

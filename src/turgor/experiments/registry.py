@@ -20,6 +20,7 @@ FIGURES: dict[str, tuple[Callable[[Path], dict], str]] = {
     "fig12": (failure.fig12, "dense tissue hit at 5 m/s with lamella debonding, mu0, 100 mu0"),
     "rupture-sensitivity": (failure.rupture_sensitivity, "dense impact, lambda_c 1.05 vs 1.1"),
     "rupture-causes": (failure.rupture_causes, "3 x 4 cells: impact, slow press, wall, plate"),
+    "rupture-chain": (failure.rupture_chain, "one cell opened in the turgid tissue, no load"),
 }
 TISSUE_FIGURES = {
     "fig5b",
@@ -30,4 +31,5 @@ TISSUE_FIGURES = {
     "fig12",
     "rupture-sensitivity",
     "rupture-causes",
+    "rupture-chain",
 }  # these accept --turgid files
