@@ -211,12 +211,18 @@ CAUSES: dict[str, tuple[str, tuple[str, ...]]] = {
 SMALL_TISSUE = ("tissue.rows=3", "tissue.columns=4")
 
 
+def _folder_name(label: str) -> str:
+    """``impact, plate 10x softer`` -> ``impact_plate_10x_softer``; ``1 m/s`` -> ``1_ms``."""
+    kept = "".join(ch for ch in label if ch.isalnum() or ch in " .-")
+    return "_".join(kept.split())
+
+
 def rupture_causes(out: Path, turgid: Sequence[Path] = (), sets: Sequence[str] = ()) -> dict:
     """The onset and growth of wall rupture in a 3 x 4 dense tissue under each variant of
     :data:`CAUSES` (the uni-phasic and the finer wall inflate tissues of their own)."""
     rows, curves = {}, {}
     for label, (protocol, extra) in CAUSES.items():
-        folder = out / label.replace(" ", "_").replace(",", "").replace("(", "").replace(")", "")
+        folder = out / _folder_name(label)
         sc = tissue_scenario(protocol, [*SMALL_TISSUE, *sets, *RUPTURE, *extra])
         s = run_one(sc, folder, turgid)
         curves[label] = read_curve(folder)
