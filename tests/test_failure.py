@@ -258,3 +258,17 @@ def test_peeling_counts_breaks_next_to_a_broken_lamella_bond():
     assert peeling_share(model, [brk(first), brk(nxt)]) == 1.0
     assert peeling_share(model, [brk(first), brk(far)]) == 0.0
     assert np.isnan(peeling_share(model, [brk(first)]))
+
+
+def test_movie_frames_leave_broken_wall_bonds_out():
+    from turgor.viz import MovieRenderer
+
+    model, state = build_tissue(load_scenario("tissue-inflate", SMALL))
+    t = model.topology
+    r = MovieRenderer(t.particle_kind == 0, t.bond_a, t.bond_b, 3e5, state.pos)
+    alive = np.ones(model.n_bonds, dtype=bool)
+    alive[:7] = False
+    r.add(state.pos, np.zeros(len(state.pos)), "x", np.full(2, np.nan), alive)
+    assert len(r.walls.get_segments()) == model.n_bonds - 7
+    r.add(state.pos, np.zeros(len(state.pos)), "x", np.full(2, np.nan))
+    assert len(r.walls.get_segments()) == model.n_bonds

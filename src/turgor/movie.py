@@ -83,8 +83,16 @@ class BackgroundMovie:
         )
         self._proc.start()
 
-    def add(self, pos: np.ndarray, pressure: np.ndarray, caption: str, plates: np.ndarray) -> None:
-        self._frames.put(("frame", (pos, pressure, caption, plates)))
+    def add(
+        self,
+        pos: np.ndarray,
+        pressure: np.ndarray,
+        caption: str,
+        plates: np.ndarray,
+        alive: np.ndarray | None = None,
+    ) -> None:
+        """Queue one frame; ``alive`` (bool per wall bond) leaves broken bonds undrawn."""
+        self._frames.put(("frame", (pos, pressure, caption, plates, alive)))
 
     def save(self, path: Path, timeout: float = 600.0) -> int:
         self._frames.put(("save", str(path)))

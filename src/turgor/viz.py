@@ -314,14 +314,18 @@ class MovieRenderer:
         self.background = self.fig.canvas.copy_from_bbox(self.fig.bbox)
         self.images: list = []
 
-    def add(self, pos, pressure, caption: str, plates) -> None:
+    def add(self, pos, pressure, caption: str, plates, alive=None) -> None:
+        """One frame; ``alive`` (bool per wall bond) leaves the broken bonds out."""
         from PIL import Image
 
         um = 1e6
         p = np.asarray(pos, dtype=float) * um
         self.scatter.set_offsets(p[self.fluid])
         self.scatter.set_array(np.asarray(pressure)[self.fluid] / 1e3)
-        self.walls.set_segments(np.stack([p[self.bond_a], p[self.bond_b]], axis=1))
+        a, b = self.bond_a, self.bond_b
+        if alive is not None:
+            a, b = a[np.asarray(alive, dtype=bool)], b[np.asarray(alive, dtype=bool)]
+        self.walls.set_segments(np.stack([p[a], p[b]], axis=1))
         for line, y in zip(self.plates, plates, strict=True):
             line.set_visible(bool(np.isfinite(y)))
             if np.isfinite(y):

@@ -330,7 +330,7 @@ class MovieWriter(Writer):
         from ..engine.threads import cores
 
         self.movie = BackgroundMovie(eng.model, turgor, defer=eng.threads >= cores())
-        self.frames: list[tuple[np.ndarray, np.ndarray, str, np.ndarray]] = []
+        self.frames: list[tuple] = []  # (pos, pressure, caption, plates, intact bonds)
 
     def record(self, stage, rec, eng):
         if not self.trigger(rec):
@@ -343,6 +343,7 @@ class MovieWriter(Writer):
             eng.work.press.astype(np.float32),
             caption,
             eng.state.plate_y.copy() if eng.model.params.plates else np.full(2, np.nan),
+            eng.state.bond_alive.copy(),
         )
         self.frames.append(frame)
         self.movie.add(*frame)
@@ -366,6 +367,7 @@ class MovieWriter(Writer):
             "pressure": np.stack([f[1] for f in self.frames]),
             "captions": [f[2] for f in self.frames],
             "plates": np.stack([f[3] for f in self.frames]),
+            "alive": np.stack([f[4] for f in self.frames]),
             "trigger": self.trigger.state_dict(),
         }
 
@@ -373,6 +375,6 @@ class MovieWriter(Writer):
         self.trigger.load_state_dict(d["trigger"])
         self.frames = []
         for k in range(int(d["n"])):
-            frame = (d["pos"][k], d["pressure"][k], d["captions"][k], d["plates"][k])
+            frame = (d["pos"][k], d["pressure"][k], d["captions"][k], d["plates"][k], d["alive"][k])
             self.frames.append(frame)
             self.movie.add(*frame)
