@@ -87,11 +87,12 @@ def plot_snapshot(
         vmax=hi,
         linewidths=0,
     )
-    for poly in ring_polygons(model, state.pos):
-        closed = np.vstack([poly, poly[:1]]) * um
-        ax.plot(closed[:, 0], closed[:, 1], "-", color="forestgreen", lw=0.8)
+    from matplotlib.collections import LineCollection
+
+    alive = state.bond_alive  # walls as their intact bonds: a ruptured wall shows its gap
+    walls = np.stack([state.pos[t.bond_a[alive]], state.pos[t.bond_b[alive]]], axis=1) * um
+    ax.add_collection(LineCollection(walls, colors="forestgreen", linewidths=0.8))
     if model.n_lamella:
-        from matplotlib.collections import LineCollection
 
         alive = state.lamella_alive
         a, b = t.lamella_a[alive], t.lamella_b[alive]
