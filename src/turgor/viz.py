@@ -93,7 +93,6 @@ def plot_snapshot(
     walls = np.stack([state.pos[t.bond_a[alive]], state.pos[t.bond_b[alive]]], axis=1) * um
     ax.add_collection(LineCollection(walls, colors="forestgreen", linewidths=0.8))
     if model.n_lamella:
-
         alive = state.lamella_alive
         a, b = t.lamella_a[alive], t.lamella_b[alive]
         segs = np.stack([state.pos[a], state.pos[b]], axis=1) * um

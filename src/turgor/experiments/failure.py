@@ -205,7 +205,18 @@ CAUSES: dict[str, tuple[str, tuple[str, ...]]] = {
     "quasi-static 0.25 m/s": ("compress", ("plates.speed=0.25", "plates.ramp_strain=0.01")),
     "impact, uni-phasic wall (B = 0)": ("impact", ("wall.B=0",)),
     "impact, turgor 100 kPa": ("impact", ("inflation.turgor=100e3",)),
-    "impact, 200 wall particles": ("impact", ("cell.wall_particles=200",)),
+    # twice the wall particles, with the same-cell wall repulsion scaled to their spacing
+    # (r0 1.75 um, 4 f0 / r0^2 kept at 1e4 N/m): at r0 3.5 um the two ends of a broken
+    # bond (2.1 um apart) would throw each other off at once
+    "impact, 200 wall particles": (
+        "impact",
+        (
+            "cell.wall_particles=200",
+            "contact.r0_wall_wall=1.75e-6",
+            "contact.f0_wall_wall=7.66e-9",
+            "engine.dt_safety=0.8",
+        ),
+    ),
     "impact, plate 10x softer": ("impact", ("plates.stiffness=500",)),
 }
 SMALL_TISSUE = ("tissue.rows=3", "tissue.columns=4")
