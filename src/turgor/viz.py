@@ -126,12 +126,11 @@ def plot_damage_map(
     path: Path,
     title: str = "",
     plate_y: tuple[float, float] | None = None,
-    junctions: np.ndarray | None = None,
 ):
     """The tissue with its damage (Fig 8, 11, 13): intact wall bonds in green, ruptured
     cells shaded red with their fluid in red, intact cells' fluid in light blue, broken
     wall bonds as black crosses, intact lamella bonds orange and broken ones as magenta
-    dots, three-cell junctions as small grey circles, the plates as grey bars; um."""
+    dots, the plates as grey bars; um."""
     from matplotlib.collections import LineCollection
     from matplotlib.patches import Polygon
 
@@ -161,10 +160,6 @@ def plot_damage_map(
         if (~la).any():
             mid = 0.5 * (pos[t.lamella_a[~la]] + pos[t.lamella_b[~la]])
             ax.scatter(*mid.T, s=6, color="magenta", linewidths=0, label="broken lamella bond")
-    if junctions is not None and len(junctions):
-        ax.scatter(
-            *(np.asarray(junctions) * um).T, s=10, facecolors="none", edgecolors="0.5", lw=0.5
-        )
     if plate_y is not None:
         for y in plate_y:
             ax.axhline(y * um, color="0.4", lw=2.5)

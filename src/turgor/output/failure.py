@@ -106,6 +106,9 @@ class DamageReport(Writer):
             "plate_bottom": float(eng.state.plate_y[0]),
             "junctions": junctions,
             "bond_share_at_junction": float(np.mean(near <= damage.JUNCTION_RADIUS * size)),
+            # where each bond was in the turgid tissue, where the junctions were found
+            "wall_bond_at": damage.bond_midpoints(m, pos),
+            "lamella_bond_at": 0.5 * (pos[m.topology.lamella_a] + pos[m.topology.lamella_b]),
         }
 
     def record(self, stage, rec, eng):
@@ -126,7 +129,6 @@ class DamageReport(Writer):
             self.folder / f"damage_{which}.png",
             title=f"{self.title}: {which}, strain {rec['strain'] * 100:.1f} %",
             plate_y=tuple(eng.state.plate_y),
-            junctions=self.layout["junctions"],
         )
         self.drawn.append(which)
 
@@ -147,7 +149,7 @@ class DamageReport(Writer):
         radius = damage.JUNCTION_RADIUS * lay["size"]
         first: dict[int, tuple] = {}
         breaks = stage.breaks
-        for time, e, kind, bond, x, y in breaks:
+        for time, e, kind, bond, _x, _y in breaks:
             cells = (
                 [int(t.bond_cell[bond])]
                 if kind == "wall"
@@ -156,8 +158,11 @@ class DamageReport(Writer):
                     int(t.particle_cell[t.lamella_b[bond]]),
                 ]
             )
+            # the junction distance is taken in the turgid tissue, where the junctions
+            # were found: the broken bond's turgid midpoint (the tissue has moved since)
+            x0, y0 = lay["wall_bond_at" if kind == "wall" else "lamella_bond_at"][bond]
             for c in cells:
-                first.setdefault(c, (time, e, kind, x, y))
+                first.setdefault(c, (time, e, kind, x0, y0))
         ruptured = eng.state.ruptured_cells()
         broken_wall = np.bincount(t.bond_cell[~eng.state.bond_alive], minlength=n)
         rows = []
