@@ -260,6 +260,10 @@ def rupture_chain(
     from ..viz import plot_curves, plot_damage_map
     from .tissue import matching_turgid
 
+    if (out / "results.json").exists():  # a finished set is read back, as the others
+        import json
+
+        return json.loads((out / "results.json").read_text())
     sc: Scenario = tissue_scenario("impact", [*sets, *RUPTURE])
     path = matching_turgid(turgid, sc)
     if path is None:

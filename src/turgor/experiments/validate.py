@@ -411,6 +411,7 @@ def failure(out: Path) -> tuple[str, dict]:
     f12 = fx.fig12(out / "fig12", turgid)
     sens = fx.rupture_sensitivity(out / "sensitivity", turgid)
     causes = fx.rupture_causes(out / "causes")
+    chain = fx.rupture_chain(out / "chain", turgid)
     head = [
         "wall rupture, lambda_c 1.05",
         "onset",
@@ -484,6 +485,12 @@ def failure(out: Path) -> tuple[str, dict]:
             for k, r in causes["variants"].items()
         ],
     )
+    t = dict(zip(chain["time_us"], chain["ruptured_cells"], strict=True))
+    at = [(us, n) for us, n in t.items() if any(abs(us - x) < 0.26 for x in (1, 2, 4, 10, 40))]
+    t_chain = _table(
+        ["one cell opened at rest (no load), dense tissue", *[f"{us:.0f} us" for us, _ in at]],
+        [["ruptured cells (of 60)", *[str(n) for _, n in at]]],
+    )
     c9, c10, c12, cs = f9["claims"], f10["claims"], f12["claims"], sens["claims"]
     t_claims = _table(
         ["the paper's claim", "dense (1, 100 mu0)", "sparse (1, 100, 1000 mu0)"],
@@ -545,8 +552,9 @@ def failure(out: Path) -> tuple[str, dict]:
             ],
         ],
     )
-    md = "\n\n".join([t_rupture, t_debond, t_causes, t_claims])
-    return md, {"fig9": f9, "fig10": f10, "fig12": f12, "sensitivity": sens, "causes": causes}
+    md = "\n\n".join([t_rupture, t_debond, t_causes, t_chain, t_claims])
+    results = {"fig9": f9, "fig10": f10, "fig12": f12, "sensitivity": sens, "causes": causes}
+    return md, {**results, "chain": chain}
 
 
 SECTIONS: dict[str, Section] = {
