@@ -232,6 +232,7 @@ def test_failure_claims_read_the_measures():
     assert not _earlier(a, tie)  # within a record spacing: a tie
     assert _earlier(a, none) and not _earlier(none, a)  # damage against none at all
     assert _shallower(a, b) and not _shallower(b, a) and not _shallower(none, a)
+    assert not _shallower(a, {"mean_depth_of_first_tenth": 24e-6})  # 4 um: a tie
     assert _mainly(0.8, {"wall_share_near_junction": 0.35})
     assert not _mainly(0.4, {"wall_share_near_junction": 0.1})  # not most of them
     assert not _mainly(0.6, {"wall_share_near_junction": 0.7})  # no more than by chance

@@ -22,6 +22,7 @@ from .tissue import MU0, read_curve, run_one, tissue_scenario
 RUPTURE = ("failure.wall_rupture=true",)
 DEBOND = ("failure.lamella=true",)
 RECORD_STRAIN = 0.0025  # records of the impacts: onsets closer than this are a tie
+DEPTH_TIE = 5e-6  # m, 5 % of a cell: depths closer than this are a tie
 
 
 def _row(summary: dict, curve: dict) -> dict:
@@ -163,9 +164,11 @@ def _earlier(a: dict, b: dict) -> bool:
 
 def _shallower(a: dict, b: dict) -> bool:
     """The first tenth of the cells damaged sit nearer the top plate in ``a`` than in
-    ``b`` (mean centroid depth)."""
+    ``b`` (mean centroid depth), by more than :data:`DEPTH_TIE`."""
     da, db = a["mean_depth_of_first_tenth"], b["mean_depth_of_first_tenth"]
-    return bool(da is not None and db is not None and np.isfinite(da) and da < db)
+    if da is None or db is None or not np.isfinite(da):
+        return False
+    return bool(not np.isfinite(db) or da < db - DEPTH_TIE)
 
 
 def _mainly(share, row: dict) -> bool:
