@@ -2,7 +2,8 @@
 
 The bottom plate is fixed at the lowest wall particle, the top plate starts at the
 highest one and moves down at ``speed`` until the strain ``(X - gap)/X`` reaches
-``max_strain`` (``X`` the initial gap). Plates push wall particles only. The same
+``max_strain`` (``X`` the initial gap). Plates push wall particles, and fluid
+particles that have left their cell (the engine's force pass). The same
 protocol is the quasi-static compression (a plate speed low enough that the force no
 longer depends on it; see docs/validation.md for the rate check) and the impact (5 m/s).
 
