@@ -16,7 +16,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from .geometry import polygon_area
 from .model import FLUID, WALL, Model
+from .observe import ring_polygons
 from .state import State
 
 JUNCTION_RADIUS = 0.15  # of the mean cell size (sqrt of the mean cell area)
@@ -84,12 +86,9 @@ def junction_points(model: Model, pos: np.ndarray) -> np.ndarray:
 
 
 def mean_cell_size(model: Model, pos: np.ndarray) -> float:
-    """Square root of the mean cell area (shoelace of the wall rings), m."""
-    t = model.topology
-    a, b = t.bond_a, t.bond_b
-    cross = 0.5 * (pos[a, 0] * pos[b, 1] - pos[b, 0] * pos[a, 1])
-    area = np.bincount(t.bond_cell, weights=cross, minlength=model.n_cells)
-    return float(np.sqrt(np.abs(area).mean()))
+    """Square root of the mean cell area (the wall rings' shoelace area), m."""
+    areas = [abs(polygon_area(poly)) for poly in ring_polygons(model, pos)]
+    return float(np.sqrt(np.mean(areas)))
 
 
 def distance_to_nearest(points: np.ndarray, xy: np.ndarray) -> np.ndarray:

@@ -32,7 +32,7 @@ from .lifecycle import (
     read_status,
 )
 from .model import FLUID
-from .output.failure import BreakLog, DamageReport
+from .output.failure import BreakWriter, DamageReport
 from .output.files import write_json
 from .output.reports import (
     CavityReport,
@@ -132,7 +132,7 @@ def plan(sc: Scenario, eng: Engine, out: Path, reuse_turgid: bool) -> Plan:
             MovieWriter(out / "movie.gif", eng, sc.inflation.turgor, sc.output.movie_every)
         )
     if sc.protocol != "cavity":
-        writers += [CellReport(out, sc), ContainmentWatch(), BreakLog(out / "breaks.csv")]
+        writers += [CellReport(out, sc), ContainmentWatch(), BreakWriter(out / "breaks.csv")]
     return Plan(stages, writers)
 
 

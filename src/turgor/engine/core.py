@@ -25,6 +25,7 @@ from ..physics.fluid import sound_speed
 from ..state import State
 from .neighbours import build_neighbour_list
 from .passes import (
+    BREAK_WALL,
     break_bonds,
     cell_geometry,
     cell_means,
@@ -321,10 +322,11 @@ class Engine:
     def set_failure_reference(self) -> None:
         """Take the state now as the turgid reference of the failure laws: each wall
         bond's length (m) and each lamella bond's tension (N)."""
-        s, t, p = self.state, self.model.topology, self.model.params
+        from ..observe import lamella_forces
+
+        s, t = self.state, self.model.topology
         length = np.linalg.norm(s.pos[t.bond_b] - s.pos[t.bond_a], axis=1)
-        d = np.linalg.norm(s.pos[t.lamella_b] - s.pos[t.lamella_a], axis=1)
-        self.failure_ref = FailureReference(length, p.k_lamella * (d - t.lamella_d0))
+        self.failure_ref = FailureReference(length, lamella_forces(self.model, s))
 
     def take_breaks(self) -> list[tuple]:
         """The breaks since the last call: (step, time s, kind 'wall' | 'lamella', bond,
@@ -463,7 +465,7 @@ class Engine:
         log = self.break_log
         for k in range(int(log.count[0])):
             n = int(log.step[k])
-            kind = "wall" if log.kind[k] == 0 else "lamella"
+            kind = "wall" if log.kind[k] == BREAK_WALL else "lamella"
             self.breaks.append(
                 (
                     step0 + n,

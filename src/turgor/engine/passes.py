@@ -471,14 +471,23 @@ def drift(dt, pos, vel, vel_new, rho_star, mass, drho_star, dmass, pos_at_build,
 
 
 @njit(inline="always", cache=True)
-def _log_break(log, step, kind, bond, x, y, gap):
-    """Append one break to the engine's break log (see :func:`break_bonds`)."""
+def _distance(pos, i, j):
+    """|x_j - x_i|, m."""
+    dx = pos[j, 0] - pos[i, 0]
+    dy = pos[j, 1] - pos[i, 1]
+    return math.sqrt(dx * dx + dy * dy)
+
+
+@njit(inline="always", cache=True)
+def _log_break(log, step, kind, bond, pos, i, j, gap):
+    """Append one break, of the bond between ``i`` and ``j``, to the engine's break log
+    (see :func:`break_bonds`), with the bond's midpoint."""
     k = log.count[0]
     log.step[k] = step
     log.kind[k] = kind
     log.bond[k] = bond
-    log.x[k] = x
-    log.y[k] = y
+    log.x[k] = pos[i, 0] + 0.5 * (pos[j, 0] - pos[i, 0])
+    log.y[k] = pos[i, 1] + 0.5 * (pos[j, 1] - pos[i, 1])
     log.gap[k] = gap
     log.count[0] = k + 1
 
@@ -494,29 +503,21 @@ def break_bonds(step, pos, alive, lam_alive, open_depth, depth, plate_y, topo, p
     gap = plate_y[1] - plate_y[0]
     if p.rupture:
         for b in range(topo.bond_a.shape[0]):
+            i, j = topo.bond_a[b], topo.bond_b[b]
             if not alive[b]:
                 continue
-            i, j = topo.bond_a[b], topo.bond_b[b]
-            dx = pos[j, 0] - pos[i, 0]
-            dy = pos[j, 1] - pos[i, 1]
-            if wall_bond_ruptures(
-                math.sqrt(dx * dx + dy * dy), ref.bond_length[b], p.critical_stretch
-            ):
+            if wall_bond_ruptures(_distance(pos, i, j), ref.bond_length[b], p.critical_stretch):
                 alive[b] = False
                 c = topo.bond_cell[b]
                 if open_depth[c] == 0.0:
                     open_depth[c] = depth[c]
-                xm, ym = pos[i, 0] + 0.5 * dx, pos[i, 1] + 0.5 * dy
-                _log_break(log, step, BREAK_WALL, b, xm, ym, gap)
+                _log_break(log, step, BREAK_WALL, b, pos, i, j, gap)
     if p.debond:
         for lb in range(topo.lamella_a.shape[0]):
+            i, j = topo.lamella_a[lb], topo.lamella_b[lb]
             if not lam_alive[lb]:
                 continue
-            i, j = topo.lamella_a[lb], topo.lamella_b[lb]
-            dx = pos[j, 0] - pos[i, 0]
-            dy = pos[j, 1] - pos[i, 1]
-            t = lamella_tension(math.sqrt(dx * dx + dy * dy), topo.lamella_d0[lb], p.k_lamella)
+            t = lamella_tension(_distance(pos, i, j), topo.lamella_d0[lb], p.k_lamella)
             if lamella_debonds(t, ref.lamella_tension[lb], p.lamella_force):
                 lam_alive[lb] = False
-                xm, ym = pos[i, 0] + 0.5 * dx, pos[i, 1] + 0.5 * dy
-                _log_break(log, step, BREAK_LAMELLA, lb, xm, ym, gap)
+                _log_break(log, step, BREAK_LAMELLA, lb, pos, i, j, gap)

@@ -31,7 +31,7 @@ BREAK_COLUMNS = (
 )
 
 
-class BreakLog(Writer):
+class BreakWriter(Writer):
     """``breaks.csv``: one row per broken bond, in the order they broke: time (s from the
     press start), strain, kind (``wall`` or ``lamella``), the bond's index among its
     kind, its two particles and their cells, and its midpoint x, y (m). Written with
