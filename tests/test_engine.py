@@ -71,6 +71,25 @@ def test_momentum_conserved_to_round_off(scenario):
     assert np.abs(state.vel).max() > 0.01  # it moved
 
 
+def test_the_inflation_drag_decays_momentum_geometrically(scenario):
+    """With the settling drag a = -drag v on every particle and only internal forces
+    (which sum to zero), the kick gives P_{n+1} = P_n (1 - drag dt): after n steps
+    P_0 (1 - drag dt)^n, while the internal motion goes on."""
+    model, state = small_cell(scenario, fluid={"viscosity": 1e-1})
+    model = model.with_params(drag=2e5)
+    rng = np.random.default_rng(2)
+    state.vel[:] = rng.normal(0, 0.2, state.vel.shape) + np.array([1.5, -0.5])
+    state.rho_star *= 1.002
+    eng = Engine(model, state)
+    p0 = (state.mass[:, None] * state.vel).sum(0)
+    n = 500
+    eng.run(n)
+    p = (state.mass[:, None] * state.vel).sum(0)
+    expected = p0 * (1.0 - 2e5 * eng.dt) ** n
+    assert 0.5 < (1.0 - 2e5 * eng.dt) ** n < 0.95  # a real decay, not a vanished one
+    assert np.abs(p - expected).max() < 1e-9 * np.abs(p0).max()
+
+
 def total_energy(eng):
     m, s = eng.model, eng.state
     v = eng.synchronized_velocity()

@@ -170,6 +170,14 @@ class InflationConfig:
         "equilibrium does not depend on it); then the wall's own damping again",
         ge=-1,
     )
+    drag: float = spec(
+        0.0,
+        "1/s",
+        "velocity drag a = -drag v on every particle while inflating (a settling aid for "
+        "the tissue's slow collective modes; the turgid equilibrium, at rest, does not "
+        "depend on it); 0 = none",
+        ge=0,
+    )
     cache: bool = spec(
         True,
         "",
@@ -462,18 +470,28 @@ def parse_override(text: str) -> tuple[list[str], Any]:
 
 def apply_overrides(raw: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
     """Return a copy of ``raw`` with each ``section.key=value`` override set."""
-    out = {k: (dict(v) if isinstance(v, dict) else v) for k, v in raw.items()}
+    out = raw
     for text in overrides:
         path, value = parse_override(text)
+        out = apply_values(out, {".".join(path): value}, where=f"--set {text!r}")
+    return out if overrides else apply_values(raw, {})
+
+
+def apply_values(raw: dict[str, Any], values: dict[str, Any], where: str = "key") -> dict[str, Any]:
+    """Return a copy of ``raw`` with each ``"section.key": value`` (or top-level
+    ``"key": value``) set; ``where`` names the source in errors."""
+    out = {k: (dict(v) if isinstance(v, dict) else v) for k, v in raw.items()}
+    for key, value in values.items():
+        path = key.split(".")
         if len(path) == 1:
             out[path[0]] = value
         elif len(path) == 2:
             sec = out.setdefault(path[0], {})
             if not isinstance(sec, dict):
-                raise ConfigError(f"--set {text!r}: {path[0]} is not a section")
+                raise ConfigError(f"{where}: {path[0]} is not a section")
             sec[path[1]] = value
         else:
-            raise ConfigError(f"--set {text!r}: keys are section.key")
+            raise ConfigError(f"{where}: keys are section.key, not {key!r}")
     return out
 
 

@@ -55,6 +55,7 @@ class Params(NamedTuple):
     critical_stretch: float = 1.05  # lambda_c, of the bond's turgid length
     debond: bool = False  # lamella bonds break past lamella_force over their F_eq
     lamella_force: float = 1e-4  # N, F_c
+    drag: float = 0.0  # 1/s, velocity drag -drag m v (a settling aid of inflation only)
 
 
 class Topology(NamedTuple):

@@ -11,7 +11,8 @@
    own cell's fluid, summed per cell into the cell's turgor (docs/model.md 6);
    then, fluid i: its pair terms gathered (through the reverse list for the pairs it
    does not own) + wall-fluid LJ (eq 9); and for every particle the kick
-   ``v_{n+1/2} = v_{n-1/2} + dt F / m`` into a second velocity buffer.
+   ``v_{n+1/2} = v_{n-1/2} + dt F / m`` into a second velocity buffer (less
+   ``dt drag v_{n-1/2}`` while an inflation damps its motion with a drag).
 4. ``continuity``     (two loops over fluid, with ``v_{n+1/2}``): ``v_ij . grad W_ij``
    per owned pair, then d rho*/dt (eq 6 + mass term) and dm/dt (eq 7, driven by the
    cell's turgor). It reuses the kernel gradients that the force pass stored per list
@@ -342,6 +343,9 @@ def force_kick(
             force[i, 1] = fy
         vel_new[i, 0] = vel[i, 0] + dt * force[i, 0] / mass[i]
         vel_new[i, 1] = vel[i, 1] + dt * force[i, 1] / mass[i]
+        if p.drag > 0.0:  # a_drag = -drag v, a settling aid of inflation only (1/s)
+            vel_new[i, 0] -= dt * p.drag * vel[i, 0]
+            vel_new[i, 1] -= dt * p.drag * vel[i, 1]
 
 
 @njit(cache=True)

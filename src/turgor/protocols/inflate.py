@@ -7,7 +7,9 @@ docs/model.md 6) over ``window`` is within ``tolerance`` of the target and
 its area changed by less than ``settle_tolerance`` between the last two windows (a
 relative criterion: the fluid never comes to rest, docs/model.md section 6). With
 ``damping_ratio >= 0`` the wall bonds are damped at that ratio meanwhile (the static
-equilibrium does not depend on damping). Then restore the physical ``L_p`` and the
+equilibrium does not depend on damping); with ``drag > 0`` every particle feels the
+drag ``a = -drag v`` meanwhile (it damps the slow collective breathing of a tissue, which
+the bond damping barely touches; at rest it does nothing). Then restore the physical ``L_p`` and the
 wall's damping, and record each wall bond's turgid length.
 """
 
@@ -119,7 +121,9 @@ class Inflate(Stage):
 
     def begin(self, eng: Engine) -> None:
         cfg = self.cfg
-        eng.model = eng.model.with_params(lp=cfg.conductivity, osmotic_potential=-cfg.turgor)
+        eng.model = eng.model.with_params(
+            lp=cfg.conductivity, osmotic_potential=-cfg.turgor, drag=cfg.drag
+        )
         self.gamma_after = eng.model.params.gamma
         if cfg.damping_ratio >= 0:
             m = eng.model
@@ -144,7 +148,7 @@ class Inflate(Stage):
         return rec
 
     def finish(self, eng: Engine) -> InflationResult:
-        eng.model = eng.model.with_params(lp=self.physical_lp, gamma=self.gamma_after)
+        eng.model = eng.model.with_params(lp=self.physical_lp, gamma=self.gamma_after, drag=0.0)
         t = eng.model.topology
         pos = eng.state.pos
         self.turgid_lengths = np.linalg.norm(pos[t.bond_a] - pos[t.bond_b], axis=1)
