@@ -1,6 +1,7 @@
 """Command line: a thin layer over :mod:`turgor.run` and :mod:`turgor.bench`.
 
-Exit status: 0 completed, 1 the run failed or did not converge, 2 bad input, 130 / 143
+Exit status: 0 completed, 1 the run (or a run of a sweep) failed or did not converge, 2
+bad input, 130 / 143
 interrupted by SIGINT / SIGTERM (a checkpoint was written: continue with --resume).
 """
 
@@ -156,6 +157,36 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         return 2
 
 
+def _cmd_paper(args: argparse.Namespace) -> int:
+    from .paper import reproduce, select
+
+    try:
+        select(args.figures)
+    except ConfigError as exc:
+        print(f"turgor: error: {exc}", file=sys.stderr)
+        return 2
+    info = reproduce(Path(args.out), args.figures, quick=args.quick)
+    print(f"report: {Path(args.out) / 'report.html'} and report.md ({info['wall_time_s']:.0f} s)")
+    return 1 if any(s["error"] for s in info["sets"].values()) else 0
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from .sweeps import sweep
+
+    try:
+        table = sweep(
+            args.file,
+            Path(args.out),
+            scheduler=args.scheduler,
+            workers=args.workers,
+            threads_per_run=args.threads_per_run,
+        )
+    except ConfigError as exc:
+        print(f"turgor: error: {exc}", file=sys.stderr)
+        return 2
+    return 0 if (table["status"] == "completed").all() else 1
+
+
 def main(argv: list[str] | None = None) -> int:
     from .provenance import version_string
 
@@ -211,6 +242,22 @@ def main(argv: list[str] | None = None) -> int:
     b.add_argument("--steps", type=int, default=200, help="timed steps per repeat")
     b.add_argument("--stages", action="store_true", help="also time each stage")
     b.set_defaults(func=_cmd_bench)
+    pp = sub.add_parser("paper", help="run every figure of the paper (or those named); report")
+    pp.add_argument("figures", nargs="*", metavar="FIGURE", help="e.g. fig6 fig9 (default: all)")
+    pp.add_argument("--out", default="runs/paper", help="folder for the report, sets and runs")
+    pp.add_argument("--quick", action="store_true", help="a reduced problem, in minutes")
+    pp.set_defaults(func=_cmd_paper)
+    w = sub.add_parser("sweep", help="run a parameter sweep (TOML file) on dask")
+    w.add_argument("file", help="sweep file: base scenario, [set], [grid] or [[cases]]")
+    w.add_argument("--out", required=True, help="folder for the runs and results.csv")
+    w.add_argument("--scheduler", metavar="ADDRESS", help="a running dask scheduler (tcp://...)")
+    w.add_argument(
+        "--workers", type=int, help="local cluster: worker processes (default cores // threads)"
+    )
+    w.add_argument(
+        "--threads-per-run", type=int, default=1, help="compute threads of each run (default 1)"
+    )
+    w.set_defaults(func=_cmd_sweep)
     args = ap.parse_args(argv)
     if getattr(args, "command", None) == "figure" and args.out is None:
         args.out = f"runs/{args.name}"

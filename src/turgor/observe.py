@@ -182,7 +182,8 @@ def laplace_error(cells: dict[str, np.ndarray], n_wall: int, pressure: str) -> n
     (perimeter / (2 N sin(pi/N))). Meaningful for round cells only."""
     r = cells["perimeter"] / (2 * n_wall * math.sin(math.pi / n_wall))
     expected = cells[pressure] * r * cells["depth"]
-    return cells["wall_tension"] / expected - 1.0
+    with np.errstate(divide="ignore", invalid="ignore"):  # a flaccid cell: undefined (NaN)
+        return cells["wall_tension"] / expected - 1.0
 
 
 def void_fraction(model: Model, state: State) -> float:

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, TextIO
 
 from .build import build_cavity, build_single_cell
 from .config import ConfigError, Scenario, dump_scenario
@@ -170,12 +170,14 @@ def run_scenario(
     turgid: Path | None = None,
     resume: bool = False,
     overwrite: bool = False,
+    log_stream: TextIO | None = None,
 ) -> dict[str, Any]:
     """Run ``sc`` into the folder ``out``; returns the summary (also ``summary.json``).
 
     ``turgid``: start from this ``turgid_state.npz`` (inflation skipped). ``resume``:
     continue the run that ``out`` holds from its last checkpoint (or from the start if
-    it has none). ``overwrite``: clear the run ``out`` holds first. A physical failure
+    it has none). ``overwrite``: clear the run ``out`` holds first. ``log_stream``: where
+    the progress lines go besides ``run.log`` (default stderr). A physical failure
     raises nothing: the run ends with status "failed" and a diagnosis; a signal ends it
     with status "interrupted" and a checkpoint. Bad input raises :class:`ConfigError`
     before anything is written.
@@ -212,7 +214,7 @@ def run_scenario(
     if turgid_lengths is not None:
         summary.update(turgid_figures(eng, turgid_lengths))
     write_json(out / "summary.json", summary)
-    log = RunLog(out / "run.log", sc.name, interactive=progress)
+    log = RunLog(out / "run.log", sc.name, interactive=progress, stream=log_stream)
     if cache_note:
         log.log(cache_note)
         summary["turgid_cache"] = cache_note
