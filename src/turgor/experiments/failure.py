@@ -60,19 +60,20 @@ def _set(
     turgid: Sequence[Path],
     sets: Sequence[str],
     quasi_static: bool = True,
+    store: Path | None = None,
 ) -> tuple[dict, dict]:
     """The impacts of one figure (and its quasi-static compression with the same law)."""
     st = [*sets, f"tissue.structure={structure}", *law]
     rows, curves = {}, {}
     if quasi_static:
         qs_dir = out / f"{structure}_quasistatic"
-        s = run_one(tissue_scenario("compress", st), qs_dir, turgid)
+        s = run_one(tissue_scenario("compress", st), qs_dir, turgid, store)
         curves["quasi-static"] = read_curve(qs_dir)
         rows["quasi-static"] = _row(s, curves["quasi-static"])
     for f in factors:
         label = f"{structure}_{f}mu0"
         sc = tissue_scenario("impact", [*st, f"fluid.viscosity={f * MU0}"])
-        s = run_one(sc, out / label, turgid)
+        s = run_one(sc, out / label, turgid, store)
         curves[f"{f} mu0"] = read_curve(out / label)
         rows[f"{f}mu0"] = _row(s, curves[f"{f} mu0"])
     measure = "failed_bond_fraction" if law == DEBOND else "ruptured_cells"
@@ -89,23 +90,35 @@ _TITLES = {
 }
 
 
-def fig9(out: Path, turgid: Sequence[Path] = (), sets: Sequence[str] = (), factors=(1, 100)):
+def fig9(
+    out: Path,
+    turgid: Sequence[Path] = (),
+    sets: Sequence[str] = (),
+    store: Path | None = None,
+    factors=(1, 100),
+):
     """Dense tissue, wall rupture: impacts at mu0 and 100 mu0 and the quasi-static
     compression (paper Fig 8-9)."""
-    rows, _ = _set(out, "fig9", "dense", RUPTURE, factors, turgid, sets)
+    rows, _ = _set(out, "fig9", "dense", RUPTURE, factors, turgid, sets, store=store)
     results = {"dense": rows, "claims": _rupture_claims(rows, factors)}
     write_json(out / "results.json", results)
     return results
 
 
-def fig10(out: Path, turgid: Sequence[Path] = (), sets: Sequence[str] = (), factors=(1, 100, 1000)):
+def fig10(
+    out: Path,
+    turgid: Sequence[Path] = (),
+    sets: Sequence[str] = (),
+    store: Path | None = None,
+    factors=(1, 100, 1000),
+):
     """Sparse tissue, wall rupture: impacts at mu0, 100 and 1000 mu0 and the
     quasi-static compression (paper Fig 10-11)."""
-    rows, _ = _set(out, "fig10", "sparse", RUPTURE, factors, turgid, sets)
+    rows, _ = _set(out, "fig10", "sparse", RUPTURE, factors, turgid, sets, store=store)
     claims = _rupture_claims(rows, factors)
     # the dense tissue's mu0 impact with rupture, for the comparison of structures
     dense = tissue_scenario("impact", [*sets, "tissue.structure=dense", *RUPTURE])
-    s = run_one(dense, out / "dense_1mu0", turgid)
+    s = run_one(dense, out / "dense_1mu0", turgid, store)
     rows["dense_1mu0"] = _row(s, read_curve(out / "dense_1mu0"))
     claims["impact_damage_earlier_in_dense"] = _earlier(rows["dense_1mu0"], rows["1mu0"])
     results = {"sparse": rows, "claims": claims}
@@ -113,9 +126,17 @@ def fig10(out: Path, turgid: Sequence[Path] = (), sets: Sequence[str] = (), fact
     return results
 
 
-def fig12(out: Path, turgid: Sequence[Path] = (), sets: Sequence[str] = (), factors=(1, 100)):
+def fig12(
+    out: Path,
+    turgid: Sequence[Path] = (),
+    sets: Sequence[str] = (),
+    store: Path | None = None,
+    factors=(1, 100),
+):
     """Dense tissue, lamella debonding: impacts at mu0 and 100 mu0 (paper Fig 12-13)."""
-    rows, _ = _set(out, "fig12", "dense", DEBOND, factors, turgid, sets, quasi_static=False)
+    rows, _ = _set(
+        out, "fig12", "dense", DEBOND, factors, turgid, sets, quasi_static=False, store=store
+    )
     lo, hi = rows[f"{factors[0]}mu0"], rows[f"{factors[-1]}mu0"]
     claims = {
         "debonding_starts_at_junctions": _mainly(lo["first_breaks_at_junction"], lo),
@@ -128,7 +149,9 @@ def fig12(out: Path, turgid: Sequence[Path] = (), sets: Sequence[str] = (), fact
     return results
 
 
-def rupture_sensitivity(out: Path, turgid: Sequence[Path] = (), sets: Sequence[str] = ()):
+def rupture_sensitivity(
+    out: Path, turgid: Sequence[Path] = (), sets: Sequence[str] = (), store: Path | None = None
+):
     """Dense tissue hit at 5 m/s at mu0 with lambda_c 1.05 and 1.1: the paper finds the
     same picture at higher strain."""
     rows = {}
@@ -142,6 +165,7 @@ def rupture_sensitivity(out: Path, turgid: Sequence[Path] = (), sets: Sequence[s
             turgid,
             sets,
             quasi_static=False,
+            store=store,
         )
         rows[f"lambda_{lam:g}"] = r["1mu0"]
     a, b = rows["lambda_1.05"], rows["lambda_1.1"]
@@ -231,14 +255,16 @@ def _folder_name(label: str) -> str:
     return "_".join(kept.split())
 
 
-def rupture_causes(out: Path, turgid: Sequence[Path] = (), sets: Sequence[str] = ()) -> dict:
+def rupture_causes(
+    out: Path, turgid: Sequence[Path] = (), sets: Sequence[str] = (), store: Path | None = None
+) -> dict:
     """The onset and growth of wall rupture in a 3 x 4 dense tissue under each variant of
     :data:`CAUSES` (the uni-phasic and the finer wall inflate tissues of their own)."""
     rows, curves = {}, {}
     for label, (protocol, extra) in CAUSES.items():
         folder = out / _folder_name(label)
         sc = tissue_scenario(protocol, [*SMALL_TISSUE, *sets, *RUPTURE, *extra])
-        s = run_one(sc, folder, turgid)
+        s = run_one(sc, folder, turgid, store)
         curves[label] = read_curve(folder)
         rows[label] = _row(s, curves[label])
     plot_failure_set(
@@ -250,7 +276,11 @@ def rupture_causes(out: Path, turgid: Sequence[Path] = (), sets: Sequence[str] =
 
 
 def rupture_chain(
-    out: Path, turgid: Sequence[Path] = (), sets: Sequence[str] = (), duration: float = 40e-6
+    out: Path,
+    turgid: Sequence[Path] = (),
+    sets: Sequence[str] = (),
+    store: Path | None = None,
+    duration: float = 40e-6,
 ) -> dict:
     """No load at all: in the turgid dense tissue one wall bond of a central cell is cut
     (wall rupture on, lambda_c 1.05) and the tissue is left alone for ``duration`` s.

@@ -12,6 +12,7 @@ FIGURES: dict[str, tuple[Callable[[Path], dict], str]] = {
     "fig2b": (single_cell.fig2b, "single cell compressed to 45 %, uni- vs bi-phasic wall"),
     "fig7": (single_cell.fig7, "fluid velocities in a cell impacted at 5 m/s, at 7 % strain"),
     "rate-check": (single_cell.rate_check, "quasi-static protocol: 0.2 vs 0.05 m/s plates"),
+    "fig3-4": (tissue.fig3_4, "dense and sparse tissue inflated to turgor: void fraction, F_eq"),
     "fig5b": (tissue.fig5b, "tissue compressed quasi-statically, dense vs sparse, uni/bi-phasic"),
     "fig6": (tissue.fig6, "tissue hit at 5 m/s at 1, 10, 100, 1000 mu0, dense and sparse"),
     "tissue-rate-check": (tissue.rate_check, "tissue compression at 1 vs 0.25 m/s, mu0, 10 mu0"),
@@ -23,6 +24,7 @@ FIGURES: dict[str, tuple[Callable[[Path], dict], str]] = {
     "rupture-chain": (failure.rupture_chain, "one cell opened in the turgid tissue, no load"),
 }
 TISSUE_FIGURES = {
+    "fig3-4",
     "fig5b",
     "fig6",
     "tissue-rate-check",

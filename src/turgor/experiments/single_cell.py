@@ -31,7 +31,8 @@ def fig2b(out: Path, speed: float = 0.2, max_strain: float = 0.45) -> dict:
         curves[label] = c
         results[label] = {
             f"force_at_{int(e * 100)}pct_mN": float(np.interp(e, c["strain"], c["force_top"])) * 1e3
-            for e in (0.1, 0.2, 0.3, 0.4, max_strain)
+            for e in sorted({0.1, 0.2, 0.3, 0.4, max_strain})
+            if e <= max_strain + 1e-12  # no force beyond the press's end
         }
         results[label]["max_stretch"] = float(c["max_stretch"][-1])
         results[label]["final_ke_ratio"] = float(c["ke_ratio"][-1])

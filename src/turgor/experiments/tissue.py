@@ -10,7 +10,9 @@ come from the cache (inflated by the first run that needs one) or from files giv
 
 from __future__ import annotations
 
+import hashlib
 import json
+import os
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 
@@ -47,14 +49,47 @@ def matching_turgid(files: Iterable[Path], sc: Scenario) -> Path | None:
     return None
 
 
-def run_one(sc: Scenario, out: Path, turgid: Sequence[Path] = ()) -> dict:
-    """Run (or resume, or just read back) one scenario into ``out``; its summary."""
+def run_one(
+    sc: Scenario, out: Path, turgid: Sequence[Path] = (), store: Path | None = None
+) -> dict:
+    """Run (or resume, or just read back) one scenario into ``out``; its summary.
+
+    With a ``store`` (a folder) the run is content-addressed: it lives in
+    ``store/<name>-<key>`` (:func:`run_key`: the resolved scenario, the code, the
+    turgid file) and ``out`` is a symbolic link to it, so every set that needs the same
+    run finds it finished (``turgor paper``)."""
     from ..run import run_scenario
 
-    summary = run_scenario(sc, out, turgid=matching_turgid(turgid, sc), resume=True)
+    start = matching_turgid(turgid, sc)
+    if store is not None:
+        real = store / f"{sc.name}-{run_key(sc, start)}"
+        if out.is_symlink() and out.resolve() != real.resolve():
+            out.unlink()  # a link left by another code version or scenario
+        if not out.is_symlink():
+            if out.exists():
+                raise RuntimeError(f"{out}: a run folder of its own; the store links here")
+            real.mkdir(parents=True, exist_ok=True)
+            out.parent.mkdir(parents=True, exist_ok=True)
+            out.symlink_to(os.path.relpath(real, out.parent), target_is_directory=True)
+        out = real
+    summary = run_scenario(sc, out, turgid=start, resume=True)
     if summary["status"] != "completed":
         raise RuntimeError(f"{out}: run ended {summary['status']}: {summary.get('diagnosis', '')}")
     return summary
+
+
+def run_key(sc: Scenario, turgid: Path | None = None) -> str:
+    """16 hex digits of SHA-256 over the resolved scenario (less the keys that shape
+    no result: threads, checkpoint interval), the code hash and the turgid file's bytes."""
+    from ..lifecycle import NOT_RESULT_SHAPING, flat_scenario
+    from ..provenance import code_hash
+
+    flat = {k: v for k, v in flat_scenario(sc).items() if k not in NOT_RESULT_SHAPING}
+    h = hashlib.sha256(json.dumps(flat, sort_keys=True).encode())
+    h.update(code_hash().encode())
+    if turgid is not None:
+        h.update(Path(turgid).read_bytes())
+    return h.hexdigest()[:16]
 
 
 def read_curve(folder: Path) -> dict[str, np.ndarray]:
@@ -122,6 +157,7 @@ def rate_check(
     out: Path,
     turgid: Sequence[Path] = (),
     sets: Sequence[str] = (),
+    store: Path | None = None,
     factors=(1, 10),
     slow_by=4,
     slow_factors=(1, 10),
@@ -140,7 +176,7 @@ def rate_check(
                 "compress", [*sets, f"fluid.viscosity={f * MU0}", f"plates.speed={speed}"]
             )
             label = rate_label(f, speed)
-            run_one(sc, out / label, turgid)
+            run_one(sc, out / label, turgid, store)
             curves[label] = read_curve(out / label)
         if f not in slow_factors:
             continue
@@ -181,8 +217,52 @@ def _stress_figure(curves: dict, path: Path, title: str) -> None:
     )
 
 
+def fig3_4(
+    out: Path, turgid: Sequence[Path] = (), sets: Sequence[str] = (), store: Path | None = None
+) -> dict:
+    """The dense and the sparse tissue inflated from flaccid to turgor (paper Fig 3-4):
+    void fraction, turgor, wall stretch and the lamella forces F_eq of each; the
+    tissue drawn before and after (``tissue_initial.png``, ``tissue_turgid.png`` in each
+    run folder). ``turgid`` is not used (this set makes the turgid tissues)."""
+    results: dict = {}
+    for structure in STRUCTURES:
+        folder = out / f"inflate_{structure}"
+        sc = tissue_scenario("inflate", [*sets, f"tissue.structure={structure}"])
+        s = run_one(sc, folder, (), store)
+        f_eq = np.genfromtxt(folder / "lamella_feq.csv", delimiter=",", names=True)["f_eq"]
+        results[structure] = {
+            "void_fraction": s.get("void_fraction"),
+            "n_cells": s.get("n_cells"),
+            "lamella_bonds": s.get("n_lamella"),
+            "inflation_time_us": s["inflation_time"] * 1e6,
+            "inflation_steps": s["inflation_steps"],
+            "wall_time_s": s["wall_time_s"],
+            "turgor_kPa": s["final_mean_turgor"] * 1e-3,
+            "eos_pressure_kPa": s["final_mean_eos_pressure"] * 1e-3,
+            "mean_stretch": s["final_mean_stretch"],
+            "max_stretch": s["final_max_stretch"],
+            "f_eq_median_uN": float(np.median(f_eq)) * 1e6 if len(f_eq) else None,
+            "f_eq_min_uN": float(f_eq.min()) * 1e6 if len(f_eq) else None,
+            "f_eq_max_uN": float(f_eq.max()) * 1e6 if len(f_eq) else None,
+            "leaked_fluid_particles": s.get("leaked_fluid_particles"),
+            "turgid_state": str(folder / "turgid_state.npz"),
+        }
+    d, sp = results["dense"]["void_fraction"], results["sparse"]["void_fraction"]
+    results["claims"] = {
+        "dense_void_fraction_below_2pct": bool(d is not None and d < 0.02),
+        "sparse_void_fraction_12_to_18pct": bool(sp is not None and 0.12 <= sp <= 0.18),
+        "sparse_has_more_void_than_dense": bool(d is not None and sp is not None and sp > d),
+    }
+    write_results(out, results)
+    return results
+
+
 def fig5b(
-    out: Path, turgid: Sequence[Path] = (), sets: Sequence[str] = (), walls=("bi", "uni")
+    out: Path,
+    turgid: Sequence[Path] = (),
+    sets: Sequence[str] = (),
+    store: Path | None = None,
+    walls=("bi", "uni"),
 ) -> dict:
     """Quasi-static stress-strain of the dense and the sparse tissue, with a bi-phasic
     and a uni-phasic (B = 0) wall; dense is stiffer than sparse (paper Fig 5b)."""
@@ -193,7 +273,7 @@ def fig5b(
                 ["wall.B=0"] if wall == "uni" else []
             )
             label = f"{structure}_{wall}"
-            run_one(tissue_scenario("compress", these), out / label, turgid)
+            run_one(tissue_scenario("compress", these), out / label, turgid, store)
             curves[label] = c = read_curve(out / label)
             results[label] = {
                 f"stress_at_{p}pct_kPa": float(at(c, "stress", np.array([p / 100]))[0]) * 1e-3
@@ -213,6 +293,7 @@ def fig6(
     out: Path,
     turgid: Sequence[Path] = (),
     sets: Sequence[str] = (),
+    store: Path | None = None,
     factors=FACTORS,
     structures=STRUCTURES,
 ) -> dict:
@@ -222,14 +303,17 @@ def fig6(
     for structure in structures:
         st = [*sets, f"tissue.structure={structure}"]
         qs_dir = out / f"{structure}_quasistatic"
-        run_one(tissue_scenario("compress", st), qs_dir, turgid)
+        run_one(tissue_scenario("compress", st), qs_dir, turgid, store)
         qs = read_curve(qs_dir)
         curves = {"quasi-static": qs}
         rows = {}
         for f in factors:
             label = f"{structure}_{f}mu0"
             summary = run_one(
-                tissue_scenario("impact", [*st, f"fluid.viscosity={f * MU0}"]), out / label, turgid
+                tissue_scenario("impact", [*st, f"fluid.viscosity={f * MU0}"]),
+                out / label,
+                turgid,
+                store,
             )
             c = curves[f"{f} mu0"] = read_curve(out / label)
             rows[f"{f}mu0"] = {
