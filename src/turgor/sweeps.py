@@ -375,9 +375,10 @@ def _cell(v: Any) -> Any:
 
 
 def plot_sweep(table: pd.DataFrame, swept: list[str], path: Path, title: str = "") -> bool:
-    """Each summary number of PLOT_METRICS the runs have, against the first swept key
-    that is numeric, one line per combination of the other swept keys; False (nothing
-    drawn) when no swept key is numeric or no run has such a number."""
+    """Each summary number of PLOT_METRICS the runs have (and that is not 0 in every
+    run), against the first swept key that is numeric, one line per combination of the
+    other swept keys; False (nothing drawn) when no swept key is numeric or no run has
+    such a number."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -385,11 +386,12 @@ def plot_sweep(table: pd.DataFrame, swept: list[str], path: Path, title: str = "
     import pandas as pd
 
     numeric = [k for k in swept if pd.api.types.is_numeric_dtype(table[k])]
-    metrics = [
-        m
-        for m in PLOT_METRICS
-        if m in table and pd.to_numeric(table[m], errors="coerce").notna().any()
-    ]
+
+    def informative(m: str) -> bool:  # present, and not 0 everywhere (a law switched off)
+        v = pd.to_numeric(table[m], errors="coerce") if m in table else pd.Series([])
+        return bool(v.notna().any() and (v.fillna(0) != 0).any())
+
+    metrics = [m for m in PLOT_METRICS if informative(m)]
     if not numeric or not metrics:
         return False
     x, others = numeric[0], [k for k in swept if k != numeric[0]]
