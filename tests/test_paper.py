@@ -96,3 +96,22 @@ def test_the_quick_paper_writes_a_whole_report_and_reuses_its_work(tmp_path):
     md2 = (out / "report.md").read_text()
     assert [line for line in md2.splitlines() if line.startswith("- **")] == verdicts
     assert json.loads((out / "paper.json").read_text())["quick"] is True
+
+
+def test_an_interrupted_run_stops_the_reproduction_with_exit_130(tmp_path, monkeypatch, capsys):
+    import turgor.run
+    from turgor.experiments import tissue
+
+    monkeypatch.setattr(turgor.run, "run_scenario", lambda *a, **k: {"status": "interrupted"})
+    with pytest.raises(KeyboardInterrupt, match="interrupted"):
+        tissue.run_one(tissue.tissue_scenario("impact"), tmp_path / "r")
+    monkeypatch.setattr(turgor.run, "run_scenario", lambda *a, **k: {"status": "failed"})
+    with pytest.raises(RuntimeError, match="run ended failed"):
+        tissue.run_one(tissue.tissue_scenario("impact"), tmp_path / "r")
+
+    def stopped(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(paper, "reproduce", stopped)
+    assert main(["paper", "fig9", "--out", str(tmp_path / "p")]) == 130
+    assert "the same command continues it" in capsys.readouterr().err

@@ -123,6 +123,9 @@ def _cmd_figure(args: argparse.Namespace) -> int:
     except RuntimeError as exc:  # a run of the set failed or did not converge
         print(f"turgor: figure {args.name}: {exc}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:
+        print(f"turgor: figure {args.name} interrupted; run it again to continue", file=sys.stderr)
+        return 130
     print(f"{args.name}: written to {args.out}")
     for k, v in results.items():
         print(f"  {k}: {v}")
@@ -165,7 +168,15 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     except ConfigError as exc:
         print(f"turgor: error: {exc}", file=sys.stderr)
         return 2
-    info = reproduce(Path(args.out), args.figures, quick=args.quick)
+    try:
+        info = reproduce(Path(args.out), args.figures, quick=args.quick)
+    except KeyboardInterrupt:
+        print(
+            "turgor: paper interrupted; the same command continues it (finished sets and "
+            "runs are read back, the interrupted run resumes from its checkpoint)",
+            file=sys.stderr,
+        )
+        return 130
     print(f"report: {Path(args.out) / 'report.html'} and report.md ({info['wall_time_s']:.0f} s)")
     return 1 if any(s["error"] for s in info["sets"].values()) else 0
 
@@ -184,6 +195,13 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     except ConfigError as exc:
         print(f"turgor: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(
+            "turgor: sweep interrupted; the same command continues it (finished runs are "
+            "read back)",
+            file=sys.stderr,
+        )
+        return 130
     return 0 if (table["status"] == "completed").all() else 1
 
 

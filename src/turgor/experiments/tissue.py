@@ -52,7 +52,9 @@ def matching_turgid(files: Iterable[Path], sc: Scenario) -> Path | None:
 def run_one(
     sc: Scenario, out: Path, turgid: Sequence[Path] = (), store: Path | None = None
 ) -> dict:
-    """Run (or resume, or just read back) one scenario into ``out``; its summary.
+    """Run (or resume, or just read back) one scenario into ``out``; its summary. A run
+    that failed or did not converge raises RuntimeError; one stopped by a signal
+    (checkpointed) raises KeyboardInterrupt, so the whole set stops with it.
 
     With a ``store`` (a folder) the run is content-addressed: it lives in
     ``store/<name>-<key>`` (:func:`run_key`: the resolved scenario, the code, the
@@ -74,6 +76,8 @@ def run_one(
         out = real
     summary = run_scenario(sc, out, turgid=start, resume=True)
     if summary["status"] != "completed":
+        if summary["status"] == "interrupted":
+            raise KeyboardInterrupt(f"{out}: interrupted (checkpoint written)")
         raise RuntimeError(f"{out}: run ended {summary['status']}: {summary.get('diagnosis', '')}")
     return summary
 
