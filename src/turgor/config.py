@@ -470,11 +470,11 @@ def parse_override(text: str) -> tuple[list[str], Any]:
 
 def apply_overrides(raw: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
     """Return a copy of ``raw`` with each ``section.key=value`` override set."""
-    out = raw
+    out = apply_values(raw, {})  # a copy, even with no overrides
     for text in overrides:
         path, value = parse_override(text)
         out = apply_values(out, {".".join(path): value}, where=f"--set {text!r}")
-    return out if overrides else apply_values(raw, {})
+    return out
 
 
 def apply_values(raw: dict[str, Any], values: dict[str, Any], where: str = "key") -> dict[str, Any]:

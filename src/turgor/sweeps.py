@@ -40,6 +40,7 @@ from typing import TYPE_CHECKING, Any
 
 from .config import (
     ConfigError,
+    Scenario,
     apply_values,
     builtin_scenarios,
     dump_scenario,
@@ -82,6 +83,7 @@ class Case:
     values: dict[str, Any]
     scenario_toml: str
     folder: str
+    tissue_group: str | None = None  # the cached turgid tissue it starts from, if any
 
 
 def read_sweep(source: str | Path | dict[str, Any]) -> SweepSpec:
@@ -162,7 +164,7 @@ def resolve_cases(spec: SweepSpec, threads_per_run: int = 1) -> list[Case]:
         if folder in seen:
             raise ConfigError(f"sweep case {i} ({label}) is the same run as case {seen[folder]}")
         seen[folder] = i
-        cases.append(Case(i, values, toml, folder))
+        cases.append(Case(i, values, toml, folder, _tissue_group(sc)))
     return cases
 
 
@@ -306,7 +308,7 @@ def _execute(todo, runs, scheduler, workers, threads_per_run, cores, say) -> dic
         first_of: dict[str, Any] = {}
         futures = {}
         for c in todo:
-            group = _tissue_group(c)
+            group = c.tissue_group
             after = first_of.get(group) if group else None
             fut = client.submit(
                 run_case,
@@ -340,11 +342,10 @@ def _execute(todo, runs, scheduler, workers, threads_per_run, cores, say) -> dic
     return rows
 
 
-def _tissue_group(c: Case) -> str | None:
+def _tissue_group(sc: Scenario) -> str | None:
     """The turgid cache file a case starts from (cases with the same one share it)."""
     from .turgid import cache_path
 
-    sc = scenario_from_dict(tomllib.loads(c.scenario_toml))
     if sc.protocol in ("compress", "impact") and sc.inflation.cache:
         return str(cache_path(sc))
     return None
