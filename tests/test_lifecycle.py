@@ -206,6 +206,49 @@ def test_out_folder_rules(tmp_path, straight_run, capsys):
     assert (other / "notes.txt").read_text() == "mine"
 
 
+HOLD = """
+import sys
+from pathlib import Path
+from turgor.output.files import folder_lock
+with folder_lock(Path(sys.argv[1])):
+    print("held", flush=True)
+    sys.stdin.readline()
+"""
+
+
+def test_a_folder_another_process_writes_into_is_refused(tmp_path, capsys):
+    """A run, a reproduction and a sweep given a folder that another process holds stop
+    at once with exit 2 and write nothing; once that process ends, the folder is free."""
+    held = tmp_path / "held"
+    holder = subprocess.Popen(
+        [sys.executable, "-c", HOLD, str(held)],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        sweep_file = tmp_path / "sweep.toml"
+        sweep_file.write_text('base = "circle-inflate"\n[grid]\n"seed" = [1, 2]\n')
+        for args in (
+            ["run", "cell-compress", *_sets(PRESS)],
+            ["paper", "fig2a"],
+            ["figure", "fig2a"],
+            ["sweep", str(sweep_file)],
+        ):
+            assert main([*args, "--out", str(held)]) == 2, args
+            err = capsys.readouterr().err
+            assert str(held) in err and "in use by another turgor process" in err, args
+            assert list(held.iterdir()) == [], args
+    finally:
+        holder.communicate("\n", timeout=30)
+    assert holder.returncode == 0
+    # a folder the lock made and nothing filled is removed with the lock
+    assert not held.exists()
+    assert main(["paper", "fig2a", "--out", str(held)]) == 0
+    assert (held / "report.md").exists()
+
+
 def test_a_checkpoint_of_another_scenario_or_other_code_is_refused(tmp_path, capsys):
     from turgor.output.files import load_tree, save_tree
 

@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 
 from .config import ConfigError, builtin_scenarios, load_scenario, read_scenario_file
+from .output.files import folder_lock
 
 
 def _headline(sc_name: str, summary: dict, out: str) -> str:
@@ -116,8 +117,9 @@ def _cmd_figure(args: argparse.Namespace) -> int:
             return 2
         kwargs["sets"] = args.set
     try:
-        results = fn(Path(args.out), **kwargs)
-    except ConfigError as exc:
+        with folder_lock(Path(args.out)):
+            results = fn(Path(args.out), **kwargs)
+    except ConfigError as exc:  # bad input, or the folder is in use
         print(f"turgor: error: {exc}", file=sys.stderr)
         return 2
     except RuntimeError as exc:  # a run of the set failed or did not converge
@@ -161,15 +163,13 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
 
 def _cmd_paper(args: argparse.Namespace) -> int:
-    from .paper import reproduce, select
+    from .paper import reproduce
 
     try:
-        select(args.figures)
-    except ConfigError as exc:
+        info = reproduce(Path(args.out), args.figures, quick=args.quick)
+    except ConfigError as exc:  # an unknown figure, or the folder is in use
         print(f"turgor: error: {exc}", file=sys.stderr)
         return 2
-    try:
-        info = reproduce(Path(args.out), args.figures, quick=args.quick)
     except KeyboardInterrupt:
         print(
             "turgor: paper interrupted; the same command continues it (finished sets and "

@@ -12,6 +12,8 @@ checkpoints, and how it stops (completed, failed, or interrupted by a signal).
 * Signals: SIGINT and SIGTERM ask the run to stop at the next record; it writes a
   checkpoint, sets the status to ``interrupted`` and returns. A second signal of the
   same kind acts as it normally would.
+* Lock: the folder is locked while the run writes into it
+  (:func:`turgor.output.files.folder_lock`); a second process given it is refused.
 """
 
 from __future__ import annotations

@@ -30,7 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from .config import ConfigError
-from .output.files import write_json
+from .output.files import folder_lock, write_json
 
 HOLDS, FAILS, NOT_MEASURABLE = "holds", "does not hold", "not measurable"
 MAX_PNG_BYTES = 200_000
@@ -729,8 +729,14 @@ def reproduce(
     quick: bool = False,
     say: Callable[[str], None] = print,
 ) -> dict:
-    """Run what the figures need and write the report; a dict of what was done."""
+    """Run what the figures need and write the report; a dict of what was done. ``out``
+    is locked while it runs: a second reproduction into it is refused (ConfigError)."""
     figures = select(list(names or []))
+    with folder_lock(out):
+        return _reproduce(out, figures, quick, say)
+
+
+def _reproduce(out: Path, figures: list[Figure], quick: bool, say) -> dict:
     needed = list(dict.fromkeys(s for f in figures for s in f.sets))
     if any(s in TISSUE_SETS for s in needed) and "fig3-4" not in needed:
         needed.insert(0, "fig3-4")  # the tissue sets start from its turgid tissues

@@ -33,7 +33,7 @@ from .lifecycle import (
 )
 from .model import FLUID
 from .output.failure import BreakWriter, DamageReport
-from .output.files import write_json
+from .output.files import folder_lock, write_json
 from .output.reports import (
     CavityReport,
     CellReport,
@@ -183,8 +183,16 @@ def run_scenario(
     before anything is written.
     """
     t0 = time.perf_counter()
-    mode = prepare_folder(out, resume, overwrite)
+    prepare_folder(out, resume, overwrite)  # refused before anything is written
     check_plausible(sc)
+    with folder_lock(out):
+        # asked again under the lock: another process may have written there meanwhile
+        mode = prepare_folder(out, resume, overwrite)
+        return _run_locked(sc, out, mode, progress, turgid, log_stream, t0)
+
+
+def _run_locked(sc, out, mode, progress, turgid, log_stream, t0) -> dict[str, Any]:
+    """The body of :func:`run_scenario`, with ``out`` locked and ``mode`` decided."""
     ckpt = None
     if mode == "resume":
         if read_status(out) == "completed":

@@ -47,7 +47,7 @@ from .config import (
     read_scenario_file,
     scenario_from_dict,
 )
-from .output.files import write_csv, write_json
+from .output.files import folder_lock, write_csv, write_json
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -250,7 +250,6 @@ def sweep(
     ``scheduler``: address of a running dask scheduler (else a ``LocalCluster`` of
     ``workers`` processes, default ``cores // threads_per_run``). Bad input raises
     :class:`ConfigError` before anything runs or is written."""
-    import pandas as pd
 
     if threads_per_run < 1:
         raise ConfigError(f"threads_per_run = {threads_per_run}: must be >= 1")
@@ -265,6 +264,14 @@ def sweep(
     spec = read_sweep(source)
     cases = resolve_cases(spec, threads_per_run)
     out = Path(out)
+    with folder_lock(out):
+        return _sweep(spec, cases, out, scheduler, workers, threads_per_run, cores, progress)
+
+
+def _sweep(spec, cases, out, scheduler, workers, threads_per_run, cores, progress):
+    """The body of :func:`sweep`, with ``out`` locked and every case resolved."""
+    import pandas as pd
+
     runs = out / "runs"
     runs.mkdir(parents=True, exist_ok=True)
     say = print if progress else (lambda *a, **k: None)

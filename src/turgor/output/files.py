@@ -1,16 +1,29 @@
-"""Plain files of a run folder: JSON written atomically, CSV through the csv module, and
-checkpoints (a nested dict of arrays and JSON values in one ``.npz``)."""
+"""Plain files of a run folder: JSON written atomically, CSV through the csv module,
+checkpoints (a nested dict of arrays and JSON values in one ``.npz``), and the lock a
+writing process holds on its folder.
+
+The lock is an exclusive advisory ``flock`` on the directory itself: nothing is added
+to the folder, and it goes with the process if that dies. A run, a reproduction and a
+sweep each hold one on their ``--out``, so a second process given the same folder is
+refused at once instead of writing into it beside the first. Where ``fcntl`` is missing
+(Windows) there is no lock.
+"""
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import errno
 import json
 import math
 import os
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from ..config import ConfigError
 
 
 def _jsonable(v: Any) -> Any:
@@ -149,3 +162,35 @@ def load_tree(path: Path) -> dict[str, Any]:
         arrays = {k: data[k] for k in data.files if k != "__meta__"}
         meta = json.loads(str(data["__meta__"]))
     return _join(meta, arrays)
+
+
+@contextlib.contextmanager
+def folder_lock(folder: Path, what: str = "--out") -> Iterator[None]:
+    """Hold an exclusive lock on ``folder`` (made if absent) while the block runs.
+
+    Raises ConfigError at once if another process holds it. A folder this call made
+    and the block left empty is removed again, so refused input leaves nothing behind.
+    """
+    made = not folder.exists()
+    folder.mkdir(parents=True, exist_ok=True)
+    fd = os.open(folder, os.O_RDONLY)
+    try:
+        try:
+            import fcntl
+
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except ImportError:  # no advisory locks here: go on without
+            pass
+        except OSError as exc:
+            if exc.errno not in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+                raise
+            raise ConfigError(
+                f"{what} {str(folder)!r}: in use by another turgor process (a run, a "
+                "reproduction or a sweep writing into it); wait for it to end or choose "
+                "another folder"
+            ) from None
+        yield
+    finally:
+        os.close(fd)  # releases the lock
+        if made and folder.is_dir() and not any(folder.iterdir()):
+            folder.rmdir()
