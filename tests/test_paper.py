@@ -92,7 +92,15 @@ def test_the_quick_paper_writes_a_whole_report_and_reuses_its_work(tmp_path):
     assert shared[0] == shared[1] and shared[0].startswith(str((out / "runs").resolve()))
     # made again: every set is read back, the report rewritten from the same results
     again = paper.reproduce(out, quick=True, say=lambda s: None)
-    assert all(s["wall_time_s"] is None for s in again["sets"].values())
+    assert all(s["read_back"] for s in again["sets"].values())
+    # ... and keeps how long each set took when it ran
+    assert [s["wall_time_s"] for s in again["sets"].values()] == [
+        s["wall_time_s"] for s in info["sets"].values()
+    ]
+    assert (
+        f"fig9 read back (ran {info['sets']['fig9']['wall_time_s']:.0f} s)"
+        in (out / "report.md").read_text()
+    )
     md2 = (out / "report.md").read_text()
     assert [line for line in md2.splitlines() if line.startswith("- **")] == verdicts
     assert json.loads((out / "paper.json").read_text())["quick"] is True

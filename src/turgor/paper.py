@@ -9,7 +9,7 @@ figures, so it reads offline). Each figure sits beside what the paper states for
 Reuse: each set lives in ``sets/<set>-<key>``, the key a hash of the set, its options
 and the code; a set whose ``results.json`` is there is read back, not run. The tissue
 sets' runs are content-addressed on their own (``runs/<scenario>-<key>``, see
-:func:`turgor.experiments.tissue.run_key`): a run that two sets share runs once, and an
+:func:`turgor.lifecycle.run_key`): a run that two sets share runs once, and an
 interrupted reproduction resumes each unfinished run from its checkpoint.
 
 ``--quick``: the same sets on a reduced problem (2 x 3 tissue of 50 um cells with 175
@@ -700,16 +700,24 @@ def set_key(name: str, options: dict) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:12]
 
 
+SET_TIME = "set_time.json"  # in a set's folder: how long the set took when it ran
+
+
 def run_set(
     name: str, options: dict, out: Path, turgid: list[Path]
-) -> tuple[dict, Path, float | None]:
-    """(results, folder, wall seconds or None when read back) of one figure set."""
+) -> tuple[dict, Path, float | None, bool]:
+    """(results, folder, wall seconds the set took when it ran (None if unknown), whether
+    it was read back) of one figure set."""
     from .experiments.registry import FIGURES as SETS
 
     folder = out / "sets" / f"{name}-{set_key(name, options)}"
     done = folder / "results.json"
     if done.exists():
-        return json.loads(done.read_text()), folder, None
+        try:
+            took = json.loads((folder / SET_TIME).read_text())["wall_time_s"]
+        except (OSError, ValueError, KeyError):
+            took = None
+        return json.loads(done.read_text()), folder, took, True
     fn, _ = SETS[name]
     kwargs = dict(options)
     if name in TISSUE_SETS or name == "fig3-4":
@@ -719,8 +727,10 @@ def run_set(
         kwargs["turgid"] = turgid
     t0 = time.perf_counter()
     fn(folder, **kwargs)
+    took = time.perf_counter() - t0
+    write_json(folder / SET_TIME, {"wall_time_s": took})
     # read back what the set wrote (NaN as null), as a later report will
-    return json.loads(done.read_text()), folder, time.perf_counter() - t0
+    return json.loads(done.read_text()), folder, took, False
 
 
 def reproduce(
@@ -742,20 +752,21 @@ def _reproduce(out: Path, figures: list[Figure], quick: bool, say) -> dict:
         needed.insert(0, "fig3-4")  # the tissue sets start from its turgid tissues
     order = ["fig3-4", *[s for s in needed if s != "fig3-4"]] if "fig3-4" in needed else needed
     out.mkdir(parents=True, exist_ok=True)
-    results, folders, errors, times = {}, {}, {}, {}
+    results, folders, errors, times, read_back = {}, {}, {}, {}, {}
     turgid: list[Path] = []
     t_all = time.perf_counter()
     for name in order:
         options = OPTIONS[name][1 if quick else 0]
         say(f"[paper] set {name}{' (quick)' if quick else ''}: running or reading back")
         try:
-            results[name], folders[name], times[name] = run_set(name, options, out, turgid)
+            results[name], folders[name], times[name], read_back[name] = run_set(
+                name, options, out, turgid
+            )
         except RuntimeError as exc:  # a run of the set failed or did not converge
             errors[name] = str(exc)
             say(f"[paper] set {name}: {exc}")
             continue
-        took = times[name]
-        say(f"[paper] set {name}: " + ("read back" if took is None else f"{took:.0f} s"))
+        say(f"[paper] set {name}: {_took(times[name], read_back[name])}")
         if name == "fig3-4":
             turgid = [Path(results[name][s]["turgid_state"]) for s in ("dense", "sparse")]
     wall = time.perf_counter() - t_all
@@ -766,6 +777,7 @@ def _reproduce(out: Path, figures: list[Figure], quick: bool, say) -> dict:
             n: {
                 "folder": str(folders.get(n, "")),
                 "wall_time_s": times.get(n),
+                "read_back": read_back.get(n, False),
                 "error": errors.get(n),
             }
             for n in order
@@ -836,14 +848,19 @@ def write_report(out: Path, figures, results, folders, errors, info) -> None:
         for v in vs:
             counts[v.verdict] += 1
         body.append(("verdicts", vs))
-    sets = ", ".join(f"{n} {_took(d['wall_time_s'])}" for n, d in info["sets"].items())
+    sets = "; ".join(
+        f"{n} " + ("failed" if d["error"] else _took(d["wall_time_s"], d["read_back"]))
+        for n, d in info["sets"].items()
+    )
+    ran = [d["wall_time_s"] for d in info["sets"].values() if not d["error"]]
+    total = f"; the sets took {sum(ran):.0f} s when they ran" if ran and None not in ran else ""
     blocks.append(
         (
             "p",
             (
                 f"Made {time.strftime('%Y-%m-%d %H:%M')} by `turgor "
                 f"paper{' --quick' if info['quick'] else ''}` ({_version()}); "
-                f"{info['wall_time_s']:.0f} s wall; sets: {sets}."
+                f"this command {info['wall_time_s']:.0f} s wall{total}; sets: {sets}."
             ),
         )
     )
@@ -872,8 +889,9 @@ def write_report(out: Path, figures, results, folders, errors, info) -> None:
     _write_whole(out / "report.html", render_html(blocks))
 
 
-def _took(seconds: float | None) -> str:
-    return "read back" if seconds is None else f"{seconds:.0f} s"
+def _took(seconds: float | None, read_back: bool) -> str:
+    ran = "time unknown" if seconds is None else f"{seconds:.0f} s"
+    return f"read back (ran {ran})" if read_back else ran
 
 
 def _version() -> str:
