@@ -9,6 +9,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -397,6 +398,46 @@ def test_every_module_that_imports_numba_is_a_kernel_source():
         text = f.read_text()
         if ("from numba import njit" in text or "@njit" in text) and f not in covered:
             pytest.fail(f"{f.relative_to(PACKAGE_DIR)} compiles kernels but is not hashed")
+
+
+FRONT_END_CHECK = """
+import sys
+from pathlib import Path
+from turgor.config import load_scenario
+from turgor.experiments import tissue
+from turgor.experiments.registry import FIGURES
+from turgor.run import run_scenario
+out = Path(sys.argv[1])
+run_scenario(load_scenario("cell-compress", sys.argv[2].split()), out / "press", progress=False)
+FIGURES["fig2a"][0](out / "fig2a")
+try:  # the tiny tissue stops at its inflation.max_time: not converged, which is fine here
+    tissue.run_one(tissue.tissue_scenario("inflate", sys.argv[3].split()), out / "tissue")
+except RuntimeError as exc:
+    assert "not_converged" in str(exc), exc
+from turgor.provenance import FRONT_ENDS
+print(" ".join(m for m in FRONT_ENDS if "turgor." + m[:-3] in sys.modules))
+"""
+
+
+def test_the_front_ends_left_out_of_the_code_hash_run_no_code_of_a_run():
+    """``code_hash`` leaves out the CLI, the paper report, sweeps and the benchmark, so
+    editing them changes no run's identity. That holds only if no run needs their code:
+    a press, a figure set and a tissue run in a fresh interpreter import none of them."""
+    from turgor.provenance import FRONT_ENDS, PACKAGE_DIR, code_hash, source_hash
+
+    assert all((PACKAGE_DIR / m).is_file() for m in FRONT_ENDS)
+    assert code_hash() != source_hash(None)  # they are left out
+    with tempfile.TemporaryDirectory() as tmp:
+        env = {**os.environ, "TURGOR_CACHE": str(Path(tmp) / "cache")}
+        res = subprocess.run(
+            [sys.executable, "-c", FRONT_END_CHECK, tmp, " ".join(PRESS), " ".join(TINY_TISSUE)],
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=600,
+        )
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert res.stdout.strip().splitlines()[-1:] in ([], [""]), res.stdout
 
 
 def _copy_package(tmp_path: Path) -> Path:

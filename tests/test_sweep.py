@@ -13,7 +13,7 @@ import pytest
 import turgor
 from turgor.cli import main
 from turgor.config import ConfigError
-from turgor.sweeps import case_folder, read_sweep, resolve_cases, run_case
+from turgor.sweeps import read_sweep, resolve_cases, run_case
 
 SMALL_CELL = """base = "circle-inflate"
 [set]
@@ -44,7 +44,9 @@ def test_a_grid_is_every_combination_in_file_order(tmp_path):
     assert all("engine" in c.scenario_toml and "threads = 1" in c.scenario_toml for c in cases)
     # the folder is named by the values and the resolved scenario: another value, another run
     assert cases[0].folder.startswith("turgor=100000.0_B=0.0-")
-    assert case_folder({"x.y": 1}, "a") != case_folder({"x.y": 1}, "b")
+    # ... less what shapes no result: other threads a run are the same run
+    two = resolve_cases(spec, threads_per_run=2)
+    assert [c.folder for c in two] == [c.folder for c in cases]
 
 
 @pytest.mark.parametrize(

@@ -263,6 +263,23 @@ class Run:
         return "interrupted"
 
 
+def run_key(sc: Scenario, turgid: Path | None = None) -> str:
+    """A run's identity as 16 hex digits: SHA-256 over the resolved scenario (less the
+    keys that shape no result, :data:`NOT_RESULT_SHAPING`), the code hash and the bytes
+    of the turgid file it starts from. The folders of ``turgor paper``'s runs and of a
+    sweep's cases are named by it: the same run is the same folder, another value or
+    other code another one."""
+    import hashlib
+    import json
+
+    flat = {k: v for k, v in flat_scenario(sc).items() if k not in NOT_RESULT_SHAPING}
+    h = hashlib.sha256(json.dumps(flat, sort_keys=True).encode())
+    h.update(code_hash().encode())
+    if turgid is not None:
+        h.update(Path(turgid).read_bytes())
+    return h.hexdigest()[:16]
+
+
 def identity(sc: Scenario, turgid: Path | None) -> dict[str, Any]:
     """What a checkpoint must match to be resumed: the code and the resolved scenario."""
     return {"code_hash": code_hash(), "scenario": flat_scenario(sc), "turgid": str(turgid or "")}

@@ -28,6 +28,11 @@ PACKAGE_DIR = Path(__file__).resolve().parent
 # Modules whose code (or module constants) ends up inside compiled kernels. A test checks
 # that every module importing numba is covered.
 KERNEL_SOURCES = ("physics", "engine", "observe.py", "model.py", "experiments/cavity_fd.py")
+# Front ends: they start runs and read their results but no code of theirs runs inside a
+# run or a figure set, so editing them (a report's wording, a CLI flag) changes no result
+# and is left out of :func:`code_hash`. A test runs a scenario, a figure set and a tissue
+# run in a fresh interpreter and checks that none of these modules was imported.
+FRONT_ENDS = ("cli.py", "paper.py", "sweeps.py", "bench.py")
 
 
 def cache_root() -> Path:
@@ -60,8 +65,15 @@ def source_hash(entries: tuple[str, ...] | None = None) -> str:
 
 @functools.cache
 def code_hash() -> str:
-    """Identity of the whole package's code: checkpoints from other code are refused."""
-    return source_hash(None)
+    """Identity of the code that makes results: every source file of the package but the
+    :data:`FRONT_ENDS`. Checkpoints, cached turgid tissues and content-addressed runs
+    from other code are refused or made afresh."""
+    files = tuple(
+        str(f.relative_to(PACKAGE_DIR))
+        for f in _files(None)
+        if str(f.relative_to(PACKAGE_DIR)) not in FRONT_ENDS
+    )
+    return source_hash(files)
 
 
 def kernel_cache_dir() -> Path:

@@ -27,7 +27,6 @@ of an external scheduler (``scheduler=ADDRESS``) should be started the same way:
 
 from __future__ import annotations
 
-import hashlib
 import itertools
 import math
 import os
@@ -160,7 +159,7 @@ def resolve_cases(spec: SweepSpec, threads_per_run: int = 1) -> list[Case]:
         except ConfigError as exc:
             raise ConfigError(f"sweep case {i} ({label}): {exc}") from None
         toml = dump_scenario(sc)
-        folder = case_folder(values, toml)
+        folder = case_folder(values, sc)
         if folder in seen:
             raise ConfigError(f"sweep case {i} ({label}) is the same run as case {seen[folder]}")
         seen[folder] = i
@@ -168,10 +167,13 @@ def resolve_cases(spec: SweepSpec, threads_per_run: int = 1) -> list[Case]:
     return cases
 
 
-def case_folder(values: dict[str, Any], scenario_toml: str) -> str:
+def case_folder(values: dict[str, Any], sc: Scenario) -> str:
     """``<key>=<value>_...-<hash>``: readable swept values (the last part of each key)
-    and the first 10 hex digits of the resolved scenario's SHA-256 (its identity)."""
-    digest = hashlib.sha256(scenario_toml.encode()).hexdigest()[:10]
+    and the run's identity (:func:`turgor.lifecycle.run_key`: the resolved scenario
+    less threads and checkpoint interval, and the code)."""
+    from .lifecycle import run_key
+
+    digest = run_key(sc)
     parts = [f"{k.rsplit('.', 1)[-1]}={v}" for k, v in values.items()]
     slug = re.sub(r"[^A-Za-z0-9=.+-]+", "_", "_".join(parts))[:80]
     return f"{slug}-{digest}" if slug else digest

@@ -10,7 +10,6 @@ come from the cache (inflated by the first run that needs one) or from files giv
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 from collections.abc import Iterable, Sequence
@@ -57,9 +56,10 @@ def run_one(
     (checkpointed) raises KeyboardInterrupt, so the whole set stops with it.
 
     With a ``store`` (a folder) the run is content-addressed: it lives in
-    ``store/<name>-<key>`` (:func:`run_key`: the resolved scenario, the code, the
+    ``store/<name>-<key>`` (:func:`turgor.lifecycle.run_key`: the resolved scenario, the code, the
     turgid file) and ``out`` is a symbolic link to it, so every set that needs the same
     run finds it finished (``turgor paper``)."""
+    from ..lifecycle import run_key
     from ..run import run_scenario
 
     start = matching_turgid(turgid, sc)
@@ -80,20 +80,6 @@ def run_one(
             raise KeyboardInterrupt(f"{out}: interrupted (checkpoint written)")
         raise RuntimeError(f"{out}: run ended {summary['status']}: {summary.get('diagnosis', '')}")
     return summary
-
-
-def run_key(sc: Scenario, turgid: Path | None = None) -> str:
-    """16 hex digits of SHA-256 over the resolved scenario (less the keys that shape
-    no result: threads, checkpoint interval), the code hash and the turgid file's bytes."""
-    from ..lifecycle import NOT_RESULT_SHAPING, flat_scenario
-    from ..provenance import code_hash
-
-    flat = {k: v for k, v in flat_scenario(sc).items() if k not in NOT_RESULT_SHAPING}
-    h = hashlib.sha256(json.dumps(flat, sort_keys=True).encode())
-    h.update(code_hash().encode())
-    if turgid is not None:
-        h.update(Path(turgid).read_bytes())
-    return h.hexdigest()[:16]
 
 
 def read_curve(folder: Path) -> dict[str, np.ndarray]:
