@@ -30,6 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from .config import ConfigError
+from .experiments.failure import DEPTH_TIE, RECORD_STRAIN
 from .output.files import folder_lock, write_json
 
 HOLDS, FAILS, NOT_MEASURABLE = "holds", "does not hold", "not measurable"
@@ -105,6 +106,22 @@ def _no_data(claim: str, what: str) -> Verdict:
 
 def _claims(r: dict, set_name: str) -> dict:
     return (r.get(set_name) or {}).get("claims", {})
+
+
+def _impacts(r: dict, set_name: str, st: str) -> dict[str, dict]:
+    """The impact runs of a failure set, by label ("1mu0", ...), in viscosity order."""
+    rows = (r.get(set_name) or {}).get(st, {})
+    return {k: v for k, v in rows.items() if k[0].isdigit() and k.endswith("mu0")}
+
+
+def _each(rows: dict[str, dict], key: str, fmt=None) -> str:
+    """``label value`` of ``key`` in each run, e.g. "1mu0 0.19 %, 100mu0 0.37 %"."""
+    fmt = fmt or _pct
+    return ", ".join(f"{k} {fmt(v.get(key))}" for k, v in rows.items())
+
+
+def _um(x: Any) -> str:
+    return "n/a" if x is None else f"{x * 1e6:.0f} um"
 
 
 # -------------------------------------------------------------------- figure by figure
@@ -389,16 +406,19 @@ def _fig8_verdicts(r):
     out = []
     for set_name, st in (("fig9", "dense"), ("fig10", "sparse")):
         c = _claims(r, set_name)
+        runs = _impacts(r, set_name, st)
         out += [
             _bool_verdict(
                 f"{st}: damage starts earlier at low viscosity",
                 c.get("low_viscosity_earlier"),
-                "onset strains of the impacts",
+                f"onset strain (earlier by more than a record, {_pct(RECORD_STRAIN)}): "
+                + _each(runs, "damage_onset_strain"),
             ),
             _bool_verdict(
                 f"{st}: damage starts nearer the plate at low viscosity, deeper at high",
                 c.get("low_viscosity_nearer_the_plate"),
-                "mean depth of the first damaged tenth of the cells",
+                f"mean depth of the first damaged tenth of the cells (nearer by more than "
+                f"{_um(DEPTH_TIE)}): " + _each(runs, "mean_depth_of_first_tenth", _um),
             ),
         ]
         top = [
@@ -420,21 +440,26 @@ def _fig8_verdicts(r):
 def _rupture_verdicts(r, set_name, st, paper_qs):
     c = _claims(r, set_name)
     qs = c.get("quasistatic_onset_strain")
+    runs = _impacts(r, set_name, st)
     out = [
         _bool_verdict(
             f"{st}: the number of ruptured cells grows like a sigmoid with strain",
             c.get("nrc_grows_like_a_sigmoid"),
-            "logistic fit better than a line, per viscosity",
+            "a logistic fit better than a line, per viscosity: "
+            + ", ".join(
+                f"{k} {'yes' if (v.get('nrc_sigmoid') or {}).get('sigmoid') else 'no'}"
+                for k, v in runs.items()
+            ),
         ),
         _bool_verdict(
             f"{st}: under impact damage starts at a lower strain than quasi-statically",
             c.get("impact_damage_starts_before_quasistatic"),
-            f"quasi-static onset {_pct(qs)}",
+            f"quasi-static onset {_pct(qs)}; impacts " + _each(runs, "damage_onset_strain"),
         ),
         _bool_verdict(
             f"{st}: fewer than half the cells survive at 25 % strain",
             c.get("fewer_than_half_survive_at_25pct"),
-            "ruptured cells at the end, per viscosity",
+            "ruptured cells at the end: " + _each(runs, "ruptured_cells", str),
         ),
         _bool_verdict(
             f"{st}: quasi-static damage starts near {paper_qs:.0%} strain (within a factor 1.5)",
@@ -443,11 +468,14 @@ def _rupture_verdicts(r, set_name, st, paper_qs):
         ),
     ]
     if "impact_damage_earlier_in_dense" in c:
+        dense = (r.get(set_name) or {}).get(st, {}).get("dense_1mu0", {})
+        sparse = runs.get("1mu0", {})
         out.append(
             _bool_verdict(
                 "damage starts earlier in dense than in sparse tissue",
                 c["impact_damage_earlier_in_dense"],
-                "onset of the mu0 impacts, dense vs sparse",
+                f"onset of the mu0 impacts: dense {_pct(dense.get('damage_onset_strain'))}, "
+                f"sparse {_pct(sparse.get('damage_onset_strain'))}",
             )
         )
     return out
@@ -459,8 +487,13 @@ def _fig11_verdicts(r):
             f"{st}: cells rupture first where three cells meet",
             _claims(r, s).get("first_breaks_mainly_at_junctions"),
             (
-                "share of the first wall breaks near a three-cell junction against that share of "
-                "the wall"
+                "share of the damaged cells whose first break lies near a three-cell "
+                "junction (more than half, and more than that share of the wall): "
+                + ", ".join(
+                    f"{k} {_pct(v.get('first_breaks_at_junction'))} "
+                    f"(wall {_pct(v.get('wall_share_near_junction'))})"
+                    for k, v in _impacts(r, s, st).items()
+                )
             ),
         )
         for s, st in (("fig9", "dense"), ("fig10", "sparse"))
@@ -483,16 +516,19 @@ def _fig12_measured(r):
 
 def _fig12_verdicts(r):
     c = _claims(r, "fig12")
+    runs = _impacts(r, "fig12", "dense")
     return [
         _bool_verdict(
             "debonding starts earlier at low viscosity",
             c.get("low_viscosity_earlier"),
-            "onset strains, mu0 vs 100 mu0",
+            f"onset strain (earlier by more than a record, {_pct(RECORD_STRAIN)}): "
+            + _each(runs, "damage_onset_strain"),
         ),
         _bool_verdict(
             "debonding starts nearer the plate at low viscosity",
             c.get("low_viscosity_nearer_the_plate"),
-            "depth of the first failed tenth",
+            f"mean depth of the first failed tenth (nearer by more than {_um(DEPTH_TIE)}): "
+            + _each(runs, "mean_depth_of_first_tenth", _um),
         ),
     ]
 
