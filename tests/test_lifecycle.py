@@ -250,6 +250,30 @@ def test_a_folder_another_process_writes_into_is_refused(tmp_path, capsys):
     assert (held / "report.md").exists()
 
 
+def test_a_file_system_that_cannot_lock_a_folder_runs_without_the_lock(tmp_path, monkeypatch):
+    """Some NFS mounts refuse flock on a directory (EBADF): the lock is skipped, not an
+    error; a lock held elsewhere (EWOULDBLOCK) is refused with the folder named."""
+    import errno
+    import fcntl
+
+    from turgor.config import ConfigError
+    from turgor.output.files import folder_lock
+
+    def refuse(fd, op, code):
+        raise OSError(code, os.strerror(code))
+
+    monkeypatch.setattr(fcntl, "flock", lambda fd, op: refuse(fd, op, errno.EBADF))
+    with folder_lock(tmp_path / "nfs"):
+        (tmp_path / "nfs" / "x").write_text("written")
+    monkeypatch.setattr(fcntl, "flock", lambda fd, op: refuse(fd, op, errno.EWOULDBLOCK))
+    with (
+        pytest.raises(ConfigError, match="busy.*in use by another turgor process"),
+        folder_lock(tmp_path / "busy"),
+    ):
+        pass
+    assert not (tmp_path / "busy").exists()  # made by the refused call, removed again
+
+
 def test_a_checkpoint_of_another_scenario_or_other_code_is_refused(tmp_path, capsys):
     from turgor.output.files import load_tree, save_tree
 

@@ -6,7 +6,8 @@ The lock is an exclusive advisory ``flock`` on the directory itself: nothing is 
 to the folder, and it goes with the process if that dies. A run, a reproduction and a
 sweep each hold one on their ``--out``, so a second process given the same folder is
 refused at once instead of writing into it beside the first. Where ``fcntl`` is missing
-(Windows) there is no lock.
+(Windows), or the file system cannot lock a directory (some NFS mounts), there is no
+lock.
 """
 
 from __future__ import annotations
@@ -181,14 +182,14 @@ def folder_lock(folder: Path, what: str = "--out") -> Iterator[None]:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except ImportError:  # no advisory locks here: go on without
             pass
-        except OSError as exc:
-            if exc.errno not in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
-                raise
-            raise ConfigError(
-                f"{what} {str(folder)!r}: in use by another turgor process (a run, a "
-                "reproduction or a sweep writing into it); wait for it to end or choose "
-                "another folder"
-            ) from None
+        except OSError as exc:  # held elsewhere; any other errno: a file system that
+            # cannot lock a directory (some NFS mounts), so go on without
+            if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+                raise ConfigError(
+                    f"{what} {str(folder)!r}: in use by another turgor process (a run, a "
+                    "reproduction or a sweep writing into it); wait for it to end or choose "
+                    "another folder"
+                ) from None
         yield
     finally:
         os.close(fd)  # releases the lock
