@@ -250,6 +250,25 @@ def test_a_folder_another_process_writes_into_is_refused(tmp_path, capsys):
     assert (held / "report.md").exists()
 
 
+@pytest.mark.parametrize("command", [["paper", "fig2a"], ["figure", "fig2a"], ["sweep"]])
+def test_a_file_or_a_folder_of_other_files_is_refused(tmp_path, capsys, command):
+    """``--out`` a file, or a folder of the user's files: exit 2, nothing written."""
+    if command == ["sweep"]:
+        sweep_file = tmp_path / "sweep.toml"
+        sweep_file.write_text('base = "circle-inflate"\n[grid]\n"seed" = [1, 2]\n')
+        command = ["sweep", str(sweep_file)]
+    a_file = tmp_path / "file"
+    a_file.write_text("x")
+    assert main([*command, "--out", str(a_file)]) == 2
+    assert "is a file" in capsys.readouterr().err
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("mine")
+    assert main([*command, "--out", str(mine)]) == 2
+    assert "not a turgor" in capsys.readouterr().err
+    assert [p.name for p in mine.iterdir()] == ["notes.txt"]
+
+
 def test_a_file_system_that_cannot_lock_a_folder_runs_without_the_lock(tmp_path, monkeypatch):
     """Some NFS mounts refuse flock on a directory (EBADF): the lock is skipped, not an
     error; a lock held elsewhere (EWOULDBLOCK) is refused with the folder named."""

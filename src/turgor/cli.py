@@ -117,7 +117,7 @@ def _cmd_figure(args: argparse.Namespace) -> int:
             return 2
         kwargs["sets"] = args.set
     try:
-        with folder_lock(Path(args.out)):
+        with folder_lock(Path(args.out), kind="figure set", markers=("results.json",)):
             results = fn(Path(args.out), **kwargs)
     except ConfigError as exc:  # bad input, or the folder is in use
         print(f"turgor: error: {exc}", file=sys.stderr)

@@ -778,7 +778,7 @@ def reproduce(
     """Run what the figures need and write the report; a dict of what was done. ``out``
     is locked while it runs: a second reproduction into it is refused (ConfigError)."""
     figures = select(list(names or []))
-    with folder_lock(out):
+    with folder_lock(out, kind="reproduction", markers=("paper.json", "sets", "runs")):
         return _reproduce(out, figures, quick, say)
 
 

@@ -266,7 +266,7 @@ def sweep(
     spec = read_sweep(source)
     cases = resolve_cases(spec, threads_per_run)
     out = Path(out)
-    with folder_lock(out):
+    with folder_lock(out, kind="sweep", markers=("sweep.json", "runs")):
         return _sweep(spec, cases, out, scheduler, workers, threads_per_run, cores, progress)
 
 

@@ -165,13 +165,37 @@ def load_tree(path: Path) -> dict[str, Any]:
     return _join(meta, arrays)
 
 
+def check_out_folder(folder: Path, kind: str, markers: tuple[str, ...], what: str = "--out"):
+    """Refuse (ConfigError) a ``folder`` that is a file, or that holds files but none of
+    the ``markers`` of a turgor ``kind`` (for example a reproduction's ``paper.json``)
+    nor a run folder: turgor writes into a new or empty folder or one it wrote before,
+    never among other files."""
+    if folder.exists() and not folder.is_dir():
+        raise ConfigError(f"{what} {str(folder)!r}: is a file, not a folder")
+    if not folder.is_dir() or not any(folder.iterdir()):
+        return
+    if any((folder / m).exists() for m in markers):
+        return
+    if any(c.is_dir() and (c / "summary.json").exists() for c in folder.iterdir()):
+        return  # the run folders of an interrupted set
+    raise ConfigError(
+        f"{what} {str(folder)!r}: holds files that are not a turgor {kind}; choose a new "
+        "or empty folder (turgor does not write among other files)"
+    )
+
+
 @contextlib.contextmanager
-def folder_lock(folder: Path, what: str = "--out") -> Iterator[None]:
+def folder_lock(
+    folder: Path, what: str = "--out", kind: str | None = None, markers: tuple[str, ...] = ()
+) -> Iterator[None]:
     """Hold an exclusive lock on ``folder`` (made if absent) while the block runs.
 
-    Raises ConfigError at once if another process holds it. A folder this call made
-    and the block left empty is removed again, so refused input leaves nothing behind.
+    Raises ConfigError at once if another process holds it, and, given a ``kind``, if
+    :func:`check_out_folder` refuses the folder. A folder this call made and the block
+    left empty is removed again, so refused input leaves nothing behind.
     """
+    if kind is not None:
+        check_out_folder(folder, kind, markers, what)
     made = not folder.exists()
     folder.mkdir(parents=True, exist_ok=True)
     fd = os.open(folder, os.O_RDONLY)
