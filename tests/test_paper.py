@@ -104,6 +104,57 @@ def test_the_quick_paper_writes_a_whole_report_and_reuses_its_work(tmp_path):
     md2 = (out / "report.md").read_text()
     assert [line for line in md2.splitlines() if line.startswith("- **")] == verdicts
     assert json.loads((out / "paper.json").read_text())["quick"] is True
+    # side by side in two one-thread processes: the same numbers (the engine's results
+    # do not depend on its thread count)
+    par = tmp_path / "par"
+    info2 = paper.reproduce(par, ["fig12"], quick=True, say=lambda s: None, jobs=2)
+    assert info2["jobs"] == 2 and not any(s["error"] for s in info2["sets"].values())
+    for name in ("fig3-4", "fig12"):
+        assert _numbers(par, name) == _numbers(out, name), name
+
+
+def _numbers(out, name):
+    """A set's results.json less what differs between runs of the same scenario (wall
+    times, the paths of the files it made)."""
+
+    def drop(x):
+        if isinstance(x, dict):
+            keep = {k: v for k, v in x.items() if "wall_time" not in k and k != "turgid_state"}
+            return {k: drop(v) for k, v in keep.items()}
+        return [drop(v) for v in x] if isinstance(x, list) else x
+
+    (folder,) = (out / "sets").glob(f"{name}-*")
+    return drop(json.loads((folder / "results.json").read_text()))
+
+
+@pytest.mark.slow
+def test_a_parallel_reproduction_stopped_by_a_signal_continues_to_the_same_numbers(tmp_path):
+    """``--jobs 2`` stopped by SIGINT while its workers run (exit 130, their runs
+    checkpointed), then the same command: the numbers of a run without the stop."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    args = [sys.executable, "-m", "turgor.cli", "paper", "fig12", "--quick", "--jobs", "2"]
+    stopped = tmp_path / "stopped"
+    proc = subprocess.Popen([*args, "--out", str(stopped)], stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 300
+    while time.time() < deadline and not list((stopped / "runs").glob("tissue-impact-*")):
+        time.sleep(0.5)
+    time.sleep(3)  # the impacts under way
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=300)
+    assert proc.returncode == 130, err[-2000:]
+    statuses = [
+        json.loads((d / "summary.json").read_text())["status"]
+        for d in (stopped / "runs").glob("tissue-impact-*")
+    ]
+    assert "interrupted" in statuses, statuses
+    assert subprocess.run([*args, "--out", str(stopped)], capture_output=True).returncode == 0
+    straight = tmp_path / "straight"
+    assert subprocess.run([*args[:-2], "--out", str(straight)], capture_output=True).returncode == 0
+    assert _numbers(stopped, "fig12") == _numbers(straight, "fig12")
 
 
 def test_an_interrupted_run_stops_the_reproduction_with_exit_130(tmp_path, monkeypatch, capsys):

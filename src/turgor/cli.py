@@ -166,7 +166,7 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     from .paper import reproduce
 
     try:
-        info = reproduce(Path(args.out), args.figures, quick=args.quick)
+        info = reproduce(Path(args.out), args.figures, quick=args.quick, jobs=args.jobs)
     except ConfigError as exc:  # an unknown figure, or the folder is in use
         print(f"turgor: error: {exc}", file=sys.stderr)
         return 2
@@ -264,6 +264,13 @@ def main(argv: list[str] | None = None) -> int:
     pp.add_argument("figures", nargs="*", metavar="FIGURE", help="e.g. fig6 fig9 (default: all)")
     pp.add_argument("--out", default="runs/paper", help="folder for the report, sets and runs")
     pp.add_argument("--quick", action="store_true", help="a reduced problem, in minutes")
+    pp.add_argument(
+        "--jobs",
+        type=int,
+        default=1,
+        help="tissue runs side by side in this many one-thread processes (default 1: one "
+        "run at a time on every core)",
+    )
     pp.set_defaults(func=_cmd_paper)
     w = sub.add_parser("sweep", help="run a parameter sweep (TOML file) on dask")
     w.add_argument("file", help="sweep file: base scenario, [set], [grid] or [[cases]]")

@@ -23,6 +23,7 @@ import base64
 import hashlib
 import html
 import json
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -740,11 +741,19 @@ SET_TIME = "set_time.json"  # in a set's folder: how long the set took when it r
 
 
 def run_set(
-    name: str, options: dict, out: Path, turgid: list[Path]
+    name: str,
+    options: dict,
+    out: Path,
+    turgid: list[Path],
+    defer: bool = False,
+    started: float | None = None,
 ) -> tuple[dict, Path, float | None, bool]:
     """(results, folder, wall seconds the set took when it ran (None if unknown), whether
-    it was read back) of one figure set."""
+    it was read back) of one figure set. ``defer``: a run the set needs that is not
+    finished raises :class:`turgor.experiments.tissue.Pending` instead of running here;
+    ``started``: when the set was first attempted (its wall time counts from there)."""
     from .experiments.registry import FIGURES as SETS
+    from .experiments.tissue import Store
 
     folder = out / "sets" / f"{name}-{set_key(name, options)}"
     done = folder / "results.json"
@@ -757,14 +766,14 @@ def run_set(
     fn, _ = SETS[name]
     kwargs = dict(options)
     if name in TISSUE_SETS or name == "fig3-4":
-        kwargs["store"] = out / "runs"
+        kwargs["store"] = Store(out / "runs", defer)
         kwargs["sets"] = list(kwargs.get("sets", ()))
     if name in TISSUE_SETS:
         kwargs["turgid"] = turgid
-    t0 = time.perf_counter()
+    t0 = started if started is not None else time.perf_counter()
     fn(folder, **kwargs)
     took = time.perf_counter() - t0
-    write_json(folder / SET_TIME, {"wall_time_s": took})
+    write_json(folder / SET_TIME, {"wall_time_s": took, "beside_other_sets": defer})
     # read back what the set wrote (NaN as null), as a later report will
     return json.loads(done.read_text()), folder, took, False
 
@@ -774,46 +783,77 @@ def reproduce(
     names: list[str] | None = None,
     quick: bool = False,
     say: Callable[[str], None] = print,
+    jobs: int = 1,
 ) -> dict:
     """Run what the figures need and write the report; a dict of what was done. ``out``
-    is locked while it runs: a second reproduction into it is refused (ConfigError)."""
+    is locked while it runs: a second reproduction into it is refused (ConfigError).
+    ``jobs`` > 1: the tissue sets' runs go to that many one-thread worker processes
+    (:func:`_in_parallel`); the results are those of ``jobs = 1``."""
     figures = select(list(names or []))
+    if jobs < 1:
+        raise ConfigError(f"--jobs {jobs}: must be >= 1")
     with folder_lock(out, kind="reproduction", markers=("paper.json", "sets", "runs")):
-        return _reproduce(out, figures, quick, say)
+        return _reproduce(out, figures, quick, say, jobs)
 
 
-def _reproduce(out: Path, figures: list[Figure], quick: bool, say) -> dict:
+class _Sets:
+    """The figure sets of one reproduction: what each gave so far."""
+
+    def __init__(self, out: Path, quick: bool, say: Callable[[str], None]):
+        self.out, self.quick, self.say = out, quick, say
+        self.results: dict = {}
+        self.folders: dict = {}
+        self.errors: dict = {}
+        self.times: dict = {}
+        self.read_back: dict = {}
+        self.turgid: list[Path] = []  # fig3-4's turgid tissues, once it is done
+
+    def attempt(self, name: str, defer: bool = False, started: float | None = None):
+        """Run or read back set ``name``; with ``defer``, the :class:`Pending` run that
+        stopped it (it is attempted again once that run is finished), else None."""
+        from .experiments.tissue import Pending
+
+        options = OPTIONS[name][1 if self.quick else 0]
+        try:
+            got = run_set(name, options, self.out, self.turgid, defer, started)
+        except Pending as pending:
+            return pending
+        except RuntimeError as exc:  # a run of the set failed or did not converge
+            self.errors[name] = str(exc)
+            self.say(f"[paper] set {name}: {exc}")
+            return None
+        self.results[name], self.folders[name], self.times[name], self.read_back[name] = got
+        self.say(f"[paper] set {name}: {_took(self.times[name], self.read_back[name])}")
+        if name == "fig3-4":
+            self.turgid = [Path(got[0][s]["turgid_state"]) for s in ("dense", "sparse")]
+        return None
+
+
+def _reproduce(out: Path, figures: list[Figure], quick: bool, say, jobs: int = 1) -> dict:
     needed = list(dict.fromkeys(s for f in figures for s in f.sets))
     if any(s in TISSUE_SETS for s in needed) and "fig3-4" not in needed:
         needed.insert(0, "fig3-4")  # the tissue sets start from its turgid tissues
     order = ["fig3-4", *[s for s in needed if s != "fig3-4"]] if "fig3-4" in needed else needed
     out.mkdir(parents=True, exist_ok=True)
-    results, folders, errors, times, read_back = {}, {}, {}, {}, {}
-    turgid: list[Path] = []
+    sets = _Sets(out, quick, say)
     t_all = time.perf_counter()
-    for name in order:
-        options = OPTIONS[name][1 if quick else 0]
-        say(f"[paper] set {name}{' (quick)' if quick else ''}: running or reading back")
-        try:
-            results[name], folders[name], times[name], read_back[name] = run_set(
-                name, options, out, turgid
-            )
-        except RuntimeError as exc:  # a run of the set failed or did not converge
-            errors[name] = str(exc)
-            say(f"[paper] set {name}: {exc}")
-            continue
-        say(f"[paper] set {name}: {_took(times[name], read_back[name])}")
-        if name == "fig3-4":
-            turgid = [Path(results[name][s]["turgid_state"]) for s in ("dense", "sparse")]
+    if jobs > 1:
+        _in_parallel(sets, order, jobs)
+    else:
+        for name in order:
+            say(f"[paper] set {name}{' (quick)' if quick else ''}: running or reading back")
+            sets.attempt(name)
     wall = time.perf_counter() - t_all
+    results, folders, errors = sets.results, sets.folders, sets.errors
     info = {
         "quick": quick,
+        "jobs": jobs,
         "figures": [f.name for f in figures],
         "sets": {
             n: {
                 "folder": str(folders.get(n, "")),
-                "wall_time_s": times.get(n),
-                "read_back": read_back.get(n, False),
+                "wall_time_s": sets.times.get(n),
+                "read_back": sets.read_back.get(n, False),
                 "error": errors.get(n),
             }
             for n in order
@@ -823,6 +863,89 @@ def _reproduce(out: Path, figures: list[Figure], quick: bool, say) -> dict:
     write_report(out, figures, results, folders, errors, info)
     write_json(out / "paper.json", info)
     return info
+
+
+def _in_parallel(sets: _Sets, order: list[str], jobs: int) -> None:
+    """Every set of ``order``, their runs on ``jobs`` one-thread worker processes.
+
+    Each set is attempted with a deferring store: the first run it needs that is not
+    finished comes back as :class:`Pending` and goes to the pool (once, however many
+    sets need it); when it is done, the sets that wait for it are attempted again
+    (finished runs read back), until each completes. The cell sets run here meanwhile;
+    the tissue sets start once fig3-4 has made their tissues. A signal (SIGINT, SIGTERM)
+    stops the workers' runs at their next record with a checkpoint, as in a single run,
+    and the same command continues."""
+    import multiprocessing
+    import signal
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+
+    from .config import dump_scenario
+    from .experiments.tissue import run_pending
+
+    say = sets.say
+    started: dict[str, float] = {}
+    waiting: dict[Path, list[str]] = {}  # run folder -> the sets to attempt when it is done
+    running: dict = {}  # future -> run folder
+    queued: set[Path] = set()  # every run folder handed to the pool
+    pool = ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn"))
+
+    def attempt(name: str) -> None:
+        pending = sets.attempt(name, True, started.setdefault(name, time.perf_counter()))
+        if pending is None:
+            return
+        folder = pending.runs[0][1]  # the set is attempted again when this one is done
+        waiting.setdefault(folder, []).append(name)
+        for sc, run_folder, turgid in pending.runs:
+            if run_folder in queued:
+                continue
+            queued.add(run_folder)
+            start = str(turgid) if turgid else None
+            fut = pool.submit(run_pending, dump_scenario(sc), str(run_folder), start, 1)
+            running[fut] = run_folder
+            say(f"[paper] run {run_folder.name} (for {name}): queued; {len(running)} to go")
+
+    def stop(signum, frame):
+        raise KeyboardInterrupt(signal.Signals(signum).name)
+
+    old_term = signal.signal(signal.SIGTERM, stop)
+    try:
+        tissue = [n for n in order if n in TISSUE_SETS]
+        if "fig3-4" in order:
+            attempt("fig3-4")
+        for name in order:
+            if name not in TISSUE_SETS and name != "fig3-4":
+                attempt(name)  # the cell sets, here, while the pool works
+        while tissue or running:
+            if tissue and ("fig3-4" not in order or "fig3-4" in sets.results
+                           or "fig3-4" in sets.errors):  # fmt: skip
+                for name in tissue:
+                    attempt(name)
+                tissue = []
+            if not running:
+                continue
+            done, _ = wait(list(running), return_when=FIRST_COMPLETED)
+            for fut in done:
+                folder = running.pop(fut)
+                names = waiting.pop(folder, [])
+                try:
+                    status = fut.result()
+                except Exception as exc:  # noqa: BLE001 - a worker died: the sets say so
+                    for name in names:
+                        sets.errors[name] = f"{folder}: {type(exc).__name__}: {exc}"
+                    continue
+                say(f"[paper] run {folder.name}: {status}")
+                if status == "interrupted":
+                    raise KeyboardInterrupt(f"{folder}: interrupted (checkpoint written)")
+                for name in names:
+                    attempt(name)
+    except KeyboardInterrupt:
+        for proc in list(getattr(pool, "_processes", {}).values()):
+            if proc.is_alive():  # checkpoint at the next record, as a single run does
+                os.kill(proc.pid, signal.SIGINT)
+        raise
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+        signal.signal(signal.SIGTERM, old_term)
 
 
 # ---------------------------------------------------------------------------- the report

@@ -15,9 +15,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ..config import Scenario
 from ..output.files import write_json
 from ..viz import plot_failure_set
-from .tissue import MU0, read_curve, run_one, tissue_scenario
+from .tissue import MU0, Store, read_curve, run_all, run_one, tissue_scenario
 
 RUPTURE = ("failure.wall_rupture=true",)
 DEBOND = ("failure.lamella=true",)
@@ -60,22 +61,27 @@ def _set(
     turgid: Sequence[Path],
     sets: Sequence[str],
     quasi_static: bool = True,
-    store: Path | None = None,
+    store: Path | Store | None = None,
+    extra: dict[str, Scenario] | None = None,
 ) -> tuple[dict, dict]:
-    """The impacts of one figure (and its quasi-static compression with the same law)."""
+    """The impacts of one figure (and its quasi-static compression with the same law);
+    ``extra`` runs (label: scenario) run beside them and get a row of their own."""
     st = [*sets, f"tissue.structure={structure}", *law]
-    rows, curves = {}, {}
+    runs = {}
     if quasi_static:
-        qs_dir = out / f"{structure}_quasistatic"
-        s = run_one(tissue_scenario("compress", st), qs_dir, turgid, store)
-        curves["quasi-static"] = read_curve(qs_dir)
-        rows["quasi-static"] = _row(s, curves["quasi-static"])
+        runs["quasi-static"] = (tissue_scenario("compress", st), out / f"{structure}_quasistatic")
     for f in factors:
-        label = f"{structure}_{f}mu0"
         sc = tissue_scenario("impact", [*st, f"fluid.viscosity={f * MU0}"])
-        s = run_one(sc, out / label, turgid, store)
-        curves[f"{f} mu0"] = read_curve(out / label)
-        rows[f"{f}mu0"] = _row(s, curves[f"{f} mu0"])
+        runs[f"{f}mu0"] = (sc, out / f"{structure}_{f}mu0")
+    for label, sc in (extra or {}).items():
+        runs[label] = (sc, out / label)
+    summaries = run_all(runs, turgid, store)
+    rows, curves = {}, {}
+    for label, (_, folder) in runs.items():
+        curve = read_curve(folder)
+        rows[label] = _row(summaries[label], curve)
+        if label not in (extra or {}):  # the figure draws this tissue's own runs
+            curves[label.replace("mu0", " mu0")] = curve
     measure = "failed_bond_fraction" if law == DEBOND else "ruptured_cells"
     plot_failure_set(curves, out / f"{name}.png", measure, title=_TITLES[name], n_cells=60)
     return rows, curves
@@ -94,7 +100,7 @@ def fig9(
     out: Path,
     turgid: Sequence[Path] = (),
     sets: Sequence[str] = (),
-    store: Path | None = None,
+    store: Path | Store | None = None,
     factors=(1, 100),
 ):
     """Dense tissue, wall rupture: impacts at mu0 and 100 mu0 and the quasi-static
@@ -109,17 +115,18 @@ def fig10(
     out: Path,
     turgid: Sequence[Path] = (),
     sets: Sequence[str] = (),
-    store: Path | None = None,
+    store: Path | Store | None = None,
     factors=(1, 100, 1000),
 ):
     """Sparse tissue, wall rupture: impacts at mu0, 100 and 1000 mu0 and the
     quasi-static compression (paper Fig 10-11)."""
-    rows, _ = _set(out, "fig10", "sparse", RUPTURE, factors, turgid, sets, store=store)
-    claims = _rupture_claims(rows, factors)
-    # the dense tissue's mu0 impact with rupture, for the comparison of structures
+    # with the dense tissue's mu0 impact with rupture, for the comparison of structures
     dense = tissue_scenario("impact", [*sets, "tissue.structure=dense", *RUPTURE])
-    s = run_one(dense, out / "dense_1mu0", turgid, store)
-    rows["dense_1mu0"] = _row(s, read_curve(out / "dense_1mu0"))
+    rows, _ = _set(
+        out, "fig10", "sparse", RUPTURE, factors, turgid, sets, store=store,
+        extra={"dense_1mu0": dense},
+    )  # fmt: skip
+    claims = _rupture_claims(rows, factors)
     claims["impact_damage_earlier_in_dense"] = _earlier(rows["dense_1mu0"], rows["1mu0"])
     results = {"sparse": rows, "claims": claims}
     write_json(out / "results.json", results)
@@ -130,7 +137,7 @@ def fig12(
     out: Path,
     turgid: Sequence[Path] = (),
     sets: Sequence[str] = (),
-    store: Path | None = None,
+    store: Path | Store | None = None,
     factors=(1, 100),
 ):
     """Dense tissue, lamella debonding: impacts at mu0 and 100 mu0 (paper Fig 12-13)."""
@@ -150,7 +157,10 @@ def fig12(
 
 
 def rupture_sensitivity(
-    out: Path, turgid: Sequence[Path] = (), sets: Sequence[str] = (), store: Path | None = None
+    out: Path,
+    turgid: Sequence[Path] = (),
+    sets: Sequence[str] = (),
+    store: Path | Store | None = None,
 ):
     """Dense tissue hit at 5 m/s at mu0 with lambda_c 1.05 and 1.1: the paper finds the
     same picture at higher strain."""
@@ -256,7 +266,10 @@ def _folder_name(label: str) -> str:
 
 
 def rupture_causes(
-    out: Path, turgid: Sequence[Path] = (), sets: Sequence[str] = (), store: Path | None = None
+    out: Path,
+    turgid: Sequence[Path] = (),
+    sets: Sequence[str] = (),
+    store: Path | Store | None = None,
 ) -> dict:
     """The onset and growth of wall rupture in a 3 x 4 dense tissue under each variant of
     :data:`CAUSES` (the uni-phasic and the finer wall inflate tissues of their own)."""
@@ -279,7 +292,7 @@ def rupture_chain(
     out: Path,
     turgid: Sequence[Path] = (),
     sets: Sequence[str] = (),
-    store: Path | None = None,
+    store: Path | Store | None = None,
     duration: float = 40e-6,
 ) -> dict:
     """No load at all: in the turgid dense tissue one wall bond of a central cell is cut
@@ -287,7 +300,6 @@ def rupture_chain(
     If its neighbours rupture too, rupture spreads by itself: an opened cell no longer
     pushes back on its neighbours' shared walls, which then bulge into it past
     lambda_c. NRC against time, the cells in the order they broke, the damage map."""
-    from ..config import Scenario
     from ..run import build
     from ..turgid import load_turgid
     from ..viz import plot_curves, plot_damage_map

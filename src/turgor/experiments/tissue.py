@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import os
 from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -48,21 +49,46 @@ def matching_turgid(files: Iterable[Path], sc: Scenario) -> Path | None:
     return None
 
 
+@dataclass(frozen=True)
+class Store:
+    """A folder of content-addressed runs (see :func:`run_one`). With ``defer`` a run
+    that is not finished there is not run but raised as :class:`Pending`, for a caller
+    that runs it elsewhere and calls the set again (``turgor paper --jobs``)."""
+
+    path: Path
+    defer: bool = False
+
+
+class Pending(Exception):
+    """Runs a set needs that its deferring :class:`Store` does not hold finished:
+    ``runs`` is a list of (scenario, run folder, turgid file or None)."""
+
+    def __init__(self, runs: list[tuple[Scenario, Path, Path | None]]):
+        super().__init__(", ".join(str(f) for _, f, _ in runs) + ": not run yet")
+        self.runs = runs
+
+
+FINISHED = ("completed", "failed", "not_converged")
+
+
 def run_one(
-    sc: Scenario, out: Path, turgid: Sequence[Path] = (), store: Path | None = None
+    sc: Scenario, out: Path, turgid: Sequence[Path] = (), store: Path | Store | None = None
 ) -> dict:
     """Run (or resume, or just read back) one scenario into ``out``; its summary. A run
     that failed or did not converge raises RuntimeError; one stopped by a signal
     (checkpointed) raises KeyboardInterrupt, so the whole set stops with it.
 
-    With a ``store`` (a folder) the run is content-addressed: it lives in
-    ``store/<name>-<key>`` (:func:`turgor.lifecycle.run_key`: the resolved scenario, the code, the
-    turgid file) and ``out`` is a symbolic link to it, so every set that needs the same
-    run finds it finished (``turgor paper``)."""
-    from ..lifecycle import run_key
+    With a ``store`` (a folder, or a :class:`Store`) the run is content-addressed: it
+    lives in ``store/<name>-<key>`` (:func:`turgor.lifecycle.run_key`: the resolved
+    scenario, the code, the turgid file) and ``out`` is a symbolic link to it, so every
+    set that needs the same run finds it finished (``turgor paper``)."""
+    from ..lifecycle import read_status, run_key
     from ..run import run_scenario
 
     start = matching_turgid(turgid, sc)
+    defer = isinstance(store, Store) and store.defer
+    if isinstance(store, Store):
+        store = store.path
     if store is not None:
         real = store / f"{sc.name}-{run_key(sc, start)}"
         if out.is_symlink() and out.resolve() != real.resolve():
@@ -74,12 +100,54 @@ def run_one(
             out.parent.mkdir(parents=True, exist_ok=True)
             out.symlink_to(os.path.relpath(real, out.parent), target_is_directory=True)
         out = real
+        if defer and read_status(real) not in FINISHED:
+            raise Pending([(sc, real, start)])
     summary = run_scenario(sc, out, turgid=start, resume=True)
     if summary["status"] != "completed":
         if summary["status"] == "interrupted":
             raise KeyboardInterrupt(f"{out}: interrupted (checkpoint written)")
         raise RuntimeError(f"{out}: run ended {summary['status']}: {summary.get('diagnosis', '')}")
     return summary
+
+
+def run_all(
+    runs: dict[str, tuple[Scenario, Path]],
+    turgid: Sequence[Path] = (),
+    store: Path | Store | None = None,
+) -> dict[str, dict]:
+    """:func:`run_one` for each ``label: (scenario, folder)``; the summaries by label.
+    With a deferring store, every run not finished is raised at once in one
+    :class:`Pending`, so that all of them can run beside each other."""
+    summaries, pending = {}, []
+    for label, (sc, folder) in runs.items():
+        try:
+            summaries[label] = run_one(sc, folder, turgid, store)
+        except Pending as p:
+            pending += p.runs
+    if pending:
+        raise Pending(pending)
+    return summaries
+
+
+def run_pending(scenario_toml: str, folder: str, turgid: str | None, threads: int) -> str:
+    """Run (or resume) a :class:`Pending` run on ``threads`` threads, quietly (its
+    progress is in its run.log); its status. The worker of ``turgor paper --jobs``."""
+    import tomllib
+
+    from ..run import run_scenario
+
+    raw = tomllib.loads(scenario_toml)
+    raw.setdefault("engine", {})["threads"] = threads  # shapes no result (run_key)
+    with open(os.devnull, "w") as quiet:
+        summary = run_scenario(
+            scenario_from_dict(raw),
+            Path(folder),
+            False,
+            turgid=Path(turgid) if turgid else None,
+            resume=True,
+            log_stream=quiet,
+        )
+    return str(summary["status"])
 
 
 def read_curve(folder: Path) -> dict[str, np.ndarray]:
@@ -147,7 +215,7 @@ def rate_check(
     out: Path,
     turgid: Sequence[Path] = (),
     sets: Sequence[str] = (),
-    store: Path | None = None,
+    store: Path | Store | None = None,
     factors=(1, 10),
     slow_by=4,
     slow_factors=(1, 10),
@@ -208,17 +276,24 @@ def _stress_figure(curves: dict, path: Path, title: str) -> None:
 
 
 def fig3_4(
-    out: Path, turgid: Sequence[Path] = (), sets: Sequence[str] = (), store: Path | None = None
+    out: Path,
+    turgid: Sequence[Path] = (),
+    sets: Sequence[str] = (),
+    store: Path | Store | None = None,
 ) -> dict:
     """The dense and the sparse tissue inflated from flaccid to turgor (paper Fig 3-4):
     void fraction, turgor, wall stretch and the lamella forces F_eq of each; the
     tissue drawn before and after (``tissue_initial.png``, ``tissue_turgid.png`` in each
     run folder). ``turgid`` is not used (this set makes the turgid tissues)."""
     results: dict = {}
+    runs = {
+        st: (tissue_scenario("inflate", [*sets, f"tissue.structure={st}"]), out / f"inflate_{st}")
+        for st in STRUCTURES
+    }
+    summaries = run_all(runs, (), store)
     for structure in STRUCTURES:
-        folder = out / f"inflate_{structure}"
-        sc = tissue_scenario("inflate", [*sets, f"tissue.structure={structure}"])
-        s = run_one(sc, folder, (), store)
+        folder = runs[structure][1]
+        s = summaries[structure]
         f_eq = np.genfromtxt(folder / "lamella_feq.csv", delimiter=",", names=True)["f_eq"]
         results[structure] = {
             "void_fraction": s.get("void_fraction"),
@@ -251,19 +326,27 @@ def fig5b(
     out: Path,
     turgid: Sequence[Path] = (),
     sets: Sequence[str] = (),
-    store: Path | None = None,
+    store: Path | Store | None = None,
     walls=("bi", "uni"),
 ) -> dict:
     """Quasi-static stress-strain of the dense and the sparse tissue, with a bi-phasic
     and a uni-phasic (B = 0) wall; dense is stiffer than sparse (paper Fig 5b)."""
     curves, results = {}, {}
+    runs = {
+        f"{structure}_{wall}": (
+            tissue_scenario(
+                "compress",
+                [*sets, f"tissue.structure={structure}"] + (["wall.B=0"] if wall == "uni" else []),
+            ),
+            out / f"{structure}_{wall}",
+        )
+        for wall in walls
+        for structure in STRUCTURES
+    }
+    run_all(runs, turgid, store)
     for wall in walls:
         for structure in STRUCTURES:
-            these = [*sets, f"tissue.structure={structure}"] + (
-                ["wall.B=0"] if wall == "uni" else []
-            )
             label = f"{structure}_{wall}"
-            run_one(tissue_scenario("compress", these), out / label, turgid, store)
             curves[label] = c = read_curve(out / label)
             results[label] = {
                 f"stress_at_{p}pct_kPa": float(at(c, "stress", np.array([p / 100]))[0]) * 1e-3
@@ -283,28 +366,30 @@ def fig6(
     out: Path,
     turgid: Sequence[Path] = (),
     sets: Sequence[str] = (),
-    store: Path | None = None,
+    store: Path | Store | None = None,
     factors=FACTORS,
     structures=STRUCTURES,
 ) -> dict:
     """5 m/s impacts to 25 % at each viscosity factor, dense and sparse, with the
     quasi-static curve (paper Fig 6), and the claims measured on them."""
     results: dict = {"measures": _MEASURES, "window_strain": list(WINDOW)}
+    runs = {}
     for structure in structures:
         st = [*sets, f"tissue.structure={structure}"]
-        qs_dir = out / f"{structure}_quasistatic"
-        run_one(tissue_scenario("compress", st), qs_dir, turgid, store)
-        qs = read_curve(qs_dir)
+        qs = f"{structure}_quasistatic"
+        runs[qs] = (tissue_scenario("compress", st), out / qs)
+        for f in factors:
+            label = f"{structure}_{f}mu0"
+            impact = tissue_scenario("impact", [*st, f"fluid.viscosity={f * MU0}"])
+            runs[label] = (impact, out / label)
+    summaries = run_all(runs, turgid, store)
+    for structure in structures:
+        qs = read_curve(out / f"{structure}_quasistatic")
         curves = {"quasi-static": qs}
         rows = {}
         for f in factors:
             label = f"{structure}_{f}mu0"
-            summary = run_one(
-                tissue_scenario("impact", [*st, f"fluid.viscosity={f * MU0}"]),
-                out / label,
-                turgid,
-                store,
-            )
+            summary = summaries[label]
             c = curves[f"{f} mu0"] = read_curve(out / label)
             rows[f"{f}mu0"] = {
                 "oscillation": oscillation(c, qs),
