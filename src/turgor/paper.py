@@ -880,7 +880,7 @@ def _in_parallel(sets: _Sets, order: list[str], jobs: int) -> None:
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
     from .config import dump_scenario
-    from .experiments.tissue import run_pending
+    from .run import run_resolved
 
     say = sets.say
     started: dict[str, float] = {}
@@ -900,7 +900,7 @@ def _in_parallel(sets: _Sets, order: list[str], jobs: int) -> None:
                 continue
             queued.add(run_folder)
             start = str(turgid) if turgid else None
-            fut = pool.submit(run_pending, dump_scenario(sc), str(run_folder), start, 1)
+            fut = pool.submit(run_resolved, dump_scenario(sc), str(run_folder), start, 1)
             running[fut] = run_folder
             say(f"[paper] run {run_folder.name} (for {name}): queued; {len(running)} to go")
 
@@ -928,7 +928,7 @@ def _in_parallel(sets: _Sets, order: list[str], jobs: int) -> None:
                 folder = running.pop(fut)
                 names = waiting.pop(folder, [])
                 try:
-                    status = fut.result()
+                    status = fut.result()["status"]
                 except Exception as exc:  # noqa: BLE001 - a worker died: the sets say so
                     for name in names:
                         sets.errors[name] = f"{folder}: {type(exc).__name__}: {exc}"

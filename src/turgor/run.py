@@ -191,6 +191,32 @@ def run_scenario(
         return _run_locked(sc, out, mode, progress, turgid, log_stream, t0)
 
 
+def run_resolved(
+    scenario_toml: str, out: str, turgid: str | None = None, threads: int | None = None
+) -> dict[str, Any]:
+    """:func:`run_scenario` with ``resume`` for a resolved scenario given as TOML text
+    (what a worker process receives), quietly: its progress is in its ``run.log``.
+    ``threads`` replaces ``engine.threads`` (which shapes no result). The worker of
+    ``turgor sweep`` and ``turgor paper --jobs``."""
+    import os
+    import tomllib
+
+    from .config import scenario_from_dict
+
+    raw = tomllib.loads(scenario_toml)
+    if threads is not None:
+        raw.setdefault("engine", {})["threads"] = threads
+    with open(os.devnull, "w") as quiet:
+        return run_scenario(
+            scenario_from_dict(raw),
+            Path(out),
+            False,
+            turgid=Path(turgid) if turgid else None,
+            resume=True,
+            log_stream=quiet,
+        )
+
+
 def _run_locked(sc, out, mode, progress, turgid, log_stream, t0) -> dict[str, Any]:
     """The body of :func:`run_scenario`, with ``out`` locked and ``mode`` decided."""
     ckpt = None

@@ -183,13 +183,11 @@ def run_case(scenario_toml: str, folder: str, values: dict[str, Any], after: Any
     """Run (or resume, or read back) one case into ``folder``; its row. Runs on a dask
     worker; never raises: an exception is recorded as status ``error`` with its message.
     ``after`` is ignored (a dask dependency: the case that inflates a shared tissue)."""
-    from .run import run_scenario
+    from .run import run_resolved
 
     t0 = time.perf_counter()
     try:
-        sc = scenario_from_dict(tomllib.loads(scenario_toml))
-        with open(os.devnull, "w") as quiet:  # progress is in the run's run.log
-            summary = run_scenario(sc, Path(folder), False, resume=True, log_stream=quiet)
+        summary = run_resolved(scenario_toml, folder)
     except Exception as exc:  # noqa: BLE001 - recorded in the row; the sweep goes on
         return _row(values, folder, {"status": "error"}, f"{type(exc).__name__}: {exc}", t0)
     return _row(values, folder, summary, _error_of(summary), t0)

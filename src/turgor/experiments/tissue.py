@@ -129,27 +129,6 @@ def run_all(
     return summaries
 
 
-def run_pending(scenario_toml: str, folder: str, turgid: str | None, threads: int) -> str:
-    """Run (or resume) a :class:`Pending` run on ``threads`` threads, quietly (its
-    progress is in its run.log); its status. The worker of ``turgor paper --jobs``."""
-    import tomllib
-
-    from ..run import run_scenario
-
-    raw = tomllib.loads(scenario_toml)
-    raw.setdefault("engine", {})["threads"] = threads  # shapes no result (run_key)
-    with open(os.devnull, "w") as quiet:
-        summary = run_scenario(
-            scenario_from_dict(raw),
-            Path(folder),
-            False,
-            turgid=Path(turgid) if turgid else None,
-            resume=True,
-            log_stream=quiet,
-        )
-    return str(summary["status"])
-
-
 def read_curve(folder: Path) -> dict[str, np.ndarray]:
     """Columns of a press run's ``timeseries.csv`` as float arrays."""
     data = np.genfromtxt(folder / "timeseries.csv", delimiter=",", names=True)
