@@ -28,7 +28,7 @@ from typing import Any
 
 from .config import ConfigError, Scenario, scenario_to_dict
 from .engine import Engine, SimulationUnstable
-from .output.files import load_tree, save_tree, write_json
+from .output.files import check_out_folder, load_tree, save_tree, write_json
 from .output.triggers import WallClock
 from .output.writers import RunLog, Writer
 from .protocols.base import Stage
@@ -82,15 +82,8 @@ def prepare_folder(out: Path, resume: bool, overwrite: bool) -> str:
     ConfigError for a file, a folder of other files, or a run without either flag."""
     if resume and overwrite:
         raise ConfigError("--resume and --overwrite: choose one")
-    if out.exists() and not out.is_dir():
-        raise ConfigError(f"--out {str(out)!r}: is a file, not a folder")
-    if not out.is_dir() or not any(out.iterdir()):
+    if not check_out_folder(out, "run", RUN_MARKERS, runs_inside=False):
         return "new"
-    if not any((out / m).exists() for m in RUN_MARKERS):
-        raise ConfigError(
-            f"--out {str(out)!r}: the folder holds files that are not a turgor run; "
-            "choose a new or empty folder (it is never cleared)"
-        )
     status = read_status(out)
     if resume:
         if status == "failed":

@@ -165,22 +165,30 @@ def load_tree(path: Path) -> dict[str, Any]:
     return _join(meta, arrays)
 
 
-def check_out_folder(folder: Path, kind: str, markers: tuple[str, ...], what: str = "--out"):
-    """Refuse (ConfigError) a ``folder`` that is a file, or that holds files but none of
-    the ``markers`` of a turgor ``kind`` (for example a reproduction's ``paper.json``)
-    nor a run folder: turgor writes into a new or empty folder or one it wrote before,
-    never among other files."""
+def check_out_folder(
+    folder: Path,
+    kind: str,
+    markers: tuple[str, ...],
+    what: str = "--out",
+    runs_inside: bool = True,
+) -> bool:
+    """Whether ``folder`` holds something (False: absent or empty). Refuses
+    (ConfigError) a file, or a folder that holds files but none of the ``markers`` of a
+    turgor ``kind`` (a run's ``summary.json``, a reproduction's ``paper.json``, ...)
+    nor, with ``runs_inside``, a run folder (an interrupted set's): turgor writes into a
+    new or empty folder or one it wrote before, never among other files, and never
+    clears them."""
     if folder.exists() and not folder.is_dir():
         raise ConfigError(f"{what} {str(folder)!r}: is a file, not a folder")
     if not folder.is_dir() or not any(folder.iterdir()):
-        return
+        return False
     if any((folder / m).exists() for m in markers):
-        return
-    if any(c.is_dir() and (c / "summary.json").exists() for c in folder.iterdir()):
-        return  # the run folders of an interrupted set
+        return True
+    if runs_inside and any(c.is_dir() and (c / "summary.json").exists() for c in folder.iterdir()):
+        return True
     raise ConfigError(
         f"{what} {str(folder)!r}: holds files that are not a turgor {kind}; choose a new "
-        "or empty folder (turgor does not write among other files)"
+        "or empty folder (turgor does not write among other files, nor clear them)"
     )
 
 
