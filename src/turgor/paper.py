@@ -809,8 +809,8 @@ class _Sets:
         self.turgid: list[Path] = []  # fig3-4's turgid tissues, once it is done
 
     def attempt(self, name: str, defer: bool = False, started: float | None = None):
-        """Run or read back set ``name``; with ``defer``, the :class:`Pending` run that
-        stopped it (it is attempted again once that run is finished), else None."""
+        """Run or read back set ``name``; with ``defer``, the :class:`Pending` that
+        stopped it (every run of the set not finished yet), else None."""
         from .experiments.tissue import Pending
 
         options = OPTIONS[name][1 if self.quick else 0]
@@ -868,10 +868,10 @@ def _reproduce(out: Path, figures: list[Figure], quick: bool, say, jobs: int = 1
 def _in_parallel(sets: _Sets, order: list[str], jobs: int) -> None:
     """Every set of ``order``, their runs on ``jobs`` one-thread worker processes.
 
-    Each set is attempted with a deferring store: the first run it needs that is not
-    finished comes back as :class:`Pending` and goes to the pool (once, however many
-    sets need it); when it is done, the sets that wait for it are attempted again
-    (finished runs read back), until each completes. The cell sets run here meanwhile;
+    Each set is attempted with a deferring store: every run it needs that is not
+    finished comes back in one :class:`Pending` and goes to the pool (once, however many
+    sets need it); when the first of them is done, the set is attempted again (finished
+    runs read back), until it completes. The cell sets run here meanwhile;
     the tissue sets start once fig3-4 has made their tissues. A signal (SIGINT, SIGTERM)
     stops the workers' runs at their next record with a checkpoint, as in a single run,
     and the same command continues."""

@@ -68,12 +68,8 @@ def code_hash() -> str:
     """Identity of the code that makes results: every source file of the package but the
     :data:`FRONT_ENDS`. Checkpoints, cached turgid tissues and content-addressed runs
     from other code are refused or made afresh."""
-    files = tuple(
-        str(f.relative_to(PACKAGE_DIR))
-        for f in _files(None)
-        if str(f.relative_to(PACKAGE_DIR)) not in FRONT_ENDS
-    )
-    return source_hash(files)
+    names = (str(f.relative_to(PACKAGE_DIR)) for f in _files(None))
+    return source_hash(tuple(n for n in names if n not in FRONT_ENDS))
 
 
 def kernel_cache_dir() -> Path:

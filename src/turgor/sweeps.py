@@ -250,7 +250,6 @@ def sweep(
     ``scheduler``: address of a running dask scheduler (else a ``LocalCluster`` of
     ``workers`` processes, default ``cores // threads_per_run``). Bad input raises
     :class:`ConfigError` before anything runs or is written."""
-
     if threads_per_run < 1:
         raise ConfigError(f"threads_per_run = {threads_per_run}: must be >= 1")
     cores = local_cores()

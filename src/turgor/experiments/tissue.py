@@ -86,11 +86,10 @@ def run_one(
     from ..run import run_scenario
 
     start = matching_turgid(turgid, sc)
-    defer = isinstance(store, Store) and store.defer
-    if isinstance(store, Store):
-        store = store.path
+    if not isinstance(store, Store):
+        store = Store(store) if store is not None else None
     if store is not None:
-        real = store / f"{sc.name}-{run_key(sc, start)}"
+        real = store.path / f"{sc.name}-{run_key(sc, start)}"
         if out.is_symlink() and out.resolve() != real.resolve():
             out.unlink()  # a link left by another code version or scenario
         if not out.is_symlink():
@@ -100,7 +99,7 @@ def run_one(
             out.parent.mkdir(parents=True, exist_ok=True)
             out.symlink_to(os.path.relpath(real, out.parent), target_is_directory=True)
         out = real
-        if defer and read_status(real) not in FINISHED:
+        if store.defer and read_status(real) not in FINISHED:
             raise Pending([(sc, real, start)])
     summary = run_scenario(sc, out, turgid=start, resume=True)
     if summary["status"] != "completed":
