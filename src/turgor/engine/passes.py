@@ -13,10 +13,10 @@
    does not own) + wall-fluid LJ (eq 9); and for every particle the kick
    ``v_{n+1/2} = v_{n-1/2} + dt F / m`` into a second velocity buffer (less
    ``dt drag v_{n-1/2}`` while an inflation damps its motion with a drag).
-4. ``continuity``     (two loops over fluid, with ``v_{n+1/2}``): ``v_ij . grad W_ij``
-   per owned pair, then d rho*/dt (eq 6 + mass term) and dm/dt (eq 7, driven by the
-   cell's turgor). It reuses the kernel gradients that the force pass stored per list
-   entry (same positions x_n), so it evaluates no kernel.
+4. ``continuity``     (one loop over fluid, with ``v_{n+1/2}``): ``v_ij . grad W_ij``
+   of each pair, reverse entries first, then d rho*/dt (eq 6 + mass term) and dm/dt
+   (eq 7, driven by the cell's turgor). It reuses the kernel gradients that the force
+   pass stored per list entry (same positions x_n), so it evaluates no kernel.
 5. ``drift``          (loop over particles): x, rho*, m advanced; stability check.
 
 Every loop gathers into its own particle (no scatter, no atomics), so it runs in
@@ -413,29 +413,30 @@ def continuity(
     """``d rho*_i/dt = sum_j m_j v_ij . grad W_ij + (rho*_i/m_i) dm_i/dt`` (eq 5-6, with
     the half-step velocity) and ``dm_i/dt`` (eq 7 with the cell's turgor, its wall load,
     and mean density; or each particle's own P and rho), for the fluid. ``nl.grad_w``
-    holds ``grad_i W_ij`` per owned pair, from the force pass at the same positions;
-    ``v_ij . grad_i W_ij`` is the same seen from either particle, so it is computed once
-    per pair and summed like the forces (reverse entries first). A ruptured cell is no
-    osmometer any more (its wall no longer encloses its fluid): its fluid's mass stays."""
+    holds ``grad_i W_ij`` per owned pair, from the force pass at the same positions.
+    ``v_ij . grad_i W_ij`` is the same seen from either particle: each particle computes
+    it from the owner's side, ``(v_owner - v_other) . grad_w[k]``, for its reverse
+    entries (first) and its own, so both ends of a pair get the same bits and one loop
+    does it all. A ruptured cell is no osmometer any more (its wall no longer encloses
+    its fluid): its fluid's mass stays."""
     kind, cell = topo.particle_kind, topo.particle_cell
-    start, split, idx, grad_w, vg = nl.start, nl.split, nl.idx, nl.grad_w, nl.pair_vg
-    for i in prange(vel_new.shape[0]):
-        if kind[i] != FLUID:
-            continue
-        vxi, vyi = vel_new[i, 0], vel_new[i, 1]
-        for k in range(start[i], split[i]):
-            j = idx[k]
-            vg[k] = (vxi - vel_new[j, 0]) * grad_w[k, 0] + (vyi - vel_new[j, 1]) * grad_w[k, 1]
+    start, split, idx, grad_w = nl.start, nl.split, nl.idx, nl.grad_w
+    rev_start, rev_entry, rev_owner = nl.rev_start, nl.rev_entry, nl.rev_owner
     for i in prange(vel_new.shape[0]):
         if kind[i] != FLUID:
             drho_star[i] = 0.0
             dmass[i] = 0.0
             continue
+        vxi, vyi = vel_new[i, 0], vel_new[i, 1]
         acc = 0.0
-        for r in range(nl.rev_start[i], nl.rev_start[i + 1]):
-            acc += continuity_pair(mass[nl.rev_owner[r]], vg[nl.rev_entry[r]])
+        for r in range(rev_start[i], rev_start[i + 1]):
+            k, o = rev_entry[r], rev_owner[r]
+            vg = (vel_new[o, 0] - vxi) * grad_w[k, 0] + (vel_new[o, 1] - vyi) * grad_w[k, 1]
+            acc += continuity_pair(mass[o], vg)
         for k in range(start[i], split[i]):
-            acc += continuity_pair(mass[idx[k]], vg[k])
+            j = idx[k]
+            vg = (vxi - vel_new[j, 0]) * grad_w[k, 0] + (vyi - vel_new[j, 1]) * grad_w[k, 1]
+            acc += continuity_pair(mass[j], vg)
         c = cell[i]
         dm = 0.0
         if p.lp > 0.0 and open_depth[c] == 0.0:
