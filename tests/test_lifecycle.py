@@ -236,6 +236,7 @@ def test_a_folder_another_process_writes_into_is_refused(tmp_path, capsys):
             ["paper", "fig2a"],
             ["figure", "fig2a"],
             ["sweep", str(sweep_file)],
+            ["validate", "--only", "inflation"],
         ):
             assert main([*args, "--out", str(held)]) == 2, args
             err = capsys.readouterr().err
@@ -250,7 +251,10 @@ def test_a_folder_another_process_writes_into_is_refused(tmp_path, capsys):
     assert (held / "report.md").exists()
 
 
-@pytest.mark.parametrize("command", [["paper", "fig2a"], ["figure", "fig2a"], ["sweep"]])
+@pytest.mark.parametrize(
+    "command",
+    [["paper", "fig2a"], ["figure", "fig2a"], ["sweep"], ["validate", "--only", "inflation"]],
+)
 def test_a_file_or_a_folder_of_other_files_is_refused(tmp_path, capsys, command):
     """``--out`` a file, or a folder of the user's files: exit 2, nothing written."""
     if command == ["sweep"]:
@@ -267,6 +271,22 @@ def test_a_file_or_a_folder_of_other_files_is_refused(tmp_path, capsys, command)
     assert main([*command, "--out", str(mine)]) == 2
     assert "not a turgor" in capsys.readouterr().err
     assert [p.name for p in mine.iterdir()] == ["notes.txt"]
+
+
+def test_validate_checks_its_docs_file_before_running(tmp_path, capsys):
+    """``turgor validate --docs`` with a file that is missing, or lacks the block of a
+    section it would run, stops at once (exit 2, the file and the block named), before
+    hours of runs whose tables it could not write."""
+    out = tmp_path / "out"
+    missing = tmp_path / "absent.md"
+    assert main(["validate", "--only", "inflation", "--out", str(out), "--docs", str(missing)]) == 2
+    assert "absent.md" in capsys.readouterr().err
+    docs = tmp_path / "docs.md"
+    docs.write_text("<!-- validate:cavity -->\nold\n<!-- /validate:cavity -->\n")
+    assert main(["validate", "--only", "inflation", "--out", str(out), "--docs", str(docs)]) == 2
+    err = capsys.readouterr().err
+    assert "docs.md" in err and "validate:inflation" in err
+    assert not out.exists()
 
 
 def test_a_file_system_that_cannot_lock_a_folder_runs_without_the_lock(tmp_path, monkeypatch):

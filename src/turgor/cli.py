@@ -145,7 +145,35 @@ def _cmd_validate(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 2
-    times = validate.run(Path(args.out), only, Path(args.docs) if args.docs else None)
+    docs = Path(args.docs) if args.docs else None
+    if docs is not None:  # checked now, not after hours of runs
+        try:
+            missing = sorted(
+                set(only or validate.default_sections()) - set(validate.blocks(docs.read_text()))
+            )
+        except OSError as exc:
+            print(
+                f"turgor: error: --docs {args.docs!r}: cannot read ({exc.strerror})",
+                file=sys.stderr,
+            )
+            return 2
+        if missing:
+            print(
+                f"turgor: error: --docs {args.docs!r}: has no <!-- validate:{missing[0]} --> "
+                "block to write the table into",
+                file=sys.stderr,
+            )
+            return 2
+    markers = ("validation_tables.md", "results.json", *validate.SECTIONS)
+    try:
+        with folder_lock(Path(args.out), kind="validation", markers=markers):
+            times = validate.run(Path(args.out), only, docs)
+    except ConfigError as exc:  # the folder is a file, holds other files, or is in use
+        print(f"turgor: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("turgor: validate interrupted; run it again to continue", file=sys.stderr)
+        return 130
     for name, sec in times.items():
         print(f"{name}: {sec:.0f} s")
     print(f"tables: {Path(args.out) / 'validation_tables.md'}")

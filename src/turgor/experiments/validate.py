@@ -585,11 +585,16 @@ def blocks(text: str) -> dict[str, str]:
     return dict(found)
 
 
+def default_sections() -> list[str]:
+    """The sections ``turgor validate`` runs when none is named: all but the LONG ones."""
+    return [k for k in SECTIONS if k not in LONG]
+
+
 def run(out: Path, only: list[str] | None = None, docs: Path | None = None) -> dict:
     """Run the sections (all, or ``only``), write the tables; update ``docs`` if given."""
     out.mkdir(parents=True, exist_ok=True)
     tables, results = {}, {}
-    for name in only or [k for k in SECTIONS if k not in LONG]:
+    for name in only or default_sections():
         t0 = time.perf_counter()
         tables[name], results[name] = SECTIONS[name](out / name)
         results[name + "_wall_time_s"] = time.perf_counter() - t0
