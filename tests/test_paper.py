@@ -111,6 +111,12 @@ def test_the_quick_paper_writes_a_whole_report_and_reuses_its_work(tmp_path):
     assert info2["jobs"] == 2 and not any(s["error"] for s in info2["sets"].values())
     for name in ("fig3-4", "fig12"):
         assert _numbers(par, name) == _numbers(out, name), name
+    # one at a time the sets' times add up; side by side their spans overlap, so the
+    # report gives no sum
+    assert "; the sets took " in md2
+    header = (par / "report.md").read_text()
+    assert "; the sets took " not in header and "fig12 " in header and " side by side" in header
+    assert all(s["beside_other_sets"] for s in info2["sets"].values())
 
 
 def _numbers(out, name):

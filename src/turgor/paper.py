@@ -740,6 +740,16 @@ def set_key(name: str, options: dict) -> str:
 SET_TIME = "set_time.json"  # in a set's folder: how long the set took when it ran
 
 
+def set_time(folder: Path) -> tuple[float | None, bool]:
+    """(wall seconds set ``folder`` took when it ran, None if unknown; whether it ran
+    beside other sets, under ``--jobs``, so that its span is not its own cost)."""
+    try:
+        d = json.loads((folder / SET_TIME).read_text())
+        return float(d["wall_time_s"]), bool(d.get("beside_other_sets", False))
+    except (OSError, ValueError, KeyError, TypeError):
+        return None, False
+
+
 def run_set(
     name: str,
     options: dict,
@@ -758,11 +768,7 @@ def run_set(
     folder = out / "sets" / f"{name}-{set_key(name, options)}"
     done = folder / "results.json"
     if done.exists():
-        try:
-            took = json.loads((folder / SET_TIME).read_text())["wall_time_s"]
-        except (OSError, ValueError, KeyError):
-            took = None
-        return json.loads(done.read_text()), folder, took, True
+        return json.loads(done.read_text()), folder, set_time(folder)[0], True
     fn, _ = SETS[name]
     kwargs = dict(options)
     if name in TISSUE_SETS or name == "fig3-4":
@@ -806,6 +812,7 @@ class _Sets:
         self.errors: dict = {}
         self.times: dict = {}
         self.read_back: dict = {}
+        self.beside: dict = {}  # whether the set ran beside others (--jobs)
         self.turgid: list[Path] = []  # fig3-4's turgid tissues, once it is done
 
     def attempt(self, name: str, defer: bool = False, started: float | None = None):
@@ -823,6 +830,7 @@ class _Sets:
             self.say(f"[paper] set {name}: {exc}")
             return None
         self.results[name], self.folders[name], self.times[name], self.read_back[name] = got
+        self.beside[name] = set_time(got[1])[1]
         self.say(f"[paper] set {name}: {_took(self.times[name], self.read_back[name])}")
         if name == "fig3-4":
             self.turgid = [Path(got[0][s]["turgid_state"]) for s in ("dense", "sparse")]
@@ -854,6 +862,7 @@ def _reproduce(out: Path, figures: list[Figure], quick: bool, say, jobs: int = 1
                 "folder": str(folders.get(n, "")),
                 "wall_time_s": sets.times.get(n),
                 "read_back": sets.read_back.get(n, False),
+                "beside_other_sets": sets.beside.get(n, False),
                 "error": errors.get(n),
             }
             for n in order
@@ -1008,11 +1017,18 @@ def write_report(out: Path, figures, results, folders, errors, info) -> None:
             counts[v.verdict] += 1
         body.append(("verdicts", vs))
     sets = "; ".join(
-        f"{n} " + ("failed" if d["error"] else _took(d["wall_time_s"], d["read_back"]))
+        f"{n} "
+        + ("failed" if d["error"] else _took(d["wall_time_s"], d["read_back"]))
+        + (" side by side" if d.get("beside_other_sets") else "")
         for n, d in info["sets"].items()
     )
-    ran = [d["wall_time_s"] for d in info["sets"].values() if not d["error"]]
-    total = f"; the sets took {sum(ran):.0f} s when they ran" if ran and None not in ran else ""
+    done = [d for d in info["sets"].values() if not d["error"]]
+    ran = [d["wall_time_s"] for d in done]
+    total = ""
+    if any(d.get("beside_other_sets") for d in done):  # spans overlap: a sum means nothing
+        total = "; sets that ran side by side (--jobs) give their span, not their cost"
+    elif ran and None not in ran:
+        total = f"; the sets took {sum(ran):.0f} s when they ran"
     blocks.append(
         (
             "p",
