@@ -125,6 +125,7 @@ def stage_times(eng: Engine, reps: int = 50) -> dict[str, float]:
             s.cell_open_depth,
             t,
             p,
+            w.drho_pairs,
             w.drho_star,
             w.dmass,
         ),
@@ -139,6 +140,10 @@ def stage_times(eng: Engine, reps: int = 50) -> dict[str, float]:
             w.dmass,
             w.pos_at_build,
             1e9,
+            p,
+            w.force,
+            w.force.copy(),
+            w.vel_est,
         ),
         "neighbour_list (per build)": lambda: build_neighbour_list(
             s.pos, t.particle_kind, t.particle_cell, eng.cut_ff, eng.cut_w, eng.skin
@@ -156,19 +161,33 @@ def stage_times(eng: Engine, reps: int = 50) -> dict[str, float]:
     return out
 
 
+def use_integrator(eng: Engine, integrator: str) -> None:
+    """Step ``eng`` with ``integrator`` (``engine.integrator``: "two-pass" or "one-pass")
+    from its state now (docs/model.md 8): the same start for both, e.g. the cached turgid
+    tissue, whichever scheme inflated it."""
+    eng.model = eng.model.with_params(one_pass=integrator == "one-pass")
+    eng.refresh()
+    eng.estimate_velocity()
+
+
 def main(
-    case: str = "all", steps: int = 300, stages: bool = False, turgid: Path | None = None
+    case: str = "all",
+    steps: int = 300,
+    stages: bool = False,
+    turgid: Path | None = None,
+    integrator: str = "two-pass",
 ) -> int:
     cases = ["fluid", "cells", "impact"] if case == "all" else [case]
     threads = numba.config.NUMBA_NUM_THREADS
     for c in cases:
         eng = make_case(c, turgid=turgid)
+        use_integrator(eng, integrator)
         rate, lo, hi = measure(eng, steps)
         n = eng.model.n_particles
         nbr = len(eng.nl.idx) / n
         print(
             f"{c}: {rate:.3g} particle-steps/s (median of 5; {lo:.3g}-{hi:.3g})  "
-            f"(N = {n}, float64, {threads} threads, "
+            f"(N = {n}, float64, {threads} threads, {integrator}, "
             f"{nbr:.1f} listed neighbours/particle, {eng.rebuilds} list rebuilds in "
             f"{eng.state.step} steps)"
         )

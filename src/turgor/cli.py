@@ -184,7 +184,9 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     from .bench import main as bench_main
 
     try:
-        return bench_main(args.case, args.steps, args.stages, args.turgid and Path(args.turgid))
+        return bench_main(
+            args.case, args.steps, args.stages, args.turgid and Path(args.turgid), args.integrator
+        )
     except ConfigError as exc:
         print(f"turgor: error: {exc}", file=sys.stderr)
         return 2
@@ -287,6 +289,12 @@ def main(argv: list[str] | None = None) -> int:
     b.add_argument("--turgid", help="impact case: the turgid tissue to start from (default: cache)")
     b.add_argument("--steps", type=int, default=200, help="timed steps per repeat")
     b.add_argument("--stages", action="store_true", help="also time each stage")
+    b.add_argument(
+        "--integrator",
+        choices=["two-pass", "one-pass"],
+        default="two-pass",
+        help="step with this scheme (engine.integrator, docs/model.md 8) from the same start",
+    )
     b.set_defaults(func=_cmd_bench)
     pp = sub.add_parser("paper", help="run every figure of the paper (or those named); report")
     pp.add_argument("figures", nargs="*", metavar="FIGURE", help="e.g. fig6 fig9 (default: all)")

@@ -270,6 +270,14 @@ class EngineConfig:
     threads: int = spec(
         0, "", "compute threads; 0 = one per 300 particles, at most one per core", ge=0
     )
+    integrator: str = spec(
+        "two-pass",
+        "",
+        "two-pass: the density rate from the new half-step velocity, in a second pass over "
+        "the pairs; one-pass: from a velocity extrapolated with the last two steps' forces, "
+        "in the force pass (docs/model.md section 8)",
+        choices=("two-pass", "one-pass"),
+    )
     output_interval: float = spec(0.5e-6, "s", "simulated time between records", gt=0)
 
 

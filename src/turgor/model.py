@@ -56,6 +56,7 @@ class Params(NamedTuple):
     debond: bool = False  # lamella bonds break past lamella_force over their F_eq
     lamella_force: float = 1e-4  # N, F_c
     drag: float = 0.0  # 1/s, velocity drag -drag m v (a settling aid of inflation only)
+    one_pass: bool = False  # density rate in the force pass, with the extrapolated velocity
 
 
 class Topology(NamedTuple):
@@ -183,6 +184,7 @@ def params_from_scenario(sc: Scenario, wall_mass: float, l0: float) -> Params:
         r0_cc=sc.contact.r0_cross_cell,
         f0_cc=sc.contact.f0_cross_cell,
         depth_closure=sc.engine.depth_closure,
+        one_pass=sc.engine.integrator == "one-pass",
         osmosis_cell_mean=sc.fluid.osmotic_mass == "cell",
         plates=False,
         plate_k=sc.plates.stiffness,

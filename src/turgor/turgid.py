@@ -32,6 +32,9 @@ NOT_SHAPING = {
     "engine.skin",
 }
 FORMAT = 2
+# shaping keys added after files of this format were first written, with the value every
+# file made before the key existed was made with (so such files stay usable)
+ADDED_LATER = {"engine.integrator": "two-pass"}
 
 
 def shaping_keys(sc: Scenario) -> dict[str, object]:
@@ -96,7 +99,8 @@ def save_turgid(
 def keys_that_differ(shaped_by: dict, sc: Scenario) -> list[str]:
     """The shaping keys whose values in a turgid file's ``shaped_by`` are not ``sc``'s."""
     ours = json.loads(json.dumps(shaping_keys(sc)))  # tuples as lists, as in the file
-    return sorted(k for k in set(shaped_by) | set(ours) if shaped_by.get(k) != ours.get(k))
+    theirs = {**ADDED_LATER, **shaped_by}
+    return sorted(k for k in set(theirs) | set(ours) if theirs.get(k) != ours.get(k))
 
 
 def load_turgid(path: Path, sc: Scenario, eng) -> np.ndarray:
@@ -112,7 +116,7 @@ def load_turgid(path: Path, sc: Scenario, eng) -> np.ndarray:
         raise ConfigError(
             f"{where}: made by an older turgor that did not record its keys; inflate again"
         )
-    theirs = json.loads(str(data["shaped_by"]))
+    theirs = {**ADDED_LATER, **json.loads(str(data["shaped_by"]))}
     ours = json.loads(json.dumps(shaping_keys(sc)))
     differ = keys_that_differ(theirs, sc)
     if differ:

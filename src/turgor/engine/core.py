@@ -65,6 +65,9 @@ class Work(NamedTuple):
     wall_load: np.ndarray  # (N,) N, outward push of its own cell's fluid on a wall particle
     cell_turgor: np.ndarray  # (n_cells,) Pa, the cell's turgor: its wall load per wall area
     turgor_mean: np.ndarray  # (n_cells,) Pa, cell_turgor averaged over the steps of a run()
+    vel_est: np.ndarray  # (N, 2) m/s, v_{n+1/2} extrapolated (one-pass only)
+    force_prev: np.ndarray  # (N, 2) N, F_{n-1} (one-pass only)
+    drho_pairs: np.ndarray  # (N,) kg/(m^2 s), the pair sum of d rho*/dt (one-pass only)
 
 
 class FailureReference(NamedTuple):
@@ -122,6 +125,9 @@ def make_work(n: int, n_cells: int) -> Work:
         z1(),
         zc(),
         zc(),
+        z2(),
+        z2(),
+        z1(),
     )
 
 
@@ -150,6 +156,7 @@ def compute_forces(
         nl,
         pos,
         vel,
+        w.vel_est,
         mass,
         w.rho,
         w.p_over_rho2,
@@ -163,6 +170,7 @@ def compute_forces(
         w.vel_new,
         w.plate_push,
         w.wall_load,
+        w.drho_pairs,
     )
     cell_turgor(
         w.wall_load,
@@ -239,11 +247,25 @@ def advance(
             open_depth,
             topo,
             p,
+            w.drho_pairs,
             w.drho_star,
             w.dmass,
         )
         max_d2, bad = drift(
-            dt, pos, vel, w.vel_new, rho_star, mass, w.drho_star, w.dmass, w.pos_at_build, v_limit
+            dt,
+            pos,
+            vel,
+            w.vel_new,
+            rho_star,
+            mass,
+            w.drho_star,
+            w.dmass,
+            w.pos_at_build,
+            v_limit,
+            p,
+            w.force,
+            w.force_prev,
+            w.vel_est,
         )
         if p.plates:
             plate_y[1] += dt * p.plate_v
@@ -305,6 +327,7 @@ class Engine:
         self.steps_run = 0
         self._build_list()
         self.refresh()
+        self.estimate_velocity()
         self.run(0)  # compile (or load from cache) now, so wall_time measures stepping only
         self.wall_time = 0.0
 
@@ -318,6 +341,15 @@ class Engine:
         "lamella_alive",
         "cell_open_depth",
     )
+
+    def estimate_velocity(self) -> None:
+        """Start the one-pass scheme's extrapolated velocity afresh from the state and the
+        forces now: ``v_est = v_{n-1/2} + dt F_n / m`` (m/s), which is then the exact
+        half-step velocity. Later steps extrapolate the force from the last two steps,
+        ``v_est = v_{n-1/2} + dt (2 F_{n-1} - F_{n-2}) / m`` (:func:`drift`)."""
+        s, w, p = self.state, self.work, self.model.params
+        w.vel_est[:] = s.vel + self.dt * w.force / s.mass[:, None] - self.dt * p.drag * s.vel
+        w.force_prev[:] = w.force
 
     def set_failure_reference(self) -> None:
         """Take the state now as the turgid reference of the failure laws: each wall
@@ -341,6 +373,8 @@ class Engine:
         s = self.state
         out: dict = {f"state.{k}": getattr(s, k).copy() for k in self.STATE_ARRAYS}
         out["engine.pos_at_build"] = self.work.pos_at_build.copy()
+        out["engine.vel_est"] = self.work.vel_est.copy()
+        out["engine.force_prev"] = self.work.force_prev.copy()
         out["engine.failure_bond_length"] = self.failure_ref.bond_length.copy()
         out["engine.failure_lamella_tension"] = self.failure_ref.lamella_tension.copy()
         out["scalars"] = {
@@ -378,12 +412,18 @@ class Engine:
         )
         self.work.pos_at_build[:] = built_at
         self.refresh()
+        if "engine.vel_est" in data:
+            self.work.vel_est[:] = np.asarray(data["engine.vel_est"])
+            self.work.force_prev[:] = np.asarray(data["engine.force_prev"])
+        else:
+            self.estimate_velocity()
         self.work.turgor_mean[:] = self.work.cell_turgor
 
     def rebuild(self) -> None:
         """Rebuild the neighbour list and derived buffers after the state was replaced."""
         self._build_list()
         self.refresh()
+        self.estimate_velocity()
         self.work.turgor_mean[:] = self.work.cell_turgor
 
     def _build_list(self) -> None:

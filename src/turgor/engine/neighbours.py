@@ -45,6 +45,7 @@ class NeighbourList(NamedTuple):
     rev_owner: np.ndarray  # (n_half,) int32: the lower particle of each of them
     grad_w: np.ndarray  # (n_entries, 2) scratch: grad_i W_ij of each entry, each step
     pair_force: np.ndarray  # (n_entries, 2) scratch: SPH pair force on the owner, N
+    pair_vg: np.ndarray  # (n_entries,) scratch: v_ij . grad_i W_ij (one-pass), 1/(m^2 s)
 
 
 @njit(inline="always", cache=True)
@@ -213,6 +214,7 @@ def build_neighbour_list(pos, kind, cell, cut_ff: float, cut_w: float, skin: flo
         rev_owner,
         np.empty((m, 2)),  # scratch, written before it is read (engine/passes.py)
         np.empty((m, 2)),
+        np.empty(m),
     )
 
 

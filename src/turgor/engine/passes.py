@@ -110,12 +110,28 @@ def _bond_force(i, j, b, pos, vel, topo, p, alive):
 
 @njit(inline="always", cache=True)
 def _fluid_pairs(
-    i, pos, vel, mass, rho, p_over_rho2, inv_h, p, nbr_start, nbr_split, nbr_idx, grad_w, pair_f
+    i,
+    pos,
+    vel,
+    vel_est,
+    mass,
+    rho,
+    p_over_rho2,
+    inv_h,
+    p,
+    nbr_start,
+    nbr_split,
+    nbr_idx,
+    grad_w,
+    pair_f,
+    pair_vg,
 ):
     """Eq (3) for each fluid pair that fluid ``i`` owns (its half-list entries, ``j > i``,
     same cell): the force on ``i`` into ``pair_f[k]`` (N; ``j`` gets its negative), and
     ``grad_i W_ij`` (1/m^3, zero outside the support) into ``grad_w[k]`` for the
-    continuity pass, which works at the same positions."""
+    continuity pass, which works at the same positions. One-pass (``p.one_pass``):
+    ``pair_vg[k]`` gets ``v_ij . grad_i W_ij`` with the extrapolated velocity
+    ``vel_est``, so that no continuity pass over the pairs is needed."""
     xi, yi = pos[i, 0], pos[i, 1]
     vxi, vyi = vel[i, 0], vel[i, 1]
     mi, ri, pri = mass[i], rho[i], p_over_rho2[i]
@@ -130,6 +146,7 @@ def _fluid_pairs(
             grad_w[k, 1] = 0.0
             pair_f[k, 0] = 0.0
             pair_f[k, 1] = 0.0
+            pair_vg[k] = 0.0
             continue
         r = math.sqrt(r2)
         g = kernel_dwdr(r, p.s) / r
@@ -139,28 +156,38 @@ def _fluid_pairs(
         cv = viscous_pair_coef(mi, mass[j], p.mu, p.mu, ri, rho[j], inv_h, g)
         pair_f[k, 0] = cp * dx + cv * (vxi - vel[j, 0])
         pair_f[k, 1] = cp * dy + cv * (vyi - vel[j, 1])
+        if p.one_pass:
+            pair_vg[k] = (vel_est[i, 0] - vel_est[j, 0]) * grad_w[k, 0] + (
+                vel_est[i, 1] - vel_est[j, 1]
+            ) * grad_w[k, 1]
 
 
 @njit(inline="always", cache=True)
-def _fluid_forces(i, pos, topo, p, nbr_start, nbr_split, nbr_idx, nl_rev, pair_f):
+def _fluid_forces(i, pos, mass, topo, p, nbr_start, nbr_split, nbr_idx, nl_rev, pair_f, pair_vg):
     """Total force on fluid ``i`` (N): its pair forces, those it does not own (read back
     negated through the reverse list) first and its own after, each set in ascending
     neighbour order (the order of a full list), plus the LJ contacts (eq 9) of the wall
-    particles near it."""
-    rev_start, rev_entry = nl_rev
+    particles near it. One-pass: also the pair sum of d rho*/dt (eq 6), from
+    ``pair_vg`` in the same order (0 otherwise)."""
+    rev_start, rev_entry, rev_owner = nl_rev
     fx = 0.0
     fy = 0.0
+    acc = 0.0
     for r in range(rev_start[i], rev_start[i + 1]):
         k = rev_entry[r]
         fx += -pair_f[k, 0]
         fy += -pair_f[k, 1]
+        if p.one_pass:
+            acc += continuity_pair(mass[rev_owner[r]], pair_vg[k])
     for k in range(nbr_start[i], nbr_split[i]):
         fx += pair_f[k, 0]
         fy += pair_f[k, 1]
+        if p.one_pass:
+            acc += continuity_pair(mass[nbr_idx[k]], pair_vg[k])
     cx, cy, _, _ = _wall_fluid_contacts(
         i, pos, topo.particle_cell, -1, p, nbr_idx, nbr_split[i], nbr_start[i + 1]
     )
-    return fx + cx, fy + cy
+    return fx + cx, fy + cy, acc
 
 
 @njit(inline="always", cache=True)
@@ -277,6 +304,7 @@ def force_kick(
     nl,
     pos,
     vel,
+    vel_est,
     mass,
     rho,
     p_over_rho2,
@@ -290,6 +318,7 @@ def force_kick(
     vel_new,
     plate_push,
     wall_load,
+    drho_pairs,
 ):
     """Total force on every particle (N) and the kick into ``vel_new`` (see module), in
     two loops: the fluid pair terms, each evaluated once by the pair's lower particle
@@ -308,6 +337,7 @@ def force_kick(
                 i,
                 pos,
                 vel,
+                vel_est,
                 mass,
                 rho,
                 p_over_rho2,
@@ -318,6 +348,7 @@ def force_kick(
                 idx,
                 nl.grad_w,
                 nl.pair_force,
+                nl.pair_vg,
             )
         else:
             fx, fy, wall_load[i] = _wall_forces(
@@ -330,10 +361,12 @@ def force_kick(
                 plate_push[i, 1] = down
             force[i, 0] = fx
             force[i, 1] = fy
-    rev = (nl.rev_start, nl.rev_entry)
+    rev = (nl.rev_start, nl.rev_entry, nl.rev_owner)
     for i in prange(pos.shape[0]):
         if kind[i] == FLUID:
-            fx, fy = _fluid_forces(i, pos, topo, p, start, split, idx, rev, nl.pair_force)
+            fx, fy, drho_pairs[i] = _fluid_forces(
+                i, pos, mass, topo, p, start, split, idx, rev, nl.pair_force, nl.pair_vg
+            )
             if p.plates:  # only fluid that has left its cell ever reaches a plate
                 up, down = _plate_forces(pos[i, 1], plate_y, p.plate_k)
                 fy += up - down
@@ -407,6 +440,7 @@ def continuity(
     open_depth,
     topo,
     p,
+    drho_pairs,
     drho_star,
     dmass,
 ):
@@ -427,16 +461,19 @@ def continuity(
             drho_star[i] = 0.0
             dmass[i] = 0.0
             continue
-        vxi, vyi = vel_new[i, 0], vel_new[i, 1]
-        acc = 0.0
-        for r in range(rev_start[i], rev_start[i + 1]):
-            k, o = rev_entry[r], rev_owner[r]
-            vg = (vel_new[o, 0] - vxi) * grad_w[k, 0] + (vel_new[o, 1] - vyi) * grad_w[k, 1]
-            acc += continuity_pair(mass[o], vg)
-        for k in range(start[i], split[i]):
-            j = idx[k]
-            vg = (vxi - vel_new[j, 0]) * grad_w[k, 0] + (vyi - vel_new[j, 1]) * grad_w[k, 1]
-            acc += continuity_pair(mass[j], vg)
+        if p.one_pass:  # summed by the force pass, with the extrapolated velocity
+            acc = drho_pairs[i]
+        else:
+            acc = 0.0
+            vxi, vyi = vel_new[i, 0], vel_new[i, 1]
+            for r in range(rev_start[i], rev_start[i + 1]):
+                k, o = rev_entry[r], rev_owner[r]
+                vg = (vel_new[o, 0] - vxi) * grad_w[k, 0] + (vel_new[o, 1] - vyi) * grad_w[k, 1]
+                acc += continuity_pair(mass[o], vg)
+            for k in range(start[i], split[i]):
+                j = idx[k]
+                vg = (vxi - vel_new[j, 0]) * grad_w[k, 0] + (vyi - vel_new[j, 1]) * grad_w[k, 1]
+                acc += continuity_pair(mass[j], vg)
         c = cell[i]
         dm = 0.0
         if p.lp > 0.0 and open_depth[c] == 0.0:
@@ -452,7 +489,22 @@ def continuity(
 
 
 @njit(parallel=True, cache=True)
-def drift(dt, pos, vel, vel_new, rho_star, mass, drho_star, dmass, pos_at_build, v_limit):
+def drift(
+    dt,
+    pos,
+    vel,
+    vel_new,
+    rho_star,
+    mass,
+    drho_star,
+    dmass,
+    pos_at_build,
+    v_limit,
+    p,
+    force,
+    force_prev,
+    vel_est,
+):
     """``x += dt v_{n+1/2}``, ``rho* += dt drho*``, ``m += dt dm``; ``vel`` takes the new
     half-step velocity. Returns (max squared displacement since the list was built,
     number of particles with a non-finite or too-large velocity)."""
@@ -467,6 +519,13 @@ def drift(dt, pos, vel, vel_new, rho_star, mass, drho_star, dmass, pos_at_build,
         pos[i, 1] += dt * vy
         rho_star[i] += dt * drho_star[i]
         mass[i] += dt * dmass[i]
+        if p.one_pass:  # the next step's v_{n+3/2}: its force extrapolated, 2 F_n - F_{n-1}
+            fx = 2.0 * force[i, 0] - force_prev[i, 0]
+            fy = 2.0 * force[i, 1] - force_prev[i, 1]
+            vel_est[i, 0] = vx + dt * fx / mass[i] - dt * p.drag * vx
+            vel_est[i, 1] = vy + dt * fy / mass[i] - dt * p.drag * vy
+            force_prev[i, 0] = force[i, 0]
+            force_prev[i, 1] = force[i, 1]
         dx = pos[i, 0] - pos_at_build[i, 0]
         dy = pos[i, 1] - pos_at_build[i, 1]
         max_d2 = max(max_d2, dx * dx + dy * dy)
