@@ -7,6 +7,9 @@ half-step velocity, like the position):
     -> each cell's turgor (its fluid's load on its wall at x_n)
     -> d rho*/dt (x_n, v_{n+1/2}), dm/dt (eq 7 with that turgor) -> x_{n+1}, rho*_{n+1}, m_{n+1}
 
+One-pass (``engine.integrator``): d rho*/dt's pair sum comes from the force pass, at
+``v_est = v_{n-1/2} + dt (2 F_{n-1} - F_{n-2}) / m``, which :func:`drift` extrapolates.
+
 ``advance`` runs many steps inside compiled code; Python sees the state only between
 chunks, where protocols and observers act.
 """

@@ -16,7 +16,9 @@
 4. ``continuity``     (one loop over fluid, with ``v_{n+1/2}``): ``v_ij . grad W_ij``
    of each pair, reverse entries first, then d rho*/dt (eq 6 + mass term) and dm/dt
    (eq 7, driven by the cell's turgor). It reuses the kernel gradients that the force
-   pass stored per list entry (same positions x_n), so it evaluates no kernel.
+   pass stored per list entry (same positions x_n), so it evaluates no kernel. With
+   ``engine.integrator = "one-pass"`` the force pass sums the pair terms instead, with
+   an extrapolated velocity (docs/model.md 8), and this pass keeps only the mass term.
 5. ``drift``          (loop over particles): x, rho*, m advanced; stability check.
 
 Every loop gathers into its own particle (no scatter, no atomics), so it runs in
