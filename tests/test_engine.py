@@ -228,7 +228,7 @@ def test_one_pass_conserves_momentum_and_continues_across_chunks_and_checkpoints
 
 
 def _ringing(scenario, integrator, dt_fraction, steps):
-    """A small cell, pre-compressed (P = 0.21 MPa), ringing for ``steps / dt_fraction``
+    """A small cell, pre-compressed (P = 0.21 MPa), ringing for ``steps x dt_fraction``
     steps of dt / dt_fraction (the same physical time); its final state."""
     model, state = small_cell(
         scenario, fluid={"viscosity": 1e-3}, engine={"integrator": integrator}
@@ -239,12 +239,12 @@ def _ringing(scenario, integrator, dt_fraction, steps):
     return state
 
 
-def test_one_pass_is_second_order_and_as_accurate_as_two_pass(scenario):
+def test_one_pass_is_second_order_and_near_the_two_pass_accuracy(scenario):
     """Against the same ringing cell at dt/8 (two-pass, the reference), over 2000 steps
     (4 us) of the default dt: the one-pass error falls about 4x when dt halves (its
-    extrapolated velocity errs by O(dt^3)), and at the default dt it is within twice
-    the two-pass error (measured 1.3x in density, 2.3x in position; with a velocity
-    extrapolated linearly, from F_{n-1} alone, it was 8x and 9x)."""
+    extrapolated velocity errs by O(dt^3); measured 3.7x and 5.7x), and at the default
+    dt it is within 2x the two-pass error in density and 3x in position (measured 1.3x
+    and 2.3x; with a velocity extrapolated from F_{n-1} alone it was 8x and 9x)."""
     ref = _ringing(scenario, "two-pass", 8, 2000)
 
     def errors(state):
