@@ -86,6 +86,7 @@ def stage_times(eng: Engine, reps: int = 50) -> dict[str, float]:
     nl = eng.nl
     _, cr = cell_means(t.particle_kind, t.particle_cell, w.press, w.rho, m.n_cells)
     vel_new, pos = w.vel_new.copy(), s.pos.copy()
+    force_prev, vel_est = w.force.copy(), w.vel_est.copy()  # drift writes them (one-pass)
     stages = {
         "cell_geometry": lambda: cell_geometry(
             s.pos,
@@ -142,8 +143,8 @@ def stage_times(eng: Engine, reps: int = 50) -> dict[str, float]:
             1e9,
             p,
             w.force,
-            w.force.copy(),
-            w.vel_est,
+            force_prev,
+            vel_est,
         ),
         "neighbour_list (per build)": lambda: build_neighbour_list(
             s.pos, t.particle_kind, t.particle_cell, eng.cut_ff, eng.cut_w, eng.skin

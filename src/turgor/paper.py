@@ -757,9 +757,9 @@ def run_set(
     turgid: list[Path],
     defer: bool = False,
     started: float | None = None,
-) -> tuple[dict, Path, float | None, bool]:
-    """(results, folder, wall seconds the set took when it ran (None if unknown), whether
-    it was read back) of one figure set. ``defer``: a run the set needs that is not
+) -> tuple[dict, Path, tuple[float | None, bool], bool]:
+    """(results, folder, its :func:`set_time` (seconds, whether it ran beside other
+    sets), whether it was read back) of one figure set. ``defer``: a run the set needs that is not
     finished raises :class:`turgor.experiments.tissue.Pending` instead of running here;
     ``started``: when the set was first attempted (its wall time counts from there)."""
     from .experiments.registry import FIGURES as SETS
@@ -768,7 +768,7 @@ def run_set(
     folder = out / "sets" / f"{name}-{set_key(name, options)}"
     done = folder / "results.json"
     if done.exists():
-        return json.loads(done.read_text()), folder, set_time(folder)[0], True
+        return json.loads(done.read_text()), folder, set_time(folder), True
     fn, _ = SETS[name]
     kwargs = dict(options)
     if name in TISSUE_SETS or name == "fig3-4":
@@ -781,7 +781,7 @@ def run_set(
     took = time.perf_counter() - t0
     write_json(folder / SET_TIME, {"wall_time_s": took, "beside_other_sets": defer})
     # read back what the set wrote (NaN as null), as a later report will
-    return json.loads(done.read_text()), folder, took, False
+    return json.loads(done.read_text()), folder, (took, defer), False
 
 
 def reproduce(
@@ -829,8 +829,8 @@ class _Sets:
             self.errors[name] = str(exc)
             self.say(f"[paper] set {name}: {exc}")
             return None
-        self.results[name], self.folders[name], self.times[name], self.read_back[name] = got
-        self.beside[name] = set_time(got[1])[1]
+        self.results[name], self.folders[name], timing, self.read_back[name] = got
+        self.times[name], self.beside[name] = timing
         self.say(f"[paper] set {name}: {_took(self.times[name], self.read_back[name])}")
         if name == "fig3-4":
             self.turgid = [Path(got[0][s]["turgid_state"]) for s in ("dense", "sparse")]

@@ -96,10 +96,15 @@ def save_turgid(
     tmp.replace(path)
 
 
+def recorded_keys(shaped_by: dict) -> dict:
+    """A turgid file's ``shaped_by`` with the :data:`ADDED_LATER` keys it predates."""
+    return {**ADDED_LATER, **shaped_by}
+
+
 def keys_that_differ(shaped_by: dict, sc: Scenario) -> list[str]:
     """The shaping keys whose values in a turgid file's ``shaped_by`` are not ``sc``'s."""
     ours = json.loads(json.dumps(shaping_keys(sc)))  # tuples as lists, as in the file
-    theirs = {**ADDED_LATER, **shaped_by}
+    theirs = recorded_keys(shaped_by)
     return sorted(k for k in set(theirs) | set(ours) if theirs.get(k) != ours.get(k))
 
 
@@ -116,7 +121,7 @@ def load_turgid(path: Path, sc: Scenario, eng) -> np.ndarray:
         raise ConfigError(
             f"{where}: made by an older turgor that did not record its keys; inflate again"
         )
-    theirs = {**ADDED_LATER, **json.loads(str(data["shaped_by"]))}
+    theirs = recorded_keys(json.loads(str(data["shaped_by"])))
     ours = json.loads(json.dumps(shaping_keys(sc)))
     differ = keys_that_differ(theirs, sc)
     if differ:
