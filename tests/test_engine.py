@@ -142,6 +142,18 @@ def test_time_step_limits_are_computed(scenario):
     assert model2.time_step() == model2.time_step_limits()["viscous"]
 
 
+def test_spring_limit_scales_the_spring_limits_only(scenario):
+    """``engine.spring_limit`` is the c of every ``c sqrt(m/k)`` limit (docs/model.md 8);
+    the acoustic and viscous limits do not depend on it."""
+    base = build_single_cell(scenario())[0].time_step_limits()
+    lim = build_single_cell(scenario(engine={"spring_limit": 0.4}))[0].time_step_limits()
+    springs = {"wall", "contact_wall_fluid", "contact_wall_wall", "contact_cross_cell", "plate"}
+    assert springs <= set(lim)
+    for name, value in lim.items():
+        factor = 2.0 if name in springs else 1.0
+        assert value == pytest.approx(factor * base[name], rel=1e-12), name
+
+
 def test_kinetic_energy_observer(scenario):
     model, state = small_cell(scenario)
     state.vel[:, 0] = 2.0
@@ -235,8 +247,30 @@ def _ringing(scenario, integrator, dt_fraction, steps):
     )
     state.rho_star *= 1.003
     eng = Engine(model, state, dt=model.time_step() / dt_fraction)
-    eng.run(steps * dt_fraction)
+    eng.run(round(steps * dt_fraction))
     return state
+
+
+def test_a_doubled_spring_limit_is_stable_and_second_order(scenario):
+    """``engine.spring_limit = 0.4`` (dt twice the default on this wall-bound cell): the
+    ringing cell of the test below stays stable over the same 4 us, and its error
+    against the dt/8 reference grows like dt^2 (measured 3.3x in density, 3.5x in
+    position, against the default's 3.2e-4 and 0.92 nm)."""
+    model, _ = small_cell(scenario, fluid={"viscosity": 1e-3})
+    model2, _ = small_cell(scenario, fluid={"viscosity": 1e-3}, engine={"spring_limit": 0.4})
+    assert model2.time_step() == pytest.approx(2.0 * model.time_step(), rel=1e-12)
+    ref = _ringing(scenario, "two-pass", 8, 2000)
+
+    def errors(state):
+        return (
+            np.abs(state.rho_star - ref.rho_star).max() / ref.rho_star.max(),
+            np.abs(state.pos - ref.pos).max(),
+        )
+
+    default = errors(_ringing(scenario, "two-pass", 1, 2000))
+    doubled = errors(_ringing(scenario, "two-pass", 0.5, 2000))
+    for e1, e2 in zip(default, doubled, strict=True):
+        assert 2.5 < e2 / e1 < 5.5
 
 
 def test_one_pass_is_second_order_and_near_the_two_pass_accuracy(scenario):

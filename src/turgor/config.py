@@ -278,6 +278,14 @@ class EngineConfig:
         "in the force pass (docs/model.md section 8)",
         choices=("two-pass", "one-pass"),
     )
+    spring_limit: float = spec(
+        0.2,
+        "",
+        "c of the spring time-step limits dt <= c sqrt(m/k) (wall bonds, contacts, plates, "
+        "lamella; docs/model.md section 8); the acoustic and viscous limits stay",
+        gt=0,
+        le=0.5,
+    )
     output_interval: float = spec(0.5e-6, "s", "simulated time between records", gt=0)
 
 

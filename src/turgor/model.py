@@ -57,6 +57,7 @@ class Params(NamedTuple):
     lamella_force: float = 1e-4  # N, F_c
     drag: float = 0.0  # 1/s, velocity drag -drag m v (a settling aid of inflation only)
     one_pass: bool = False  # density rate in the force pass, with the extrapolated velocity
+    spring_limit: float = 0.2  # c of the spring time-step limits c sqrt(m/k) (Model.time_step)
 
 
 class Topology(NamedTuple):
@@ -133,25 +134,27 @@ class Model:
         return min(self.time_step_limits(v_max).values()) * safety
 
     def time_step_limits(self, v_max: float = 0.0) -> dict[str, float]:
-        """Each time-step limit by name, s."""
+        """Each time-step limit by name, s (docs/model.md section 8): acoustic
+        ``0.25 s/(c + v_max)``, viscous ``0.125 s^2 rho0/mu`` and, for every spring
+        (wall bond, LJ contact, plate, lamella), ``c sqrt(m/k)`` with ``c =
+        params.spring_limit`` (0.2 by default)."""
         p = self.params
         c = sound_speed(p.kappa, p.rho0)
         limits = {"acoustic": 0.25 * p.s / (c + v_max)}
         if p.mu > 0:
             limits["viscous"] = 0.125 * p.s * p.s * p.rho0 / p.mu
+        k = p.spring_limit
         m_min = min(self.fluid_mass, self.wall_mass)
         if self.n_bonds:
-            limits["wall"] = 0.2 * math.sqrt(self.wall_mass / self.wall_stiffness())
-        limits["contact_wall_fluid"] = 0.2 * math.sqrt(m_min / lj_stiffness(p.f0_wf, p.r0_wf))
-        limits["contact_wall_wall"] = 0.2 * math.sqrt(
-            self.wall_mass / lj_stiffness(p.f0_ww, p.r0_ww)
-        )
-        limits["contact_cross_cell"] = 0.2 * math.sqrt(
+            limits["wall"] = k * math.sqrt(self.wall_mass / self.wall_stiffness())
+        limits["contact_wall_fluid"] = k * math.sqrt(m_min / lj_stiffness(p.f0_wf, p.r0_wf))
+        limits["contact_wall_wall"] = k * math.sqrt(self.wall_mass / lj_stiffness(p.f0_ww, p.r0_ww))
+        limits["contact_cross_cell"] = k * math.sqrt(
             self.wall_mass / lj_stiffness(p.f0_cc, p.r0_cc)
         )
-        limits["plate"] = 0.2 * math.sqrt(m_min / p.plate_k)  # plates push fluid too
+        limits["plate"] = k * math.sqrt(m_min / p.plate_k)  # plates push fluid too
         if self.n_lamella:
-            limits["lamella"] = 0.2 * math.sqrt(self.wall_mass / p.k_lamella)
+            limits["lamella"] = k * math.sqrt(self.wall_mass / p.k_lamella)
         return limits
 
 
@@ -185,6 +188,7 @@ def params_from_scenario(sc: Scenario, wall_mass: float, l0: float) -> Params:
         f0_cc=sc.contact.f0_cross_cell,
         depth_closure=sc.engine.depth_closure,
         one_pass=sc.engine.integrator == "one-pass",
+        spring_limit=sc.engine.spring_limit,
         osmosis_cell_mean=sc.fluid.osmotic_mass == "cell",
         plates=False,
         plate_k=sc.plates.stiffness,
