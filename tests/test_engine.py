@@ -143,10 +143,11 @@ def test_time_step_limits_are_computed(scenario):
 
 
 def test_spring_limit_scales_the_spring_limits_only(scenario):
-    """``engine.spring_limit`` is the c of every ``c sqrt(m/k)`` limit (docs/model.md 8);
+    """``spring_limit`` is the c of every ``c sqrt(m/k)`` limit (docs/model.md 8);
     the acoustic and viscous limits do not depend on it."""
-    base = build_single_cell(scenario())[0].time_step_limits()
-    lim = build_single_cell(scenario(engine={"spring_limit": 0.4}))[0].time_step_limits()
+    model = build_single_cell(scenario())[0]
+    base = model.time_step_limits()
+    lim = model.with_params(spring_limit=0.4).time_step_limits()
     springs = {"wall", "contact_wall_fluid", "contact_wall_wall", "contact_cross_cell", "plate"}
     assert springs <= set(lim)
     for name, value in lim.items():
@@ -252,12 +253,13 @@ def _ringing(scenario, integrator, dt_fraction, steps):
 
 
 def test_a_doubled_spring_limit_is_stable_and_second_order(scenario):
-    """``engine.spring_limit = 0.4`` (dt twice the default on this wall-bound cell): the
+    """A spring limit of 0.4 (``plates.spring_limit``; dt twice the default on this
+    wall-bound cell, with no damping but the wall's 1e-10 N s/m): the
     ringing cell of the test below stays stable over the same 4 us, and its error
     against the dt/8 reference grows like dt^2 (measured 3.3x in density, 3.5x in
     position, against the default's 3.2e-4 and 0.92 nm)."""
     model, _ = small_cell(scenario, fluid={"viscosity": 1e-3})
-    model2, _ = small_cell(scenario, fluid={"viscosity": 1e-3}, engine={"spring_limit": 0.4})
+    model2 = model.with_params(spring_limit=0.4)
     assert model2.time_step() == pytest.approx(2.0 * model.time_step(), rel=1e-12)
     ref = _ringing(scenario, "two-pass", 8, 2000)
 

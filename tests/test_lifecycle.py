@@ -380,27 +380,22 @@ def test_turgid_reuse_ignores_threads_and_names_the_keys_that_differ(
     assert "wall.B" in err and "cell.depth" in err and not (tmp_path / "b").exists()
 
 
-@pytest.mark.parametrize(
-    ("key", "then", "now"),
-    [("engine.integrator", "'two-pass'", "one-pass"), ("engine.spring_limit", "0.2", "0.4")],
-)
-def test_a_turgid_file_from_before_a_later_key_counts_as_its_old_value(tmp_path, key, then, now):
-    """Files made before ``engine.integrator`` (``engine.spring_limit``) existed were
-    inflated two-pass (with the 0.2 of the spring limits): they load for such a run and
-    are refused for another, naming the key and both values."""
+def test_a_turgid_file_from_before_the_integrator_key_counts_as_two_pass(tmp_path):
+    """Files made before ``engine.integrator`` existed were inflated two-pass: they load
+    for a two-pass run and are refused for a one-pass one, naming the key and 'two-pass'."""
     from turgor.config import ConfigError
     from turgor.run import build
     from turgor.turgid import keys_that_differ, load_turgid, shaping_keys
 
     sc = load_scenario("cell-compress")
-    old = {k: v for k, v in shaping_keys(sc).items() if k != key}
+    old = {k: v for k, v in shaping_keys(sc).items() if k != "engine.integrator"}
     assert keys_that_differ(old, sc) == []
-    other = load_scenario("cell-compress", [f"{key}={now}"])
-    assert keys_that_differ(old, other) == [key]
+    one = load_scenario("cell-compress", ["engine.integrator=one-pass"])
+    assert keys_that_differ(old, one) == ["engine.integrator"]
     f = tmp_path / "old.npz"
     np.savez(f, shaped_by=json.dumps(old, sort_keys=True))
-    with pytest.raises(ConfigError, match=f"{key} = {then} there, '?{now}"):
-        load_turgid(f, other, build(other))
+    with pytest.raises(ConfigError, match="engine.integrator = 'two-pass' there, 'one-pass'"):
+        load_turgid(f, one, build(one))
 
 
 def test_every_csv_of_a_run_parses_with_a_standard_reader(straight_run):

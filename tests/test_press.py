@@ -70,6 +70,22 @@ def test_press_moves_the_top_plate_and_records(scenario):
     assert recs[-1]["stress"] == pytest.approx(stress)
 
 
+def test_the_press_steps_at_its_spring_limit_and_the_inflation_at_the_default(scenario):
+    """``plates.spring_limit`` (the c of the spring limits ``c sqrt(m/k)``) scales the
+    press's step on this wall-bound cell: 0.4 doubles it, the default 0.2 keeps it to the
+    bit; the inflation before the press steps at 0.2 either way (docs/model.md 8)."""
+    sc, eng = small(scenario, speed=1.0)
+    dt_inflation = eng.dt
+    Press(sc.plates).begin(eng)
+    assert eng.dt == dt_inflation and eng.model.params.spring_limit == 0.2
+    sc2, eng2 = small(scenario, speed=1.0, spring_limit=0.4)
+    assert eng2.dt == dt_inflation
+    res = Press(sc2.plates).run(eng2)
+    assert eng2.dt == pytest.approx(2.0 * dt_inflation, rel=1e-12)
+    assert eng2.model.params.spring_limit == 0.4
+    assert res.records[-1]["strain"] >= 0.1 and res.records[-1]["force_top"] > 0
+
+
 def test_free_cell_leaving_the_bottom_plate_is_reported(scenario):
     sc, eng = small(scenario, speed=5.0, max_strain=0.08, record_strain=0.002)
     res = Press(sc.plates).run(eng)

@@ -202,6 +202,15 @@ class PlatesConfig:
         ge=0,
         lt=1,
     )
+    spring_limit: float = spec(
+        0.2,
+        "",
+        "c of the spring time-step limits dt <= c sqrt(m/k) (wall bonds, contacts, plates, "
+        "lamella) while pressing; the acoustic and viscous limits stay, and the inflation "
+        "before the press keeps 0.2 (docs/model.md section 8)",
+        gt=0,
+        le=0.5,
+    )
 
 
 @dataclass(frozen=True)
@@ -277,14 +286,6 @@ class EngineConfig:
         "the pairs; one-pass: from a velocity extrapolated with the last two steps' forces, "
         "in the force pass (docs/model.md section 8)",
         choices=("two-pass", "one-pass"),
-    )
-    spring_limit: float = spec(
-        0.2,
-        "",
-        "c of the spring time-step limits dt <= c sqrt(m/k) (wall bonds, contacts, plates, "
-        "lamella; docs/model.md section 8); the acoustic and viscous limits stay",
-        gt=0,
-        le=0.5,
     )
     output_interval: float = spec(0.5e-6, "s", "simulated time between records", gt=0)
 

@@ -188,7 +188,6 @@ def params_from_scenario(sc: Scenario, wall_mass: float, l0: float) -> Params:
         f0_cc=sc.contact.f0_cross_cell,
         depth_closure=sc.engine.depth_closure,
         one_pass=sc.engine.integrator == "one-pass",
-        spring_limit=sc.engine.spring_limit,
         osmosis_cell_mean=sc.fluid.osmotic_mass == "cell",
         plates=False,
         plate_k=sc.plates.stiffness,
