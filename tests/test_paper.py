@@ -30,6 +30,35 @@ def test_an_unknown_figure_exits_2_and_writes_nothing(tmp_path, capsys):
     assert not (tmp_path / "p").exists()
 
 
+def test_a_bad_override_exits_2_and_writes_nothing(tmp_path, capsys):
+    args = ["paper", "fig6", "--out", str(tmp_path / "p"), "--set", "plates.spring_limit=0.9"]
+    assert main(args) == 2
+    assert "plates.spring_limit = 0.9" in capsys.readouterr().err
+    assert not (tmp_path / "p").exists()
+
+
+def test_an_override_keys_the_tissue_sets_and_reaches_their_runs(tmp_path):
+    """``turgor paper --set``: the tissue set runs with the key changed, in a folder of
+    its own beside the default one, and the report says so."""
+    out = tmp_path / "paper"
+    plain = paper.reproduce(out, ["fig3"], quick=True, say=lambda s: None)
+    info = paper.reproduce(
+        out, ["fig3"], quick=True, say=lambda s: None, overrides=["inflation.turgor=120e3"]
+    )
+    assert info["overrides"] == ["inflation.turgor=120e3"]
+    a, b = (os.path.basename(i["sets"]["fig3-4"]["folder"]) for i in (plain, info))
+    assert a != b and (out / "sets" / a / "results.json").exists()
+
+    def target(folder):
+        summary = json.loads((out / "sets" / folder / "inflate_dense" / "summary.json").read_text())
+        return summary["target_turgor"]
+
+    assert (target(a), target(b)) == (150e3, 120e3)
+    md = (out / "report.md").read_text()
+    assert "`turgor paper --quick --set inflation.turgor=120e3`" in md
+    assert "Every run of the tissue sets (Fig 3-6, 8-13) with `inflation.turgor=120e3`" in md
+
+
 def test_claim_values_map_to_the_three_verdicts():
     v = paper._bool_verdict
     assert v("c", True, "m").verdict == paper.HOLDS

@@ -196,8 +196,10 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     from .paper import reproduce
 
     try:
-        info = reproduce(Path(args.out), args.figures, quick=args.quick, jobs=args.jobs)
-    except ConfigError as exc:  # an unknown figure, or the folder is in use
+        info = reproduce(
+            Path(args.out), args.figures, quick=args.quick, jobs=args.jobs, overrides=args.set
+        )
+    except ConfigError as exc:  # an unknown figure, a bad override, or the folder is in use
         print(f"turgor: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
@@ -306,6 +308,14 @@ def main(argv: list[str] | None = None) -> int:
         default=1,
         help="tissue runs side by side in this many one-thread processes (default 1: one "
         "run at a time on every core)",
+    )
+    pp.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a key in every run of the tissue sets, e.g. engine.spring_limit=0.4 "
+        "(repeatable; the single-cell sets run as they are)",
     )
     pp.set_defaults(func=_cmd_paper)
     w = sub.add_parser("sweep", help="run a parameter sweep (TOML file) on dask")

@@ -15,6 +15,11 @@ interrupted reproduction resumes each unfinished run from its checkpoint.
 ``--quick``: the same sets on a reduced problem (2 x 3 tissue of 50 um cells with 175
 particles each, the single cell pressed faster and less far) that runs in minutes;
 its verdicts describe that reduced problem, not the paper's.
+
+``--set KEY=VALUE`` (repeatable): every run of the tissue sets with that key changed
+(an engine setting, a turgor, a wall stiffness); the sets' folders and runs are keyed by
+it, so such a report sits beside the default one in the same ``--out``. The single-cell
+sets run as they are.
 """
 
 from __future__ import annotations
@@ -25,7 +30,7 @@ import html
 import json
 import os
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -790,23 +795,40 @@ def reproduce(
     quick: bool = False,
     say: Callable[[str], None] = print,
     jobs: int = 1,
+    overrides: Sequence[str] = (),
 ) -> dict:
     """Run what the figures need and write the report; a dict of what was done. ``out``
     is locked while it runs: a second reproduction into it is refused (ConfigError).
     ``jobs`` > 1: the tissue sets' runs go to that many one-thread worker processes
-    (:func:`_in_parallel`); the results are those of ``jobs = 1``."""
+    (:func:`_in_parallel`); the results are those of ``jobs = 1``. ``overrides``
+    (``KEY=VALUE``, as ``turgor run --set``) apply to every run of the tissue sets (Fig 3-6,
+    8-13), whose folders and runs they key; the single-cell sets run as they are. They
+    are checked before anything runs (a bad key or value: ConfigError)."""
     figures = select(list(names or []))
     if jobs < 1:
         raise ConfigError(f"--jobs {jobs}: must be >= 1")
+    check_overrides(overrides)
     with folder_lock(out, kind="reproduction", markers=("paper.json", "sets", "runs")):
-        return _reproduce(out, figures, quick, say, jobs)
+        return _reproduce(out, figures, quick, say, jobs, list(overrides))
+
+
+def check_overrides(overrides: Sequence[str]) -> None:
+    """Raise ConfigError, naming the key, if an override is not valid for the tissue
+    scenarios the sets run."""
+    from .config import load_scenario
+
+    for name in ("tissue-inflate", "tissue-compress", "tissue-impact"):
+        load_scenario(name, list(overrides))
 
 
 class _Sets:
     """The figure sets of one reproduction: what each gave so far."""
 
-    def __init__(self, out: Path, quick: bool, say: Callable[[str], None]):
+    def __init__(
+        self, out: Path, quick: bool, say: Callable[[str], None], overrides: Sequence[str] = ()
+    ):
         self.out, self.quick, self.say = out, quick, say
+        self.overrides = list(overrides)  # for every run of the tissue sets
         self.results: dict = {}
         self.folders: dict = {}
         self.errors: dict = {}
@@ -821,6 +843,8 @@ class _Sets:
         from .experiments.tissue import Pending
 
         options = OPTIONS[name][1 if self.quick else 0]
+        if self.overrides and (name in TISSUE_SETS or name == "fig3-4"):
+            options = {**options, "sets": [*options.get("sets", ()), *self.overrides]}
         try:
             got = run_set(name, options, self.out, self.turgid, defer, started)
         except Pending as pending:
@@ -837,13 +861,15 @@ class _Sets:
         return None
 
 
-def _reproduce(out: Path, figures: list[Figure], quick: bool, say, jobs: int = 1) -> dict:
+def _reproduce(
+    out: Path, figures: list[Figure], quick: bool, say, jobs: int = 1, overrides=()
+) -> dict:
     needed = list(dict.fromkeys(s for f in figures for s in f.sets))
     if any(s in TISSUE_SETS for s in needed) and "fig3-4" not in needed:
         needed.insert(0, "fig3-4")  # the tissue sets start from its turgid tissues
     order = ["fig3-4", *[s for s in needed if s != "fig3-4"]] if "fig3-4" in needed else needed
     out.mkdir(parents=True, exist_ok=True)
-    sets = _Sets(out, quick, say)
+    sets = _Sets(out, quick, say, overrides)
     t_all = time.perf_counter()
     if jobs > 1:
         _in_parallel(sets, order, jobs)
@@ -856,6 +882,7 @@ def _reproduce(out: Path, figures: list[Figure], quick: bool, say, jobs: int = 1
     info = {
         "quick": quick,
         "jobs": jobs,
+        "overrides": list(overrides),
         "figures": [f.name for f in figures],
         "sets": {
             n: {
@@ -1034,7 +1061,9 @@ def write_report(out: Path, figures, results, folders, errors, info) -> None:
             "p",
             (
                 f"Made {time.strftime('%Y-%m-%d %H:%M')} by `turgor "
-                f"paper{' --quick' if info['quick'] else ''}` ({_version()}); "
+                f"paper{' --quick' if info['quick'] else ''}"
+                + "".join(f" --set {o}" for o in info.get("overrides", ()))
+                + f"` ({_version()}); "
                 f"this command {info['wall_time_s']:.0f} s wall{total}; sets: {sets}."
             ),
         )
@@ -1048,6 +1077,15 @@ def write_report(out: Path, figures, results, folders, errors, info) -> None:
             ),
         )
     )
+    if info.get("overrides"):
+        blocks.append(
+            (
+                "p",
+                "Every run of the tissue sets (Fig 3-6, 8-13) with "
+                + ", ".join(f"`{o}`" for o in info["overrides"])
+                + "; the single-cell sets (Fig 2a, 2b, 7) as they are.",
+            )
+        )
     if info["quick"]:
         blocks.append(
             (
