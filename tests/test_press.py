@@ -73,7 +73,8 @@ def test_press_moves_the_top_plate_and_records(scenario):
 def test_the_press_steps_at_its_spring_limit_and_the_inflation_at_the_default(scenario):
     """``plates.spring_limit`` (the c of the spring limits ``c sqrt(m/k)``) scales the
     press's step on this wall-bound cell: 0.4 doubles it, the default 0.2 keeps it to the
-    bit; the inflation before the press steps at 0.2 either way (docs/model.md 8)."""
+    bit, and a safety factor below 1 is kept; the inflation before the press steps at
+    0.2 either way (docs/model.md 8)."""
     sc, eng = small(scenario, speed=1.0)
     dt_inflation = eng.dt
     Press(sc.plates).begin(eng)
@@ -84,6 +85,11 @@ def test_the_press_steps_at_its_spring_limit_and_the_inflation_at_the_default(sc
     assert eng2.dt == pytest.approx(2.0 * dt_inflation, rel=1e-12)
     assert eng2.model.params.spring_limit == 0.4
     assert res.records[-1]["strain"] >= 0.1 and res.records[-1]["force_top"] > 0
+    # an engine stepping at half its limits (engine.dt_safety = 0.5) keeps that factor
+    sc3, eng3 = small(scenario, speed=1.0, spring_limit=0.4)
+    eng3.dt *= 0.5
+    Press(sc3.plates).begin(eng3)
+    assert eng3.dt == pytest.approx(dt_inflation, rel=1e-12)
 
 
 def test_free_cell_leaving_the_bottom_plate_is_reported(scenario):

@@ -314,7 +314,7 @@ def main(argv: list[str] | None = None) -> int:
         action="append",
         default=[],
         metavar="KEY=VALUE",
-        help="override a key in every run of the tissue sets, e.g. engine.spring_limit=0.4 "
+        help="override a key in every run of the tissue sets, e.g. plates.spring_limit=0.4 "
         "(repeatable; the single-cell sets run as they are)",
     )
     pp.set_defaults(func=_cmd_paper)

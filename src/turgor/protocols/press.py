@@ -144,7 +144,7 @@ class Press(Stage):
         self.width0 = float(np.ptp(pos[wall, 0]))
         self.area0 = self.width0 * eng.model.params.z0
         eng.state.plate_y[:] = (y_bot, y_top)
-        scale = cfg.spring_limit / eng.model.params.spring_limit  # 1 at the default
+        c_before, dt_before = eng.model.params.spring_limit, eng.model.time_step()
         eng.model = eng.model.with_params(
             plates=True,
             plate_k=cfg.stiffness,
@@ -156,8 +156,11 @@ class Press(Stage):
         eng.set_failure_reference()  # the turgid state: l_turgid and F_eq
         self.lamella0 = int(eng.state.lamella_alive.sum())
         self.fluid_mass0 = float(eng.state.mass[t.particle_kind == FLUID].sum())
-        # the step (with the scenario's dt_safety) scales with the spring limits' c
-        eng.dt = min(eng.dt * scale, eng.model.time_step(v_max=cfg.speed))
+        if cfg.spring_limit == c_before:
+            eng.dt = min(eng.dt, eng.model.time_step(v_max=cfg.speed))
+        else:  # the limits at the press's c, times the safety factor the engine runs at
+            safety = min(eng.dt, dt_before) / dt_before
+            eng.dt = safety * eng.model.time_step(v_max=cfg.speed)
         self.steps = max(1, round(cfg.record_strain * self.gap0 / (cfg.speed * eng.dt)))
         self.t0, self.step0 = eng.state.time, eng.state.step
 
