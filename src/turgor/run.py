@@ -61,6 +61,7 @@ UNITS = {
     "simulated_time": "s",
     "inflation_time": "s",
     "press_time": "s",
+    "press_dt": "s",
     "dt": "s",
     "wall_time_s": "s",
     "stepping_wall_time_s": "s",

@@ -46,6 +46,7 @@ class PressResult:
         return {
             "press_time": self.time,
             "press_steps": self.steps,
+            "press_dt": self.time / self.steps if self.steps else 0.0,
             "max_strain": float(recs[-1]["strain"]),
             "initial_gap": self.gap0,
             "initial_width": self.width0,
