@@ -35,6 +35,11 @@ def test_a_bad_override_exits_2_and_writes_nothing(tmp_path, capsys):
     assert main(args) == 2
     assert "plates.spring_limit = 0.9" in capsys.readouterr().err
     assert not (tmp_path / "p").exists()
+    # valid for the impacts, not for the wall-rupture runs that Fig 9 needs
+    args = ["paper", "fig9", "--out", str(tmp_path / "p"), "--set", "plates.spring_limit=0.4"]
+    assert main(args) == 2
+    assert "failure.wall_rupture = true" in capsys.readouterr().err
+    assert not (tmp_path / "p").exists()
 
 
 def test_an_override_keys_the_tissue_sets_and_reaches_their_runs(tmp_path):

@@ -125,3 +125,17 @@ def test_a_ramp_longer_than_the_press_is_refused(tmp_path):
         ["run", "cell-compress", "--out", str(tmp_path / "r"), "--set", "plates.ramp_strain=0.3"]
     )
     assert rc == 2 and not (tmp_path / "r").exists()
+
+
+def test_a_larger_spring_limit_with_wall_rupture_is_refused(tmp_path, capsys):
+    """A dense impact with wall rupture blew up at ``plates.spring_limit = 0.4``: the
+    combination is refused before anything runs, naming both keys."""
+    from turgor.cli import main
+
+    out = tmp_path / "r"
+    rc = main(
+        ["run", "tissue-impact-rupture", "--out", str(out), "--set", "plates.spring_limit=0.4"]
+    )
+    err = capsys.readouterr().err
+    assert rc == 2 and not out.exists()
+    assert "plates.spring_limit = 0.4" in err and "failure.wall_rupture = true" in err

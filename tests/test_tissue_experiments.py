@@ -105,3 +105,19 @@ def test_figure_options_are_refused_where_they_do_not_apply(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "rowz" in err
     assert not any(tmp_path.iterdir())
+
+
+def test_a_stored_run_that_failed_fails_every_set_that_needs_it_the_same_way(tmp_path):
+    """A content-addressed run that ended failed or not converged is read back as that
+    failure (RuntimeError, so the set fails and a reproduction goes on), not started again
+    nor refused as a folder to overwrite: Fig 10 needs Fig 9's dense mu0 impact."""
+    from turgor.config import load_scenario
+
+    sc = load_scenario("circle-inflate", ["inflation.max_time=2e-7", "output.movie=false"])
+    store = tissue.Store(tmp_path / "runs")
+    with pytest.raises(RuntimeError, match="run ended not_converged") as first:
+        tissue.run_one(sc, tmp_path / "set_a" / "run", store=store)
+    with pytest.raises(RuntimeError, match="run ended not_converged") as again:
+        tissue.run_one(sc, tmp_path / "set_b" / "run", store=store)
+    assert str(again.value) == str(first.value)
+    assert len(list((tmp_path / "runs").iterdir())) == 1

@@ -807,18 +807,32 @@ def reproduce(
     figures = select(list(names or []))
     if jobs < 1:
         raise ConfigError(f"--jobs {jobs}: must be >= 1")
-    check_overrides(overrides)
+    check_overrides(overrides, [s for f in figures for s in f.sets])
     with folder_lock(out, kind="reproduction", markers=("paper.json", "sets", "runs")):
         return _reproduce(out, figures, quick, say, jobs, list(overrides))
 
 
-def check_overrides(overrides: Sequence[str]) -> None:
-    """Raise ConfigError, naming the key, if an override is not valid for the tissue
-    scenarios the sets run."""
-    from .config import load_scenario
+# the built-in scenarios whose keys each tissue set's runs have (besides inflation,
+# compression and impact): an override must be valid for them all
+FAILURE_SCENARIOS = {
+    "fig9": ("tissue-impact-rupture", "tissue-compress-rupture"),
+    "fig10": ("tissue-impact-rupture", "tissue-compress-rupture"),
+    "fig12": ("tissue-impact-debond",),
+}
 
-    for name in ("tissue-inflate", "tissue-compress", "tissue-impact"):
-        load_scenario(name, list(overrides))
+
+def check_overrides(overrides: Sequence[str], sets: Sequence[str]) -> None:
+    """Raise ConfigError, naming the key, if an override is not valid for the tissue
+    scenarios that the figure sets ``sets`` run."""
+    from .config import load_scenario
+    from .plausibility import check_plausible
+
+    if not overrides:
+        return
+    names = ["tissue-inflate", "tissue-compress", "tissue-impact"]
+    names += [n for s in sets for n in FAILURE_SCENARIOS.get(s, ())]
+    for name in dict.fromkeys(names):
+        check_plausible(load_scenario(name, list(overrides)))
 
 
 class _Sets:

@@ -9,13 +9,14 @@ from __future__ import annotations
 import math
 import os
 
-from .config import ConfigError, Scenario
+from .config import ConfigError, PlatesConfig, Scenario
 from .physics.fluid import sound_speed
 
 MAX_PARTICLES = 20_000_000
 BYTES_PER_PARTICLE = (
     2_000  # state, work buffers and a Verlet list of ~40 entries (measured ~1.2 kB)
 )
+DEFAULT_SPRING_LIMIT = PlatesConfig().spring_limit
 MAX_MACH = 0.1  # weakly compressible SPH: density errors grow like Mach^2 (1 % at 0.1)
 MEMORY_SHARE = 0.5  # of the memory available now
 
@@ -99,6 +100,13 @@ def check_plausible(sc: Scenario) -> None:
                 f"failure.{key} = true: the failure laws act during presses only "
                 f"(protocol 'compress' or 'impact'), not with protocol {sc.protocol!r}"
             )
+    if fail.wall_rupture and sc.plates.spring_limit != DEFAULT_SPRING_LIMIT:
+        raise ConfigError(
+            f"plates.spring_limit = {sc.plates.spring_limit:g} with failure.wall_rupture = true: "
+            f"with wall rupture the press must step at the default {DEFAULT_SPRING_LIMIT:g} (at "
+            "0.4 a dense tissue hit at 5 m/s blew up as its walls broke open: a wall particle "
+            "at 148 m/s; docs/model.md section 8)"
+        )
     if fail.lamella and sc.system != "tissue":
         raise ConfigError(
             "failure.lamella = true: a single cell has no middle lamella; use system = 'tissue'"

@@ -101,7 +101,13 @@ def run_one(
         out = real
         if store.defer and read_status(real) not in FINISHED:
             raise Pending([(sc, real, start)])
-    summary = run_scenario(sc, out, turgid=start, resume=True)
+    if read_status(out) in ("failed", "not_converged"):  # e.g. a run another set needed
+        return _ended(out, json.loads((out / "summary.json").read_text()))
+    return _ended(out, run_scenario(sc, out, turgid=start, resume=True))
+
+
+def _ended(out: Path, summary: dict) -> dict:
+    """``summary`` if its run completed; else the error :func:`run_one` raises."""
     if summary["status"] != "completed":
         if summary["status"] == "interrupted":
             raise KeyboardInterrupt(f"{out}: interrupted (checkpoint written)")
