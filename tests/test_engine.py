@@ -252,6 +252,14 @@ def _ringing(scenario, integrator, dt_fraction, steps):
     return state
 
 
+def _errors(state, ref):
+    """(largest relative rho* error, largest position error in m) against ``ref``."""
+    return (
+        np.abs(state.rho_star - ref.rho_star).max() / ref.rho_star.max(),
+        np.abs(state.pos - ref.pos).max(),
+    )
+
+
 def test_a_doubled_spring_limit_is_stable_and_second_order(scenario):
     """A spring limit of 0.4 (``plates.spring_limit``; dt twice the default on this
     wall-bound cell, with no damping but the wall's 1e-10 N s/m): the
@@ -263,14 +271,8 @@ def test_a_doubled_spring_limit_is_stable_and_second_order(scenario):
     assert model2.time_step() == pytest.approx(2.0 * model.time_step(), rel=1e-12)
     ref = _ringing(scenario, "two-pass", 8, 2000)
 
-    def errors(state):
-        return (
-            np.abs(state.rho_star - ref.rho_star).max() / ref.rho_star.max(),
-            np.abs(state.pos - ref.pos).max(),
-        )
-
-    default = errors(_ringing(scenario, "two-pass", 1, 2000))
-    doubled = errors(_ringing(scenario, "two-pass", 0.5, 2000))
+    default = _errors(_ringing(scenario, "two-pass", 1, 2000), ref)
+    doubled = _errors(_ringing(scenario, "two-pass", 0.5, 2000), ref)
     for e1, e2 in zip(default, doubled, strict=True):
         assert 2.5 < e2 / e1 < 5.5
 
@@ -283,15 +285,9 @@ def test_one_pass_is_second_order_and_near_the_two_pass_accuracy(scenario):
     and 2.3x; with a velocity extrapolated from F_{n-1} alone it was 8x and 9x)."""
     ref = _ringing(scenario, "two-pass", 8, 2000)
 
-    def errors(state):
-        return (
-            np.abs(state.rho_star - ref.rho_star).max() / ref.rho_star.max(),
-            np.abs(state.pos - ref.pos).max(),
-        )
-
-    two = errors(_ringing(scenario, "two-pass", 1, 2000))
-    one = errors(_ringing(scenario, "one-pass", 1, 2000))
-    one_half = errors(_ringing(scenario, "one-pass", 2, 2000))
+    two = _errors(_ringing(scenario, "two-pass", 1, 2000), ref)
+    one = _errors(_ringing(scenario, "one-pass", 1, 2000), ref)
+    one_half = _errors(_ringing(scenario, "one-pass", 2, 2000), ref)
     assert one[0] / one_half[0] > 3.0 and one[1] / one_half[1] > 3.0  # second order
     assert one[0] < 2.0 * two[0]
     assert one[1] < 3.0 * two[1]
