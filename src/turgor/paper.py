@@ -62,6 +62,7 @@ OPTIONS: dict[str, tuple[dict, dict]] = {
     "fig12": ({}, {"sets": QUICK_TISSUE}),
 }
 TISSUE_SETS = {"fig5b", "fig6", "fig9", "fig10", "fig12"}  # start from fig3-4's tissues
+TISSUE_RUN_SETS = TISSUE_SETS | {"fig3-4"}  # sets of tissue runs: stored, and take --set
 
 
 @dataclass(frozen=True)
@@ -776,7 +777,7 @@ def run_set(
         return json.loads(done.read_text()), folder, set_time(folder), True
     fn, _ = SETS[name]
     kwargs = dict(options)
-    if name in TISSUE_SETS or name == "fig3-4":
+    if name in TISSUE_RUN_SETS:
         kwargs["store"] = Store(out / "runs", defer)
         kwargs["sets"] = list(kwargs.get("sets", ()))
     if name in TISSUE_SETS:
@@ -857,7 +858,7 @@ class _Sets:
         from .experiments.tissue import Pending
 
         options = OPTIONS[name][1 if self.quick else 0]
-        if self.overrides and (name in TISSUE_SETS or name == "fig3-4"):
+        if self.overrides and name in TISSUE_RUN_SETS:
             options = {**options, "sets": [*options.get("sets", ()), *self.overrides]}
         try:
             got = run_set(name, options, self.out, self.turgid, defer, started)
@@ -963,7 +964,7 @@ def _in_parallel(sets: _Sets, order: list[str], jobs: int) -> None:
         if "fig3-4" in order:
             attempt("fig3-4")
         for name in order:
-            if name not in TISSUE_SETS and name != "fig3-4":
+            if name not in TISSUE_RUN_SETS:
                 attempt(name)  # the cell sets, here, while the pool works
         while tissue or running:
             if tissue and ("fig3-4" not in order or "fig3-4" in sets.results
