@@ -5,7 +5,9 @@ from pathlib import Path
 
 import pytest
 
-from turgor.experiments import validate
+from turgor.cli import main
+from turgor.experiments import failure, validate
+from turgor.paper import QUICK_TISSUE, reproduce
 
 DOCS = Path(__file__).parents[1] / "docs" / "validation.md"
 
@@ -33,3 +35,58 @@ def test_docs_validation_tables_match_a_fresh_run(tmp_path):
             f"docs/validation.md section {name!r} drifted: run "
             "turgor validate --out runs/validate --docs docs/validation.md"
         )
+
+
+@pytest.mark.slow
+def test_long_sections_render_from_what_the_runs_write_and_reuse_the_papers_runs(
+    tmp_path, monkeypatch
+):
+    """The tissue and failure sections on the reduced problem of ``turgor paper --quick``:
+    their tables are made from the summaries and results the code writes (a renamed key
+    fails here, not after hours of a full run), and with ``store`` = a paper output's
+    ``runs/`` the runs the paper made (inflations, Fig 6, Fig 9) are read back from
+    there, not run again."""
+    # two of the causes' variants: the finer wall's 200 particles are no variant of the
+    # reduced problem's 50 um cells (1 um apart, it blew up at once)
+    keep = ("impact", "quasi-static 1 m/s")
+    monkeypatch.setattr(failure, "CAUSES", {k: failure.CAUSES[k] for k in keep})
+    paper = tmp_path / "paper"
+    reproduce(paper, ["fig3", "fig6", "fig9"], quick=True, say=lambda line: None)
+    store = paper / "runs"
+    md_t, res_t = validate.tissue(tmp_path / "tissue", store, QUICK_TISSUE)
+    md_f, res_f = validate.failure(tmp_path / "failure", store, QUICK_TISSUE)
+
+    def same_runs(ours: Path, sets_glob: str) -> None:
+        theirs = next((paper / "sets").glob(sets_glob))
+        links = [p for p in theirs.iterdir() if p.is_symlink()]
+        assert links
+        for link in links:
+            assert (ours / link.name).resolve() == link.resolve()
+
+    same_runs(tmp_path / "tissue" / "fig6", "fig6-*")
+    same_runs(tmp_path / "failure" / "fig9", "fig9-*")
+    fig3 = next((paper / "sets").glob("fig3-4-*"))
+    for st in ("dense", "sparse"):
+        folder = (fig3 / f"inflate_{st}").resolve()
+        assert (tmp_path / "tissue" / f"inflate-{st}").resolve() == folder
+        assert (tmp_path / "failure" / f"inflate-{st}").resolve() == folder
+        void = res_t["inflation"][st]["void_fraction"]
+        assert f"**{void * 100:.1f} %**" in md_t
+    assert len(list(store.glob("tissue-inflate-*"))) == 2
+    rc = res_t["rate_check"]
+    assert f"{rc['1mu0_max_relative_stress_difference_from_5pct'] * 100:.1f} %" in md_t
+    onset = res_f["fig9"]["dense"]["1mu0"]["damage_onset_strain"]
+    assert f"| {validate._strain(onset)} |" in md_f
+
+
+def test_store_is_refused_where_no_section_keeps_runs_in_one(tmp_path, capsys):
+    """``--store`` names the sections it serves, and must be a folder: exit 2, nothing
+    run or written."""
+    out = tmp_path / "v"
+    assert main(["validate", "--only", "inflation", "--out", str(out), "--store", "s"]) == 2
+    assert "--store 's'" in capsys.readouterr().err
+    a_file = tmp_path / "f"
+    a_file.write_text("")
+    assert main(["validate", "--only", "tissue", "--out", str(out), "--store", str(a_file)]) == 2
+    assert "not a folder" in capsys.readouterr().err
+    assert not out.exists()

@@ -145,6 +145,19 @@ def _cmd_validate(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 2
+    store = Path(args.store) if args.store else None
+    if store is not None:
+        if not set(only or []) & validate.LONG:
+            print(
+                f"turgor: error: --store {args.store!r}: only the sections "
+                + ", ".join(sorted(validate.LONG))
+                + " keep runs in a store; name one with --only",
+                file=sys.stderr,
+            )
+            return 2
+        if store.exists() and not store.is_dir():
+            print(f"turgor: error: --store {args.store!r}: not a folder", file=sys.stderr)
+            return 2
     docs = Path(args.docs) if args.docs else None
     if docs is not None:  # checked now, not after hours of runs
         try:
@@ -167,10 +180,13 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     markers = ("validation_tables.md", "results.json", *validate.SECTIONS)
     try:
         with folder_lock(Path(args.out), kind="validation", markers=markers):
-            times = validate.run(Path(args.out), only, docs)
+            times = validate.run(Path(args.out), only, docs, store)
     except ConfigError as exc:  # the folder is a file, holds other files, or is in use
         print(f"turgor: error: {exc}", file=sys.stderr)
         return 2
+    except RuntimeError as exc:  # a run failed, did not converge, or the store cannot link
+        print(f"turgor: validate: {exc}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print("turgor: validate interrupted; run it again to continue", file=sys.stderr)
         return 130
@@ -282,9 +298,15 @@ def main(argv: list[str] | None = None) -> int:
     v.add_argument("--out", default="runs/validate", help="folder to write")
     v.add_argument(
         "--only",
-        help="comma-separated sections (default: all but 'tissue', which takes hours)",
+        help="comma-separated sections (default: all but 'tissue' and 'failure', which take hours)",
     )
     v.add_argument("--docs", help="also replace the generated tables in this Markdown file")
+    v.add_argument(
+        "--store",
+        help="tissue, failure: keep their runs content-addressed in this folder, shared "
+        "between the two; a 'turgor paper --out P' folder's P/runs makes the runs they "
+        "share with the paper read back",
+    )
     v.set_defaults(func=_cmd_validate)
     b = sub.add_parser("bench", help="particle-steps per second of the engine")
     b.add_argument("--case", choices=["fluid", "cells", "impact", "all"], default="all")

@@ -12,12 +12,12 @@ from __future__ import annotations
 
 import re
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from ..output.files import write_json
 
-Section = Callable[[Path], tuple[str, dict]]
+Section = Callable[..., tuple[str, dict]]  # (out, **options) -> (table, results)
 
 
 def _pct(x: float) -> str:
@@ -167,23 +167,37 @@ def _void(summary: dict) -> float:
     return summary.get("void_fraction", summary.get("turgid_void_fraction"))
 
 
-def tissue(out: Path) -> tuple[str, dict]:
-    """The 60-cell tissue: dense and sparse inflated, then Fig 6, the tissue rate check
-    and Fig 5b from those turgid states. Hours on 2 cores; every run resumes, so an
-    interrupted section continues where it stopped."""
-    from ..config import load_scenario
-    from ..run import run_scenario
+def _inflated(out: Path, store: Path | None, sets: Sequence[str]) -> tuple[dict, list[Path]]:
+    """The dense and the sparse tissue inflated into ``out/inflate-<structure>`` (or
+    read back): their summaries by structure, and their turgid files. With a ``store``
+    the runs are content-addressed there (:func:`turgor.experiments.tissue.run_one`),
+    the same runs as ``turgor paper``'s Fig 3-4."""
     from . import tissue as tx
 
-    infl, turgid = {}, []
-    for st in tx.STRUCTURES:
-        folder = out / f"inflate-{st}"
-        sc = load_scenario("tissue-inflate", [f"tissue.structure={st}"])
-        infl[st] = run_scenario(sc, folder, progress=False, resume=True)
-        turgid.append(folder / "turgid_state.npz")
-    f6 = tx.fig6(out / "fig6", turgid)
-    rc = tx.rate_check(out / "rate-check", turgid, slow_factors=RATE_SLOW_FACTORS)
-    f5 = tx.fig5b(out / "fig5b", turgid, walls=FIG5B_WALLS)
+    runs = {
+        st: (
+            tx.tissue_scenario("inflate", [*sets, f"tissue.structure={st}"]),
+            out / f"inflate-{st}",
+        )
+        for st in tx.STRUCTURES
+    }
+    summaries = tx.run_all(runs, (), store)
+    return summaries, [folder / "turgid_state.npz" for _, folder in runs.values()]
+
+
+def tissue(out: Path, store: Path | None = None, sets: Sequence[str] = ()) -> tuple[str, dict]:
+    """The 60-cell tissue: dense and sparse inflated, then Fig 6, the tissue rate check
+    and Fig 5b from those turgid states. Hours on 2 cores; every run resumes, so an
+    interrupted section continues where it stopped. ``store``: keep the runs
+    content-addressed in this folder (a ``turgor paper`` output's ``runs/`` holds the
+    ones they share with the paper, which are then read back). ``sets``: overrides of
+    every run (e.g. :data:`turgor.paper.QUICK_TISSUE`, the reduced problem)."""
+    from . import tissue as tx
+
+    infl, turgid = _inflated(out, store, sets)
+    f6 = tx.fig6(out / "fig6", turgid, sets, store=store)
+    rc = tx.rate_check(out / "rate-check", turgid, sets, store, slow_factors=RATE_SLOW_FACTORS)
+    f5 = tx.fig5b(out / "fig5b", turgid, sets, store=store, walls=FIG5B_WALLS)
     d, sp = infl["dense"], infl["sparse"]
 
     def both(fmt) -> list[str]:
@@ -219,7 +233,7 @@ def tissue(out: Path) -> tuple[str, dict]:
             ],
             [
                 "**void fraction** (centroid hull)",
-                *both(lambda r: f"**{r['turgid_void_fraction'] * 100:.1f} %**"),
+                *both(lambda r: f"**{_void(r) * 100:.1f} %**"),
             ],
             [
                 "lamella F_eq: median (min, max)",
@@ -390,28 +404,20 @@ def _yes(v) -> str:
     return "yes" if v else "**no**"
 
 
-def failure(out: Path) -> tuple[str, dict]:
+def failure(out: Path, store: Path | None = None, sets: Sequence[str] = ()) -> tuple[str, dict]:
     """Wall rupture and lamella debonding under impact (Fig 9, 10, 12), the quasi-static
     onset, the critical-stretch sensitivity and the runs that separate the causes of the
     early rupture, from the same inflated tissues as the tissue section. Hours on 2
-    cores; every run resumes."""
-    from ..config import load_scenario
-    from ..run import run_scenario
+    cores; every run resumes. ``store``, ``sets``: as for :func:`tissue`."""
     from . import failure as fx
-    from . import tissue as tx
 
-    turgid = []
-    for st in tx.STRUCTURES:
-        folder = out / f"inflate-{st}"
-        sc = load_scenario("tissue-inflate", [f"tissue.structure={st}"])
-        run_scenario(sc, folder, progress=False, resume=True)
-        turgid.append(folder / "turgid_state.npz")
-    f9 = fx.fig9(out / "fig9", turgid)
-    f10 = fx.fig10(out / "fig10", turgid)
-    f12 = fx.fig12(out / "fig12", turgid)
-    sens = fx.rupture_sensitivity(out / "sensitivity", turgid)
-    causes = fx.rupture_causes(out / "causes")
-    chain = fx.rupture_chain(out / "chain", turgid)
+    _, turgid = _inflated(out, store, sets)
+    f9 = fx.fig9(out / "fig9", turgid, sets=sets, store=store)
+    f10 = fx.fig10(out / "fig10", turgid, sets=sets, store=store)
+    f12 = fx.fig12(out / "fig12", turgid, sets=sets, store=store)
+    sens = fx.rupture_sensitivity(out / "sensitivity", turgid, sets=sets, store=store)
+    causes = fx.rupture_causes(out / "causes", sets=sets, store=store)
+    chain = fx.rupture_chain(out / "chain", turgid, sets=sets, store=store)
     head = [
         "wall rupture, lambda_c 1.05",
         "onset",
@@ -590,13 +596,18 @@ def default_sections() -> list[str]:
     return [k for k in SECTIONS if k not in LONG]
 
 
-def run(out: Path, only: list[str] | None = None, docs: Path | None = None) -> dict:
-    """Run the sections (all, or ``only``), write the tables; update ``docs`` if given."""
+def run(
+    out: Path, only: list[str] | None = None, docs: Path | None = None, store: Path | None = None
+) -> dict:
+    """Run the sections (all, or ``only``), write the tables; update ``docs`` if given.
+    ``store``: the LONG sections keep their runs content-addressed there (and share
+    them: the failure section's inflations are the tissue section's)."""
     out.mkdir(parents=True, exist_ok=True)
     tables, results = {}, {}
     for name in only or default_sections():
         t0 = time.perf_counter()
-        tables[name], results[name] = SECTIONS[name](out / name)
+        kwargs = {"store": store} if name in LONG and store is not None else {}
+        tables[name], results[name] = SECTIONS[name](out / name, **kwargs)
         results[name + "_wall_time_s"] = time.perf_counter() - t0
     text = "\n\n".join(
         f"<!-- validate:{k} -->\n{v}\n<!-- /validate:{k} -->" for k, v in tables.items()
