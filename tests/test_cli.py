@@ -192,6 +192,33 @@ def test_cavity_run_writes_normalised_centrelines(tmp_path):
     assert (out / "cavity.png").exists()
 
 
+def test_eta_after_a_resume_is_at_the_pace_since_the_resume():
+    """A resumed press has done part of its time before this process began: the ETA
+    extrapolates what this process did in its own wall time, not the whole stage's
+    progress over it (which read 94 s for 55 minutes left)."""
+    import io
+    import time
+    from types import SimpleNamespace
+
+    from turgor.config import PlatesConfig
+    from turgor.output.writers import RunLog
+    from turgor.protocols.press import Press
+
+    stage = Press(PlatesConfig(max_strain=0.25))
+    stage.gap0 = 100e-6
+    stage.records = [{"strain": 0.1, "time": 40e-6}]  # from the checkpoint
+    state, model = SimpleNamespace(step=5000), SimpleNamespace(n_particles=9)
+    eng = SimpleNamespace(state=state, model=model, threads=1)
+    log = RunLog(None, "x", interactive=False, every=0.0, stream=io.StringIO())
+    log.begin_stage(stage, eng)
+    stage.records.append({"strain": 0.11, "time": 41e-6})  # 1 us more in 10 s of wall time
+    log._stage_t0 = time.perf_counter() - 10.0
+    line = log.status_line(stage, {"time": 41e-6, "step": 6000, "strain": 0.11})
+    target = stage.progress()[1]
+    eta = float(line.split("ETA")[1].split("s")[0])
+    assert eta == pytest.approx(10.0 * (target - 41e-6) / 1e-6, rel=1e-3)
+
+
 def test_run_log_lines_on_a_terminal_and_off_it(tmp_path):
     """On a terminal: a status line rewritten in place; off it: plain lines, in run.log
     too."""

@@ -90,6 +90,7 @@ class RunLog(Writer):
         self._fh = path.open("a") if path is not None else None
         self._stage_t0 = time.perf_counter()
         self._stage_step0: int | None = None
+        self._stage_done0: float | None = None  # the stage's progress when this process began it
         self._dirty = False
 
     def log(self, message: str) -> None:
@@ -106,6 +107,8 @@ class RunLog(Writer):
     def begin_stage(self, stage, eng):
         self._stage_t0 = time.perf_counter()
         self._stage_step0 = eng.state.step
+        prog = stage.progress()  # a resumed stage has done part of it already
+        self._stage_done0 = prog[0] if prog is not None else None
         self.log(
             f"{stage.name}: started at step {eng.state.step} ({eng.model.n_particles} "
             f"particles, {eng.threads} threads)"
@@ -127,9 +130,15 @@ class RunLog(Writer):
             parts.append(f"cells {lo:.0f}-{hi:.0f} kPa")
         parts.append(f"{rate:,.0f} steps/s")
         prog = stage.progress()
-        if prog is not None and prog[0] > 0:
+        if prog is not None:
             done, target = prog
-            parts.append(f"ETA {elapsed * max(target - done, 0.0) / done:4.0f} s")
+            if self._stage_done0 is None:
+                self._stage_done0 = 0.0
+            # at the pace of this process: what it did in ``elapsed``, not what the stage
+            # did before a resume
+            if done > self._stage_done0:
+                eta = elapsed * max(target - done, 0.0) / (done - self._stage_done0)
+                parts.append(f"ETA {eta:4.0f} s")
         return f"{stage.name}: " + ", ".join(parts)
 
     def record(self, stage, rec, eng):
