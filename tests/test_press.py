@@ -85,6 +85,11 @@ def test_the_press_steps_at_its_spring_limit_and_the_inflation_at_the_default(sc
     assert eng2.dt == pytest.approx(2.0 * dt_inflation, rel=1e-12)
     assert eng2.model.params.spring_limit == 0.4
     assert res.records[-1]["strain"] >= 0.1 and res.records[-1]["force_top"] > 0
+    # the summary gives the press's limits (the run's dt_limits are the inflation's)
+    limits = res.summary()["press_dt_limits"]
+    assert limits == eng2.model.time_step_limits(v_max=1.0)
+    assert limits["wall"] == pytest.approx(2.0 * eng.model.time_step_limits()["wall"])
+    assert eng2.dt == pytest.approx(min(limits.values()), rel=1e-12)
     # an engine stepping at half its limits (engine.dt_safety = 0.5) keeps that factor
     sc3, eng3 = small(scenario, speed=1.0, spring_limit=0.4)
     eng3.dt *= 0.5

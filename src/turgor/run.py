@@ -62,6 +62,7 @@ UNITS = {
     "inflation_time": "s",
     "press_time": "s",
     "press_dt": "s",
+    "press_dt_limits": "s",
     "dt": "s",
     "wall_time_s": "s",
     "stepping_wall_time_s": "s",

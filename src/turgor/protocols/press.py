@@ -40,6 +40,7 @@ class PressResult:
     steps: int = 0
     notes: list[str] = field(default_factory=list)
     fluid_mass_change: float = 0.0  # relative change of the total fluid mass
+    dt_limits: dict = field(default_factory=dict)  # s, the press's time-step limits
 
     def summary(self) -> dict:
         recs = self.records
@@ -47,6 +48,7 @@ class PressResult:
             "press_time": self.time,
             "press_steps": self.steps,
             "press_dt": self.time / self.steps if self.steps else 0.0,
+            "press_dt_limits": self.dt_limits,
             "max_strain": float(recs[-1]["strain"]),
             "initial_gap": self.gap0,
             "initial_width": self.width0,
@@ -134,6 +136,7 @@ class Press(Stage):
         self.t0 = 0.0
         self.step0 = 0
         self.notes: list[str] = []
+        self.dt_limits: dict[str, float] = {}  # s, set by finish (the press's model)
 
     def begin(self, eng: Engine) -> None:
         cfg = self.cfg
@@ -236,6 +239,7 @@ class Press(Stage):
         strain = np.array([r["strain"] for r in self.records])
         self.notes = contact_notes(strain, np.array([r["force_bottom"] for r in self.records]))
         self.fluid_mass_end = float(eng.state.mass[eng.model.topology.particle_kind == FLUID].sum())
+        self.dt_limits = eng.model.time_step_limits(v_max=self.cfg.speed)
         return self.result()
 
     def result(self) -> PressResult:
@@ -247,6 +251,7 @@ class Press(Stage):
             time=last["time"],
             steps=int(last["step"] - self.step0),
             notes=self.notes,
+            dt_limits=self.dt_limits,
             fluid_mass_change=self.fluid_mass_end / self.fluid_mass0 - 1.0
             if self.fluid_mass0 > 0
             else 0.0,
