@@ -47,7 +47,8 @@ def test_long_sections_render_from_what_the_runs_write_and_reuse_the_papers_runs
     ``runs/`` the runs the paper made (inflations, Fig 6, Fig 9) are read back from
     there, not run again."""
     # two of the causes' variants: the finer wall's 200 particles are no variant of the
-    # reduced problem's 50 um cells (1 um apart, it blew up at once)
+    # reduced problem's 50 um cells (1 um apart: that impact went unstable, a wall
+    # particle at 704 m/s)
     keep = ("impact", "quasi-static 1 m/s")
     monkeypatch.setattr(failure, "CAUSES", {k: failure.CAUSES[k] for k in keep})
     paper = tmp_path / "paper"
