@@ -37,6 +37,12 @@ def tissue_scenario(protocol: str, overrides: Sequence[str] = ()) -> Scenario:
     return scenario_from_dict(apply_overrides(raw, list(overrides)))
 
 
+def inflate_scenario(structure: str, sets: Sequence[str] = ()) -> Scenario:
+    """The inflation of the ``structure`` tissue with ``sets``: one definition, so that
+    Fig 3-4 and ``turgor validate`` name the same content-addressed run."""
+    return tissue_scenario("inflate", [*sets, f"tissue.structure={structure}"])
+
+
 def matching_turgid(files: Iterable[Path], sc: Scenario) -> Path | None:
     """The first of ``files`` made from ``sc``'s shaping keys (docs/outputs.md), else None."""
     for f in files:
@@ -270,10 +276,7 @@ def fig3_4(
     tissue drawn before and after (``tissue_initial.png``, ``tissue_turgid.png`` in each
     run folder). ``turgid`` is not used (this set makes the turgid tissues)."""
     results: dict = {}
-    runs = {
-        st: (tissue_scenario("inflate", [*sets, f"tissue.structure={st}"]), out / f"inflate_{st}")
-        for st in STRUCTURES
-    }
+    runs = {st: (inflate_scenario(st, sets), out / f"inflate_{st}") for st in STRUCTURES}
     summaries = run_all(runs, (), store)
     for structure in STRUCTURES:
         folder = runs[structure][1]

@@ -174,13 +174,7 @@ def _inflated(out: Path, store: Path | None, sets: Sequence[str]) -> tuple[dict,
     the same runs as ``turgor paper``'s Fig 3-4."""
     from . import tissue as tx
 
-    runs = {
-        st: (
-            tx.tissue_scenario("inflate", [*sets, f"tissue.structure={st}"]),
-            out / f"inflate-{st}",
-        )
-        for st in tx.STRUCTURES
-    }
+    runs = {st: (tx.inflate_scenario(st, sets), out / f"inflate-{st}") for st in tx.STRUCTURES}
     summaries = tx.run_all(runs, (), store)
     return summaries, [folder / "turgid_state.npz" for _, folder in runs.values()]
 
