@@ -179,10 +179,18 @@ def test_a_parallel_reproduction_stopped_by_a_signal_continues_to_the_same_numbe
     args = [sys.executable, "-m", "turgor.cli", "paper", "fig12", "--quick", "--jobs", "2"]
     stopped = tmp_path / "stopped"
     proc = subprocess.Popen([*args, "--out", str(stopped)], stderr=subprocess.PIPE, text=True)
+
+    def pressing() -> bool:
+        """An impact's press has begun (a quick one lasts about 3 s on one thread, so a
+        fixed wait after its folder appears can miss it; the turgid tissues may be
+        cached, so the folder appears seconds before the press or just before it)."""
+        logs = (stopped / "runs").glob("tissue-impact-*/run.log")
+        return any("press: started" in log.read_text() for log in logs)
+
     deadline = time.time() + 300
-    while time.time() < deadline and not list((stopped / "runs").glob("tissue-impact-*")):
-        time.sleep(0.5)
-    time.sleep(3)  # the impacts under way
+    while time.time() < deadline and not pressing():
+        time.sleep(0.05)
+    assert pressing(), "no impact began within 300 s"
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=300)
     assert proc.returncode == 130, err[-2000:]
