@@ -39,6 +39,7 @@ PRESS = [
 SESSION_KEYS = {
     "provenance",
     "wall_time_s",
+    "wall_time_total_s",
     "stepping_wall_time_s",
     "particle_steps_per_s",
     "steps_run",
@@ -175,8 +176,14 @@ def test_a_signal_stops_cleanly_and_the_run_resumes(tmp_path, straight_run, sig,
     assert summary["status"] == "interrupted" and summary["signal"] == sig.name
     assert (out / "checkpoint.npz").exists() and "--resume" in err
     assert "interrupted" in (out / "run.log").read_text()
+    assert summary["wall_time_total_s"] == summary["wall_time_s"]
     assert main(["run", "cell-compress", "--out", str(out), "--resume", *_sets(PRESS)]) == 0
     _same_outputs(straight_run, out)
+    # the total counts the first process up to its checkpoint, written at the signal a
+    # moment before its summary
+    after = json.loads((out / "summary.json").read_text())
+    earlier = after["wall_time_total_s"] - after["wall_time_s"]
+    assert summary["wall_time_s"] - 0.5 < earlier <= summary["wall_time_s"]
 
 
 def test_out_folder_rules(tmp_path, straight_run, capsys):

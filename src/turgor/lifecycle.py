@@ -159,12 +159,17 @@ class Run:
         identity: dict[str, Any],
         log: RunLog,
         checkpoint_interval: float,
+        t0: float | None = None,
     ):
         self.eng, self.plan, self.folder = eng, plan, folder
         self.summary, self.identity, self.log = summary, identity, log
         self.checkpoint_interval = checkpoint_interval
         self.stage_index = 0
         self.stage_begun = False
+        # wall clock (s): when this process began (perf_counter), and what the processes
+        # before it had spent up to the checkpoint it continues from
+        self.t0 = time.perf_counter() if t0 is None else t0
+        self.wall_before = 0.0
 
     # -- checkpoints
     def _writers(self) -> list[tuple[str, Writer]]:
@@ -183,6 +188,7 @@ class Run:
             "writers": {name: w.state_dict() for name, w in self._writers()},
             "engine": self.eng.checkpoint(),
             "summary": self.summary,
+            "wall_time_before_s": self.wall_time_total(),
         }
         save_tree(path, tree)
         return path
@@ -192,6 +198,7 @@ class Run:
         self.eng.restore(tree["engine"])
         self.stage_index = int(tree["stage_index"])
         self.stage_begun = bool(tree["stage_begun"])
+        self.wall_before = float(tree.get("wall_time_before_s", 0.0))
         for (stage, _), d in zip(self.plan.stages, tree["stages"], strict=True):
             stage.load_state_dict(d)
         saved = tree["writers"]
@@ -200,6 +207,12 @@ class Run:
         self.summary.update(
             {k: v for k, v in tree["summary"].items() if k not in ("status", "provenance")}
         )
+
+    def wall_time_total(self) -> float:
+        """Wall clock of every process that made the run so far (s): this one's and what
+        the earlier ones had spent up to the checkpoint it continues from (time after a
+        process's last checkpoint, lost with it to ``kill -9``, is not counted)."""
+        return self.wall_before + time.perf_counter() - self.t0
 
     # -- the drive
     def execute(self, stop: StopSignals) -> str:
@@ -306,15 +319,23 @@ def load_checkpoint(folder: Path) -> dict[str, Any] | None:
 
 
 def finish_summary(
-    folder: Path, summary: dict[str, Any], status: str, eng: Engine, t0: float
+    folder: Path,
+    summary: dict[str, Any],
+    status: str,
+    eng: Engine,
+    t0: float,
+    wall_before: float = 0.0,
 ) -> None:
-    """Write the final summary (status, steps, times, speed) atomically."""
+    """Write the final summary (status, steps, times, speed) atomically; ``wall_before``
+    is what earlier processes of a resumed run spent (s, :meth:`Run.wall_time_total`)."""
+    wall = time.perf_counter() - t0
     summary.update(
+        wall_time_total_s=wall_before + wall,
         status=status,
         n_steps=eng.state.step,
         steps_run=eng.steps_run,
         simulated_time=eng.state.time,
-        wall_time_s=time.perf_counter() - t0,
+        wall_time_s=wall,
         stepping_wall_time_s=eng.wall_time,
         particle_steps_per_s=eng.particle_steps_per_s,
         neighbour_rebuilds=eng.rebuilds,

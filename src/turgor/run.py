@@ -65,6 +65,7 @@ UNITS = {
     "press_dt_limits": "s",
     "dt": "s",
     "wall_time_s": "s",
+    "wall_time_total_s": "s",
     "stepping_wall_time_s": "s",
     "particle_steps_per_s": "1/s",
     "target_turgor": "Pa",
@@ -256,7 +257,9 @@ def _run_locked(sc, out, mode, progress, turgid, log_stream, t0) -> dict[str, An
         summary["turgid_cache"] = cache_note
     the_plan = plan(sc, eng, out, reuse_turgid=turgid is not None)
     the_plan.writers.insert(0, log)
-    run = Run(eng, the_plan, out, summary, identity(sc, turgid), log, sc.output.checkpoint_interval)
+    run = Run(
+        eng, the_plan, out, summary, identity(sc, turgid), log, sc.output.checkpoint_interval, t0
+    )
     if ckpt is not None:
         run.restore(ckpt)
         summary["resumed_from_step"] = eng.state.step
@@ -269,7 +272,7 @@ def _run_locked(sc, out, mode, progress, turgid, log_stream, t0) -> dict[str, An
         status = "not_converged"
     if status == "interrupted":
         summary["exit_status"] = SIGNAL_EXIT.get(stop.signum, 1)
-    finish_summary(out, summary, status, eng, t0)
+    finish_summary(out, summary, status, eng, t0, run.wall_before)
     if status in ("completed", "not_converged"):
         (out / "checkpoint.npz").unlink(missing_ok=True)
         log.log(f"{status} after {eng.state.step} steps")

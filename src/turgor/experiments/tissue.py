@@ -288,7 +288,7 @@ def fig3_4(
             "lamella_bonds": s.get("n_lamella"),
             "inflation_time_us": s["inflation_time"] * 1e6,
             "inflation_steps": s["inflation_steps"],
-            "wall_time_s": s["wall_time_s"],
+            "wall_time_s": s.get("wall_time_total_s", s["wall_time_s"]),
             "turgor_kPa": s["final_mean_turgor"] * 1e-3,
             "eos_pressure_kPa": s["final_mean_eos_pressure"] * 1e-3,
             "mean_stretch": s["final_mean_stretch"],
