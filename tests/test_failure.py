@@ -48,7 +48,9 @@ def turgid(tmp_path_factory):
 
 
 def _impact(tmp, turgid, *sets, name="run"):
-    sc = load_scenario("tissue-impact", [*SMALL, "plates.max_strain=0.2", *sets])
+    # at the default spring limit, which wall rupture needs (tissue-impact presses at 0.4)
+    base = [*SMALL, "plates.max_strain=0.2", "plates.spring_limit=0.2"]
+    sc = load_scenario("tissue-impact", [*base, *sets])
     out = tmp / name
     summary = run_scenario(sc, out, progress=False, turgid=turgid)
     return out, summary
@@ -111,7 +113,7 @@ def test_each_broken_wall_bond_was_stretched_past_lambda_c(turgid):
     from turgor.run import build
     from turgor.turgid import load_turgid
 
-    sc = load_scenario("tissue-impact", [*SMALL, "failure.wall_rupture=true"])
+    sc = load_scenario("tissue-impact-rupture", SMALL)
     eng = build(sc)
     load_turgid(turgid, sc, eng)
     Press(sc.plates, sc.failure).begin(eng)
@@ -153,10 +155,7 @@ def test_escaped_fluid_stays_between_the_plates_and_nothing_goes_nan(turgid):
     from turgor.run import build
     from turgor.turgid import load_turgid
 
-    sc = load_scenario(
-        "tissue-impact",
-        [*SMALL, "failure.wall_rupture=true", "failure.critical_stretch=1.01"],
-    )
+    sc = load_scenario("tissue-impact-rupture", [*SMALL, "failure.critical_stretch=1.01"])
     eng = build(sc)
     load_turgid(turgid, sc, eng)
     res = Press(sc.plates, sc.failure).run(eng)

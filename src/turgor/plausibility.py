@@ -105,7 +105,9 @@ def check_plausible(sc: Scenario) -> None:
             f"plates.spring_limit = {sc.plates.spring_limit:g} with failure.wall_rupture = true: "
             f"with wall rupture the press must step at the default {DEFAULT_SPRING_LIMIT:g} (at "
             "0.4 a dense tissue hit at 5 m/s blew up as its walls broke open: a wall particle "
-            "at 148 m/s; docs/model.md section 8)"
+            "at 148 m/s; docs/model.md section 8). The tissue-compress and tissue-impact "
+            "scenarios press at 0.4: for rupture use tissue-compress-rupture or "
+            f"tissue-impact-rupture, or set plates.spring_limit={DEFAULT_SPRING_LIMIT:g}"
         )
     if fail.lamella and sc.system != "tissue":
         raise ConfigError(

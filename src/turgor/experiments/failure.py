@@ -26,6 +26,15 @@ RECORD_STRAIN = 0.0025  # records of the impacts: onsets closer than this are a 
 DEPTH_TIE = 5e-6  # m, 5 % of a cell: depths closer than this are a tie
 
 
+def _scenario(protocol: str, overrides: Sequence[str]) -> Scenario:
+    """The tissue scenario of a failure run. With wall rupture among ``overrides`` it is
+    built on ``tissue-<protocol>-rupture``, which presses at the default spring limit
+    0.2: the plain tissue presses step at 0.4, at which the dense tissue hit at 5 m/s
+    blew up as its walls broke open (docs/model.md section 8)."""
+    rupture = any(o.replace(" ", "") == RUPTURE[0] for o in overrides)
+    return tissue_scenario(f"{protocol}-rupture" if rupture else protocol, overrides)
+
+
 def _row(summary: dict, curve: dict) -> dict:
     """What a failure run's claims are measured on (its summary's damage measures)."""
     keys = (
@@ -69,9 +78,9 @@ def _set(
     st = [*sets, f"tissue.structure={structure}", *law]
     runs = {}
     if quasi_static:
-        runs["quasi-static"] = (tissue_scenario("compress", st), out / f"{structure}_quasistatic")
+        runs["quasi-static"] = (_scenario("compress", st), out / f"{structure}_quasistatic")
     for f in factors:
-        sc = tissue_scenario("impact", [*st, f"fluid.viscosity={f * MU0}"])
+        sc = _scenario("impact", [*st, f"fluid.viscosity={f * MU0}"])
         runs[f"{f}mu0"] = (sc, out / f"{structure}_{f}mu0")
     for label, sc in (extra or {}).items():
         runs[label] = (sc, out / label)
@@ -121,7 +130,7 @@ def fig10(
     """Sparse tissue, wall rupture: impacts at mu0, 100 and 1000 mu0 and the
     quasi-static compression (paper Fig 10-11)."""
     # with the dense tissue's mu0 impact with rupture, for the comparison of structures
-    dense = tissue_scenario("impact", [*sets, "tissue.structure=dense", *RUPTURE])
+    dense = _scenario("impact", [*sets, "tissue.structure=dense", *RUPTURE])
     rows, _ = _set(
         out, "fig10", "sparse", RUPTURE, factors, turgid, sets, store=store,
         extra={"dense_1mu0": dense},
@@ -276,7 +285,7 @@ def rupture_causes(
     rows, curves = {}, {}
     for label, (protocol, extra) in CAUSES.items():
         folder = out / _folder_name(label)
-        sc = tissue_scenario(protocol, [*SMALL_TISSUE, *sets, *RUPTURE, *extra])
+        sc = _scenario(protocol, [*SMALL_TISSUE, *sets, *RUPTURE, *extra])
         s = run_one(sc, folder, turgid, store)
         curves[label] = read_curve(folder)
         rows[label] = _row(s, curves[label])
@@ -309,7 +318,7 @@ def rupture_chain(
         import json
 
         return json.loads((out / "results.json").read_text())
-    sc: Scenario = tissue_scenario("impact", [*sets, *RUPTURE])
+    sc: Scenario = _scenario("impact", [*sets, *RUPTURE])
     path = matching_turgid(turgid, sc)
     if path is None:
         raise RuntimeError("rupture-chain needs the turgid dense tissue: give it with --turgid")
