@@ -330,12 +330,12 @@ def finish_summary(
     is what earlier processes of a resumed run spent (s, :meth:`Run.wall_time_total`)."""
     wall = time.perf_counter() - t0
     summary.update(
-        wall_time_total_s=wall_before + wall,
         status=status,
         n_steps=eng.state.step,
         steps_run=eng.steps_run,
         simulated_time=eng.state.time,
         wall_time_s=wall,
+        wall_time_total_s=wall_before + wall,
         stepping_wall_time_s=eng.wall_time,
         particle_steps_per_s=eng.particle_steps_per_s,
         neighbour_rebuilds=eng.rebuilds,
