@@ -181,9 +181,9 @@ def test_a_parallel_reproduction_stopped_by_a_signal_continues_to_the_same_numbe
     proc = subprocess.Popen([*args, "--out", str(stopped)], stderr=subprocess.PIPE, text=True)
 
     def pressing() -> bool:
-        """An impact's press has begun (a quick one lasts about 3 s on one thread, so a
-        fixed wait after its folder appears can miss it; the turgid tissues may be
-        cached, so the folder appears seconds before the press or just before it)."""
+        """An impact's press has begun. A quick press lasts a few seconds, and its
+        folder appears just before it when the turgid tissues are cached, so a fixed
+        wait after the folder appears can miss it."""
         logs = (stopped / "runs").glob("tissue-impact-*/run.log")
         return any("press: started" in log.read_text() for log in logs)
 
