@@ -159,7 +159,7 @@ class Run:
         identity: dict[str, Any],
         log: RunLog,
         checkpoint_interval: float,
-        t0: float | None = None,
+        t0: float,
     ):
         self.eng, self.plan, self.folder = eng, plan, folder
         self.summary, self.identity, self.log = summary, identity, log
@@ -168,7 +168,7 @@ class Run:
         self.stage_begun = False
         # wall clock (s): when this process began (perf_counter), and what the processes
         # before it had spent up to the checkpoint it continues from
-        self.t0 = time.perf_counter() if t0 is None else t0
+        self.t0 = t0
         self.wall_before = 0.0
 
     # -- checkpoints
