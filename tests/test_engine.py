@@ -291,3 +291,100 @@ def test_one_pass_is_second_order_and_near_the_two_pass_accuracy(scenario):
     assert one[0] / one_half[0] > 3.0 and one[1] / one_half[1] > 3.0  # second order
     assert one[0] < 2.0 * two[0]
     assert one[1] < 3.0 * two[1]
+
+
+def _stretched_cell(scenario, stretch, guard=True):
+    """The small cell blown up by ``stretch`` with its bonds' rest lengths scaled alike
+    (no tension): its 3.9 um bonds become ``3.9 stretch`` um long."""
+    from turgor.model import Model
+
+    model, state = small_cell(scenario, contact={"midpoint_guard": guard})
+    state.pos *= stretch
+    t = model.topology._replace(
+        bond_l0=model.topology.bond_l0 * stretch,
+        cell_perimeter0=model.topology.cell_perimeter0 * stretch,
+    )
+    return Model(model.params, t, model.fluid_mass, model.wall_mass), state
+
+
+def test_the_midpoint_guard_is_minus_its_energy_gradient_and_conserves_momentum(scenario):
+    """Bonds stretched into the guard's ramp (w between 0 and 1) and past it, fluid
+    placed near their midpoints: each force is -dE/dx of the wall, contact and guard
+    energies (eq 9 and docs/model.md 4: the dw/dl term included), and the forces sum
+    to zero and carry no torque."""
+    from turgor.observe import guard_energy
+
+    model, state = _stretched_cell(scenario, 1.0)
+    rng = np.random.default_rng(4)
+    t = model.topology
+    wall = t.particle_kind == 1
+    # stretch the ring unevenly: bond lengths 5.2-6.8 um against the ramp's 5.25-5.95 um
+    state.pos[wall] *= 1.35 + 0.35 * rng.random(wall.sum())[:, None]
+    fluid = np.flatnonzero(~wall)
+    for n, b in enumerate(range(0, model.n_bonds, 3)):
+        a, c = state.pos[t.bond_a[b]], state.pos[t.bond_b[b]]
+        mid = 0.5 * (a + c)
+        state.pos[fluid[n]] = mid * (1.0 - (1.0 + 0.6 * rng.random()) * 1e-6 / np.hypot(*mid))
+    eng = Engine(model, state)
+    assert guard_energy(model, state) > 0.0
+    f = eng.work.force.copy()
+    assert np.abs(eng.work.press).max() == 0.0
+    scale = np.abs(f).max()
+    assert np.abs(f.sum(axis=0)).max() < 1e-12 * scale * len(f)
+    torque = np.sum(state.pos[:, 0] * f[:, 1] - state.pos[:, 1] * f[:, 0])
+    assert abs(torque) < 1e-12 * scale * np.abs(state.pos).max() * len(f)
+    h = 1e-11
+    checked = 0
+    for i in [t.bond_a[b] for b in range(0, model.n_bonds, 3)] + list(fluid[:10]):
+        for d in range(2):
+            state.pos[i, d] += h
+            ep = potential(model, state)
+            state.pos[i, d] -= 2 * h
+            em = potential(model, state)
+            state.pos[i, d] += h
+            assert f[i, d] == pytest.approx(-(ep - em) / (2 * h), rel=2e-4, abs=1e-9)
+            checked += 1
+    assert checked >= 40
+
+
+@pytest.mark.parametrize("guard", [False, True])
+def test_fluid_shot_at_a_gap_in_a_stretched_wall_is_stopped_by_the_guard(scenario, guard):
+    """Bonds of 7.4 um (1.9 x 3.9 um, past 2 r0 = 7 um) leave a gap that the particles'
+    own wall-fluid reach (r0 = 3.5 um) does not cover: a fluid particle sent at 5 m/s
+    through a bond's midpoint passes out of its cell without the guard; with it, the
+    particle stays inside and slows, pushing the (light) wall out before it."""
+    from turgor.observe import leaked_fluid
+
+    model, state = _stretched_cell(scenario, 1.9, guard=guard)
+    t = model.topology
+    a, c = state.pos[t.bond_a[0]], state.pos[t.bond_b[0]]
+    assert np.hypot(*(c - a)) > 2 * model.params.r0_wf
+    mid = 0.5 * (a + c)
+    normal = mid / np.hypot(*mid)
+    shot = int(np.flatnonzero(t.particle_kind == 0)[0])
+    state.pos[shot] = mid - 1.8e-6 * normal  # out of every reach: the guard's is 1.75 um
+    state.vel[shot] = 5.0 * normal
+    eng = Engine(model, state)
+    eng.run(1500)  # 2 us: 10 um at 5 m/s
+    leaked = leaked_fluid(model, eng.state)
+    if guard:
+        assert len(leaked) == 0
+        assert np.dot(eng.state.vel[shot], normal) < 0.5 * 5.0
+    else:
+        assert list(leaked) == [shot]
+
+
+def test_the_guard_changes_nothing_while_the_bonds_are_short(scenario):
+    """Below 1.5 r0 (5.25 um) a bond's guard weighs 0: an inflating small cell (bonds
+    about 4 um) runs to the bit the same with the guard on and off."""
+    finals = []
+    for guard in (True, False):
+        model, state = small_cell(
+            scenario, fluid={"conductivity": 3e-6}, contact={"midpoint_guard": guard}
+        )
+        eng = Engine(model, state)
+        eng.run(1500)
+        finals.append(state.copy())
+    a, b = finals
+    assert np.array_equal(a.pos, b.pos) and np.array_equal(a.vel, b.vel)
+    assert np.array_equal(a.mass, b.mass)

@@ -5,7 +5,13 @@ import math
 import numpy as np
 import pytest
 
-from turgor.physics.contact import lj_force_over_r, lj_potential, lj_stiffness
+from turgor.physics.contact import (
+    guard_lj,
+    guard_weight,
+    lj_force_over_r,
+    lj_potential,
+    lj_stiffness,
+)
 from turgor.physics.fluid import osmotic_mass_rate, tait_pressure, tait_specific_energy
 from turgor.physics.wall import (
     cell_depth,
@@ -98,6 +104,31 @@ def test_lj_formula_sign_and_stiffness():
     k = -(lj_force_over_r(r0 + h, f0, r0) * (r0 + h) - lj_force_over_r(r0 - h, f0, r0) * (r0 - h))
     assert k / (2 * h) == pytest.approx(lj_stiffness(f0, r0), rel=1e-5)
     assert lj_stiffness(f0, r0) == pytest.approx(1e4, rel=0.01)
+
+
+@pytest.mark.parametrize("l_over_r0", [1.0, 1.5, 1.55, 1.6, 1.65, 1.7, 2.5])
+def test_guard_weight_is_the_smoothstep_of_model_md_4(l_over_r0):
+    """``w = x^2 (3 - 2x)``, ``x = (l - 1.5 r0) / (0.2 r0)`` clamped to [0, 1], and its
+    derivative: 0 up to 1.5 r0, 1/2 at 1.6 r0, 1 from 1.7 r0, continuous with its slope."""
+    r0 = 3.5e-6
+    x = min(max((l_over_r0 - 1.5) / 0.2, 0.0), 1.0)
+    w, dw = guard_weight(l_over_r0 * r0, r0)
+    assert w == pytest.approx(x * x * (3 - 2 * x), abs=1e-14)
+    h = 1e-13
+    num = (guard_weight(l_over_r0 * r0 + h, r0)[0] - guard_weight(l_over_r0 * r0 - h, r0)[0]) / (
+        2 * h
+    )
+    scale = 1.0 / (0.2 * r0)  # 1/m: the slope's size
+    assert dw == pytest.approx(num, rel=1e-5, abs=1e-6 * scale)
+    if l_over_r0 == 1.6:
+        assert w == pytest.approx(0.5, abs=1e-14) and dw == pytest.approx(1.5 * scale)
+
+
+def test_guard_lj_keeps_the_wall_fluid_contact_stiffness():
+    """The guard's LJ reaches half as far, with the wall-fluid contact stiffness."""
+    r0g, f0g = guard_lj(3.5e-6, 3.06e-8)
+    assert r0g == pytest.approx(1.75e-6)
+    assert lj_stiffness(f0g, r0g) == pytest.approx(lj_stiffness(3.06e-8, 3.5e-6), rel=1e-12)
 
 
 def test_tait_pressure_and_energy():

@@ -7,8 +7,9 @@ import pytest
 from turgor.engine.neighbours import brute_force_pairs, build_neighbour_list
 
 
-def listed_pairs(pos, kind, cell, cut_ff, cut_w, skin):
-    nl = build_neighbour_list(pos, kind, cell, cut_ff, cut_w, skin)
+def listed_pairs(pos, kind, cell, cut_ff, cut_w, skin, cut_wf=None):
+    cut_wf = cut_w if cut_wf is None else cut_wf
+    nl = build_neighbour_list(pos, kind, cell, cut_ff, cut_w, cut_wf, skin)
     pairs = set()
     for i in range(len(pos)):
         seg = nl.idx[nl.start[i] : nl.start[i + 1]]
@@ -34,6 +35,19 @@ def test_random_configuration(seed, skin):
     assert got == brute_force_pairs(pos, kind, cell, 10e-6 + skin, 3.5e-6 + skin)
 
 
+@pytest.mark.parametrize("seed", [0, 1])
+def test_wall_fluid_pairs_reach_further_than_wall_pairs_when_asked(seed):
+    """With a midpoint guard acting, wall-fluid entries reach ``cut_wf`` (here 7 um)
+    while wall-wall entries keep ``cut_w``."""
+    rng = np.random.default_rng(seed)
+    pos = rng.uniform(0, 80e-6, (700, 2))
+    kind, cell = mixed(pos, rng)
+    got = listed_pairs(pos, kind, cell, 10e-6, 3.5e-6, 0.5e-6, cut_wf=7e-6)
+    want = brute_force_pairs(pos, kind, cell, 10.5e-6, 4e-6, 7.5e-6)
+    assert got == want
+    assert want != brute_force_pairs(pos, kind, cell, 10.5e-6, 4e-6)
+
+
 def test_lattice_configuration_with_exact_distances():
     """Lattice points sit at exact multiples of the spacing, cutoffs between them."""
     dx = 4.5e-6
@@ -47,7 +61,7 @@ def test_lattice_configuration_with_exact_distances():
     assert got == want
     # pure fluid of one cell: every interior point has the same count (2s + skin = 10.5 um)
     nl = build_neighbour_list(
-        pos, np.zeros(400, np.int8), np.zeros(400, np.int32), 10e-6, 3.5e-6, 0.5e-6
+        pos, np.zeros(400, np.int8), np.zeros(400, np.int32), 10e-6, 3.5e-6, 3.5e-6, 0.5e-6
     )
     counts = np.diff(nl.start).reshape(20, 20)
     assert np.all(counts[5:15, 5:15] == counts[10, 10])
@@ -60,9 +74,9 @@ def test_lattice_configuration_with_exact_distances():
 def test_fluid_of_other_cells_is_never_listed():
     pos = np.array([[0.0, 0.0], [1e-6, 0.0]])
     kind = np.zeros(2, np.int8)
-    nl = build_neighbour_list(pos, kind, np.array([0, 1], np.int32), 10e-6, 3.5e-6, 0)
+    nl = build_neighbour_list(pos, kind, np.array([0, 1], np.int32), 10e-6, 3.5e-6, 3.5e-6, 0)
     assert len(nl.idx) == 0
-    nl = build_neighbour_list(pos, kind, np.array([0, 0], np.int32), 10e-6, 3.5e-6, 0)
+    nl = build_neighbour_list(pos, kind, np.array([0, 0], np.int32), 10e-6, 3.5e-6, 3.5e-6, 0)
     assert list(nl.idx) == [1] and list(nl.rev_owner) == [0]  # once, by the lower index
 
 
@@ -71,7 +85,7 @@ def test_reverse_list_is_the_fluid_half_seen_from_the_other_side(seed):
     rng = np.random.default_rng(seed)
     pos = rng.uniform(0, 60e-6, (500, 2))
     kind, cell = mixed(pos, rng)
-    nl = build_neighbour_list(pos, kind, cell, 10e-6, 3.5e-6, 0.5e-6)
+    nl = build_neighbour_list(pos, kind, cell, 10e-6, 3.5e-6, 3.5e-6, 0.5e-6)
     half = {
         (i, int(nl.idx[k]), k)
         for i in range(len(pos))
@@ -97,7 +111,7 @@ def test_a_crowded_particle_overflowing_its_scratch_row_is_listed_in_full():
     kind = np.zeros(len(pos), np.int8)
     kind[::5] = 1
     cell = np.zeros(len(pos), np.int32)
-    nl = build_neighbour_list(pos, kind, cell, 12e-6, 12e-6, 0.0)
+    nl = build_neighbour_list(pos, kind, cell, 12e-6, 12e-6, 12e-6, 0.0)
     assert np.diff(nl.start).max() > ROW  # the rescan path ran
     got = listed_pairs(pos, kind, cell, 12e-6, 12e-6, 0.0)
     assert got == brute_force_pairs(pos, kind, cell, 12e-6, 12e-6)

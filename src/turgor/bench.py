@@ -147,7 +147,13 @@ def stage_times(eng: Engine, reps: int = 50) -> dict[str, float]:
             vel_est,
         ),
         "neighbour_list (per build)": lambda: build_neighbour_list(
-            s.pos, t.particle_kind, t.particle_cell, eng.cut_ff, eng.cut_w, eng.skin
+            s.pos,
+            t.particle_kind,
+            t.particle_cell,
+            eng.cut_ff,
+            eng.cut_w,
+            eng.cut_wf(),
+            eng.skin,
         ),
     }
     out = {}

@@ -110,6 +110,12 @@ class ContactConfig:
     f0_wall_wall: float = spec(3.06e-8, "N m", "LJ f0, non-bonded wall pairs of one cell", gt=0)
     r0_cross_cell: float = spec(1.5e-6, "m", "LJ r0 between walls of different cells", gt=0)
     f0_cross_cell: float = spec(5.6e-9, "N m", "LJ f0 between walls of different cells", gt=0)
+    midpoint_guard: bool = spec(
+        True,
+        "",
+        "a wall bond stretched past 1.5 r0_wall_fluid also repels fluid from its midpoint "
+        "(full from 2 r0), so fluid cannot slip between its particles (docs/model.md 4)",
+    )
 
 
 @dataclass(frozen=True)

@@ -58,6 +58,7 @@ class Params(NamedTuple):
     drag: float = 0.0  # 1/s, velocity drag -drag m v (a settling aid of inflation only)
     one_pass: bool = False  # density rate in the force pass, with the extrapolated velocity
     spring_limit: float = 0.2  # c of the spring time-step limits c sqrt(m/k) (Model.time_step)
+    guard: bool = True  # stretched wall bonds repel fluid from their midpoints (model.md 4)
 
 
 class Topology(NamedTuple):
@@ -186,6 +187,7 @@ def params_from_scenario(sc: Scenario, wall_mass: float, l0: float) -> Params:
         f0_ww=sc.contact.f0_wall_wall,
         r0_cc=sc.contact.r0_cross_cell,
         f0_cc=sc.contact.f0_cross_cell,
+        guard=sc.contact.midpoint_guard,
         depth_closure=sc.engine.depth_closure,
         one_pass=sc.engine.integrator == "one-pass",
         osmosis_cell_mean=sc.fluid.osmotic_mass == "cell",

@@ -12,9 +12,10 @@ import numpy as np
 from matplotlib.path import Path as MplPath
 from numba import njit
 
+from .engine.passes import _guards_on_wall, _outward_load, _wall_fluid_contacts
 from .geometry import clip_to_convex, convex_hull, polygon_area, polygon_centroid
 from .model import FLUID, Model
-from .physics.contact import lj_force_over_r, lj_potential
+from .physics.contact import guard_lj, guard_weight, lj_potential
 from .physics.fluid import tait_specific_energy
 from .physics.wall import wall_tension
 from .state import State
@@ -35,33 +36,26 @@ def bond_stretch_tension(pos, topo, p):
 
 
 @njit(cache=True)
-def contact_load(pos, topo, p, nl, n_cells):
+def contact_load(pos, topo, p, nl, n_cells, alive):
     """Per cell, the outward normal force (N) its own fluid exerts on its wall through the
-    wall-fluid contact (eq 9), summed over the wall particles. The normal at a wall
-    particle is perpendicular to the chord from its ring predecessor to its successor
-    (rings run anticlockwise)."""
+    wall-fluid contact (eq 9) and the midpoint guards (docs/model.md 4), summed over the
+    wall particles: what the force pass gathers into the turgor, at ``pos`` and with the
+    list ``nl``. The normal at a wall particle is perpendicular to the chord from its
+    ring predecessor to its successor (rings run anticlockwise)."""
     load = np.zeros(n_cells)
     kind, cell = topo.particle_kind, topo.particle_cell
     for i in range(pos.shape[0]):
         if kind[i] == FLUID:
             continue
-        a, b = topo.ring_prev[i], topo.ring_next[i]
-        tx, ty = pos[b, 0] - pos[a, 0], pos[b, 1] - pos[a, 1]
-        tn = np.sqrt(tx * tx + ty * ty)
-        nx, ny = ty / tn, -tx / tn
-        fx = 0.0
-        fy = 0.0
-        for k in range(nl.start[i], nl.split[i]):
-            j = nl.idx[k]
-            if cell[j] != cell[i]:
-                continue
-            dx, dy = pos[i, 0] - pos[j, 0], pos[i, 1] - pos[j, 1]
-            r = np.sqrt(dx * dx + dy * dy)
-            if r < p.r0_wf:
-                f = lj_force_over_r(r, p.f0_wf, p.r0_wf)
-                fx += f * dx
-                fy += f * dy
-        load[cell[i]] += fx * nx + fy * ny
+        first, last = nl.start[i], nl.split[i]
+        _, _, ox, oy = _wall_fluid_contacts(i, pos, cell, cell[i], p, nl.idx, first, last)
+        if p.guard:
+            _, _, gx, gy = _guards_on_wall(
+                i, pos, cell, cell[i], topo, alive, p, nl.idx, first, last
+            )
+            ox += gx
+            oy += gy
+        load[cell[i]] += _outward_load(i, pos, topo, ox, oy)
     return load
 
 
@@ -120,7 +114,7 @@ def cell_table(model: Model, state: State, work, nl) -> dict[str, np.ndarray]:
         "perimeter": work.cell_perimeter.copy(),
         "depth": work.cell_depth.copy(),
         "turgor": work.turgor_mean.copy(),
-        "turgor_now": contact_load(state.pos, t, model.params, nl, nc)
+        "turgor_now": contact_load(state.pos, t, model.params, nl, nc, state.bond_alive)
         / (work.cell_perimeter * work.cell_depth),
         "eos_pressure": p_mean / np.maximum(n_f, 1),
         "wall_tension": ten_mean / np.maximum(n_b, 1),
@@ -163,6 +157,27 @@ def contact_energy(model: Model, state: State) -> float:
                 same = t.particle_cell[j] == t.particle_cell[i]
                 r0, f0 = (p.r0_ww, p.f0_ww) if same else (p.r0_cc, p.f0_cc)
                 total += lj_potential(d[j], f0, r0, r0)
+    if p.guard:
+        total += guard_energy(model, state)
+    return total
+
+
+def guard_energy(model: Model, state: State) -> float:
+    """Energy of the midpoint guards (docs/model.md 4), J: ``sum w(l) U_g(|x_f - c|)``
+    over intact wall bonds and fluid particles within the guard's reach ``r0_g`` of the
+    bond's midpoint ``c`` (brute force: for tests and small systems)."""
+    p, t = model.params, model.topology
+    r0g, f0g = guard_lj(p.r0_wf, p.f0_wf)
+    fluid = state.pos[t.particle_kind == FLUID]
+    total = 0.0
+    for b in np.flatnonzero(state.bond_alive):
+        xa, xb = state.pos[t.bond_a[b]], state.pos[t.bond_b[b]]
+        w, _ = guard_weight(float(np.hypot(*(xb - xa))), p.r0_wf)
+        if w == 0.0:
+            continue
+        d = np.hypot(*(fluid - 0.5 * (xa + xb)).T)
+        for r in d[(d < r0g) & (d > 0)]:
+            total += w * lj_potential(r, f0g, r0g, r0g)
     return total
 
 

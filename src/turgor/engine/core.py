@@ -38,6 +38,7 @@ from .passes import (
     equation_of_state,
     force_kick,
     plate_totals,
+    wall_fluid_cut,
 )
 from .threads import choose_threads
 
@@ -276,8 +277,9 @@ def advance(
             w.turgor_mean[:] = w.turgor_mean / (step + 1)
             return UNSTABLE, step + 1, nl, rebuilds, sum_top / (step + 1), sum_bottom / (step + 1)
         if max_d2 > half_skin2:
+            cut_wf = wall_fluid_cut(pos, topo, alive, p, cut_w, skin)
             nl = build_neighbour_list(
-                pos, topo.particle_kind, topo.particle_cell, cut_ff, cut_w, skin
+                pos, topo.particle_kind, topo.particle_cell, cut_ff, cut_w, cut_wf, skin
             )
             w.pos_at_build[:] = pos
             rebuilds += 1
@@ -408,12 +410,8 @@ class Engine:
         s.time, s.step = float(sc["time"]), int(sc["step"])
         self.dt, self.rebuilds = float(sc["dt"]), int(sc["rebuilds"])
         self.model = self.model.with_params(**sc["params"])
-        t = self.model.topology
         built_at = np.ascontiguousarray(data["engine.pos_at_build"])
-        self.nl = build_neighbour_list(
-            built_at, t.particle_kind, t.particle_cell, self.cut_ff, self.cut_w, self.skin
-        )
-        self.work.pos_at_build[:] = built_at
+        self._build_list(built_at)
         self.refresh()
         if "engine.vel_est" in data:
             self.work.vel_est[:] = np.asarray(data["engine.vel_est"])
@@ -429,12 +427,22 @@ class Engine:
         self.estimate_velocity()
         self.work.turgor_mean[:] = self.work.cell_turgor
 
-    def _build_list(self) -> None:
+    def _build_list(self, at: np.ndarray | None = None) -> None:
+        """The neighbour list of the positions ``at`` (default: the state's now)."""
         t = self.model.topology
+        at = self.state.pos if at is None else at
         self.nl = build_neighbour_list(
-            self.state.pos, t.particle_kind, t.particle_cell, self.cut_ff, self.cut_w, self.skin
-        )
-        self.work.pos_at_build[:] = self.state.pos
+            at, t.particle_kind, t.particle_cell, self.cut_ff, self.cut_w, self.cut_wf(at),
+            self.skin,
+        )  # fmt: skip
+        self.work.pos_at_build[:] = at
+
+    def cut_wf(self, at: np.ndarray | None = None) -> float:
+        """The wall-fluid list reach for positions ``at`` (m; engine/passes.py
+        ``wall_fluid_cut``)."""
+        at = self.state.pos if at is None else at
+        s, m = self.state, self.model
+        return wall_fluid_cut(at, m.topology, s.bond_alive, m.params, self.cut_w, self.skin)
 
     def refresh(self) -> None:
         """Bring the derived buffers (geometry, rho, P, forces) up to date with the state:

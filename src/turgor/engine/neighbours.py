@@ -8,8 +8,9 @@ listed only if it can interact:
 * fluid-fluid of the same cell within ``cut_ff + skin`` (``cut_ff = 2 s``), listed
   *once*, by its lower index (a half list: the SPH pair terms, most of the work, are
   evaluated once per pair);
-* any pair with a wall particle within ``cut_w + skin`` (``cut_w`` = largest LJ cutoff),
-  from both sides.
+* wall-wall pairs within ``cut_w + skin`` (``cut_w`` = largest LJ cutoff), and wall-fluid
+  pairs within ``cut_wf + skin`` (``cut_wf >= cut_w`` reaches further once a wall
+  bond's midpoint guard may act, engine/passes.py ``wall_fluid_cut``), from both sides.
 
 Fluid of different cells never interacts (docs/model.md section 1), so it is never listed.
 
@@ -50,11 +51,22 @@ class NeighbourList(NamedTuple):
 
 @njit(inline="always", cache=True)
 def pair_listed(
-    i: int, j: int, ki: int, kj: int, ci: int, cj: int, r2: float, cff2: float, cw2: float
+    i: int,
+    j: int,
+    ki: int,
+    kj: int,
+    ci: int,
+    cj: int,
+    r2: float,
+    cff2: float,
+    cw2: float,
+    cwf2: float,
 ) -> bool:
     """Whether the entry (i, j) at squared distance ``r2`` belongs in ``i``'s list."""
     if ki == FLUID and kj == FLUID:
         return j > i and ci == cj and r2 < cff2
+    if ki != kj:
+        return r2 < cwf2
     return r2 < cw2
 
 
@@ -109,6 +121,7 @@ def _scan(
     order,
     cff2,
     cw2,
+    cwf2,
     out,
     first_fluid,
     first_wall,
@@ -133,7 +146,8 @@ def _scan(
                     continue
                 dx = xi - pos[j, 0]
                 dy = yi - pos[j, 1]
-                if pair_listed(i, j, ki, kind[j], ci, cell[j], dx * dx + dy * dy, cff2, cw2):
+                r2 = dx * dx + dy * dy
+                if pair_listed(i, j, ki, kind[j], ci, cell[j], r2, cff2, cw2, cwf2):
                     if kind[j] == FLUID:
                         if kf + kw < room:
                             out[first_fluid + kf] = j
@@ -162,7 +176,7 @@ ROW = 48  # entries per particle in the one-pass build; a particle with more is 
 
 
 @njit(parallel=True, cache=True)
-def build_neighbour_list(pos, kind, cell, cut_ff: float, cut_w: float, skin: float):
+def build_neighbour_list(pos, kind, cell, cut_ff: float, cut_w: float, cut_wf: float, skin: float):
     """Verlet list (CSR) of the entries that can interact, with a skin. See module.
 
     One scan per particle writes its fluid entries from the front of a scratch row of
@@ -170,17 +184,18 @@ def build_neighbour_list(pos, kind, cell, cut_ff: float, cut_w: float, skin: flo
     sorted ascending. A particle whose row overflowed is scanned again straight into
     the packed list."""
     n = pos.shape[0]
-    bin_size = max(cut_ff, cut_w) + skin
+    bin_size = max(cut_ff, cut_w, cut_wf) + skin
     x_min, y_min, nbx, nby, bin_start, order = bin_sort(pos, bin_size)
     cff2 = (cut_ff + skin) ** 2
     cw2 = (cut_w + skin) ** 2
+    cwf2 = (cut_wf + skin) ** 2
     n_fluid = np.empty(n, dtype=np.int64)
     n_wall = np.empty(n, dtype=np.int64)
     rows = np.empty((n, ROW), dtype=np.int32)
     for i in prange(n):
         n_fluid[i], n_wall[i] = _scan(
             i, pos, kind, cell, x_min, y_min, nbx, nby, bin_size, bin_start, order, cff2, cw2,
-            rows[i], 0, ROW - 1, -1, ROW,
+            cwf2, rows[i], 0, ROW - 1, -1, ROW,
         )  # fmt: skip
     nbr_start = np.zeros(n + 1, dtype=np.int64)
     for i in range(n):
@@ -198,7 +213,7 @@ def build_neighbour_list(pos, kind, cell, cut_ff: float, cut_w: float, skin: flo
         else:
             _scan(
                 i, pos, kind, cell, x_min, y_min, nbx, nby, bin_size, bin_start, order, cff2,
-                cw2, nbr_idx, a, split, 1, nf + nw,
+                cw2, cwf2, nbr_idx, a, split, 1, nf + nw,
             )  # fmt: skip
         _sort_segment(nbr_idx, a, split)
         _sort_segment(nbr_idx, split, nbr_start[i + 1])
@@ -243,13 +258,19 @@ def _reverse(nbr_start, nbr_split, nbr_idx, kind):
     return rev_start, rev_entry, rev_owner
 
 
-def brute_force_pairs(pos, kind, cell, cut_ff: float, cut_w: float) -> set[tuple[int, int]]:
+def brute_force_pairs(
+    pos, kind, cell, cut_ff: float, cut_w: float, cut_wf: float | None = None
+) -> set[tuple[int, int]]:
     """All entries (i, j) the list must hold, by an O(N^2) NumPy scan (for tests):
-    fluid-fluid pairs once, as (lower, higher); pairs with a wall from both sides."""
+    fluid-fluid pairs once, as (lower, higher); pairs with a wall from both sides
+    (wall-fluid ones within ``cut_wf``, ``cut_w`` if not given)."""
+    cut_wf = cut_w if cut_wf is None else cut_wf
     d2 = ((pos[:, None, :] - pos[None, :, :]) ** 2).sum(-1)
     both_fluid = (kind[:, None] == FLUID) & (kind[None, :] == FLUID)
     same = cell[:, None] == cell[None, :]
     upper = np.arange(len(pos))[None, :] > np.arange(len(pos))[:, None]
-    ok = np.where(both_fluid, same & upper & (d2 < cut_ff**2), d2 < cut_w**2)
+    mixed = kind[:, None] != kind[None, :]
+    wall_cut = np.where(mixed, d2 < cut_wf**2, d2 < cut_w**2)
+    ok = np.where(both_fluid, same & upper & (d2 < cut_ff**2), wall_cut)
     np.fill_diagonal(ok, False)
     return set(zip(*np.nonzero(ok), strict=True))

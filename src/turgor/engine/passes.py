@@ -5,12 +5,13 @@
 3. ``force_kick``     (two loops over particles):
    first, fluid i: the pressure + viscosity term (eq 3) of each same-cell fluid pair it
    owns in the half list (evaluated once per pair, kept per list entry);
-   wall i: wall-fluid and wall-wall LJ (eq 9) + ring bonds (eq 15) + bond damping
+   wall i: wall-fluid and wall-wall LJ (eq 9) + the midpoint guards of its bonds
+   (docs/model.md 4) + ring bonds (eq 15) + bond damping
    + its middle-lamella bond (gathered by partner index) + plate contacts
    (docs/model.md 7), whose reactions are summed per plate; and the outward load of its
    own cell's fluid, summed per cell into the cell's turgor (docs/model.md 6);
    then, fluid i: its pair terms gathered (through the reverse list for the pairs it
-   does not own) + wall-fluid LJ (eq 9); and for every particle the kick
+   does not own) + wall-fluid LJ (eq 9) and guards; and for every particle the kick
    ``v_{n+1/2} = v_{n-1/2} + dt F / m`` into a second velocity buffer (less
    ``dt drag v_{n-1/2}`` while an inflation damps its motion with a drag).
 4. ``continuity``     (one loop over fluid, with ``v_{n+1/2}``): ``v_ij . grad W_ij``
@@ -34,7 +35,14 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ..physics.contact import lj_force_over_r, plate_force
+from ..physics.contact import (
+    GUARD_ON,
+    guard_lj,
+    guard_weight,
+    lj_force_over_r,
+    lj_potential,
+    plate_force,
+)
 from ..physics.failure import lamella_debonds, open_cell_pressure, wall_bond_ruptures
 from ..physics.fluid import (
     continuity_pair,
@@ -165,12 +173,14 @@ def _fluid_pairs(
 
 
 @njit(inline="always", cache=True)
-def _fluid_forces(i, pos, mass, topo, p, nbr_start, nbr_split, nbr_idx, nl_rev, pair_f, pair_vg):
+def _fluid_forces(
+    i, pos, mass, alive, topo, p, nbr_start, nbr_split, nbr_idx, nl_rev, pair_f, pair_vg
+):
     """Total force on fluid ``i`` (N): its pair forces, those it does not own (read back
     negated through the reverse list) first and its own after, each set in ascending
     neighbour order (the order of a full list), plus the LJ contacts (eq 9) of the wall
-    particles near it. One-pass: also the pair sum of d rho*/dt (eq 6), from
-    ``pair_vg`` in the same order (0 otherwise)."""
+    particles near it and the midpoint guards of their bonds. One-pass: also the pair
+    sum of d rho*/dt (eq 6), from ``pair_vg`` in the same order (0 otherwise)."""
     rev_start, rev_entry, rev_owner = nl_rev
     fx = 0.0
     fy = 0.0
@@ -189,6 +199,10 @@ def _fluid_forces(i, pos, mass, topo, p, nbr_start, nbr_split, nbr_idx, nl_rev, 
     cx, cy, _, _ = _wall_fluid_contacts(
         i, pos, topo.particle_cell, -1, p, nbr_idx, nbr_split[i], nbr_start[i + 1]
     )
+    if p.guard:
+        gx, gy = _guards_on_fluid(i, pos, topo, alive, p, nbr_idx, nbr_split[i], nbr_start[i + 1])
+        cx += gx
+        cy += gy
     return fx + cx, fy + cy, acc
 
 
@@ -216,6 +230,115 @@ def _wall_fluid_contacts(i, pos, cell, own, p, nbr_idx, first, last):
                 ox += f * dx
                 oy += f * dy
     return fx, fy, ox, oy
+
+
+@njit(inline="always", cache=True)
+def _guard(xf, yf, a, b, pos, p):
+    """The midpoint guard of the wall bond ``a``-``b`` on a fluid particle at ``(xf, yf)``
+    (docs/model.md 4): ``U = w(l) U_g(|x_f - c|)``, ``c`` the bond's midpoint, ``l`` its
+    length, ``U_g`` the potential of eq (9) with the guard's ``r0_g, f0_g``
+    (physics/contact.py ``guard_lj``) and ``w`` its guard weight.
+    Returns the force on the fluid ``w f_k (x_f - c)`` (N, x and y) and the bond's own
+    term ``U dw/dl (x_b - x_a)/l`` on ``a`` (N, x and y; ``b`` takes its negative); ``a``
+    and ``b`` each also take half of the fluid's reaction. All zero when out of reach."""
+    ex = pos[b, 0] - pos[a, 0]
+    ey = pos[b, 1] - pos[a, 1]
+    l2 = ex * ex + ey * ey
+    on = GUARD_ON * p.r0_wf
+    if l2 <= on * on:
+        return 0.0, 0.0, 0.0, 0.0
+    dx = xf - 0.5 * (pos[a, 0] + pos[b, 0])
+    dy = yf - 0.5 * (pos[a, 1] + pos[b, 1])
+    r2 = dx * dx + dy * dy
+    r0g, f0g = guard_lj(p.r0_wf, p.f0_wf)
+    if r2 >= r0g * r0g or r2 == 0.0:
+        return 0.0, 0.0, 0.0, 0.0
+    l = math.sqrt(l2)
+    r = math.sqrt(r2)
+    w, dw = guard_weight(l, p.r0_wf)
+    fk = w * lj_force_over_r(r, f0g, r0g)
+    g = lj_potential(r, f0g, r0g, r0g) * dw / l
+    return fk * dx, fk * dy, g * ex, g * ey
+
+
+@njit(inline="always", cache=True)
+def _guards_on_fluid(i, pos, topo, alive, p, nbr_idx, first, last):
+    """Force on fluid ``i`` (N) from the midpoint guards of the intact wall bonds that
+    start at its listed wall neighbours, entries ``first:last`` (each bond once, from its
+    first particle; engine/neighbours.py lists every particle that a guard can reach)."""
+    fx = 0.0
+    fy = 0.0
+    for k in range(first, last):
+        a = nbr_idx[k]
+        b = topo.bond_next[a]
+        if b < 0 or not alive[b]:
+            continue
+        gx, gy, _, _ = _guard(pos[i, 0], pos[i, 1], a, topo.ring_next[a], pos, p)
+        fx += gx
+        fy += gy
+    return fx, fy
+
+
+@njit(inline="always", cache=True)
+def _guard_of_bond(bond, a, b, sign, pos, cell, own, alive, p, nbr_idx, first, last):
+    """The part of :func:`_guards_on_wall` from one bond ``a``-``b``, on ``a`` (``sign =
+    1``) or on ``b`` (``sign = -1``)."""
+    if bond < 0 or not alive[bond]:
+        return 0.0, 0.0, 0.0, 0.0
+    on = GUARD_ON * p.r0_wf
+    if (pos[b, 0] - pos[a, 0]) ** 2 + (pos[b, 1] - pos[a, 1]) ** 2 <= on * on:
+        return 0.0, 0.0, 0.0, 0.0
+    fx = 0.0
+    fy = 0.0
+    ox = 0.0
+    oy = 0.0
+    for k in range(first, last):
+        j = nbr_idx[k]
+        px, py, gx, gy = _guard(pos[j, 0], pos[j, 1], a, b, pos, p)
+        fx += sign * gx - 0.5 * px
+        fy += sign * gy - 0.5 * py
+        if cell[j] == own:
+            ox -= 0.5 * px
+            oy -= 0.5 * py
+    return fx, fy, ox, oy
+
+
+@njit(inline="always", cache=True)
+def _guards_on_wall(i, pos, cell, own, topo, alive, p, nbr_idx, first, last):
+    """Force on wall particle ``i`` (N) from the midpoint guards of its two ring bonds
+    against its listed fluid neighbours, entries ``first:last``: half of each fluid's
+    reaction and the bond's own term (:func:`_guard`). Returns (x, y, and the reaction
+    from fluid of cell ``own``, x, y: that fluid's push on the wall)."""
+    nx, ny, nox, noy = _guard_of_bond(
+        topo.bond_next[i], i, topo.ring_next[i], 1.0, pos, cell, own, alive, p, nbr_idx,
+        first, last,
+    )  # fmt: skip
+    px, py, pox, poy = _guard_of_bond(
+        topo.bond_prev[i], topo.ring_prev[i], i, -1.0, pos, cell, own, alive, p, nbr_idx,
+        first, last,
+    )  # fmt: skip
+    return nx + px, ny + py, nox + pox, noy + poy
+
+
+@njit(cache=True)
+def wall_fluid_cut(pos, topo, alive, p, cut_w, skin):
+    """How far apart a wall and a fluid particle may be listed (m, before the skin):
+    ``cut_w``, or, once an intact wall bond may pass its guard's onset before the list
+    is rebuilt (``l_max + skin`` past it), ``r0_g + (l_max + skin) / 2``: a fluid
+    particle within the guard's reach ``r0_g`` is within ``r0_g + l/2`` of both the
+    bond's particles, and ``l`` grows by less than the skin before the next rebuild."""
+    if not p.guard:
+        return cut_w
+    l2max = 0.0
+    for b in range(topo.bond_a.shape[0]):
+        if alive[b]:
+            i, j = topo.bond_a[b], topo.bond_b[b]
+            l2max = max(l2max, (pos[j, 0] - pos[i, 0]) ** 2 + (pos[j, 1] - pos[i, 1]) ** 2)
+    reach = math.sqrt(l2max) + skin
+    if reach <= GUARD_ON * p.r0_wf:
+        return cut_w
+    r0g, _ = guard_lj(p.r0_wf, p.f0_wf)
+    return max(cut_w, r0g + 0.5 * reach)
 
 
 @njit(inline="always", cache=True)
@@ -258,13 +381,22 @@ def _lamella_force(i, j, lb, pos, topo, p):
 
 @njit(inline="always", cache=True)
 def _wall_forces(i, pos, vel, cell, alive, lam_alive, topo, p, nbr_start, nbr_split, nbr_idx):
-    """LJ contacts (eq 9) on wall ``i`` from fluid and non-bonded wall particles, plus
-    its two ring bonds (eq 15 and damping) and its middle-lamella bond, whose partner is
-    excluded from the wall-wall repulsion."""
+    """LJ contacts (eq 9) on wall ``i`` from fluid and non-bonded wall particles and
+    the midpoint guards of its bonds against the fluid, plus its two ring bonds (eq 15
+    and damping) and its middle-lamella bond, whose partner is excluded from the
+    wall-wall repulsion."""
     xi, yi = pos[i, 0], pos[i, 1]
     fx, fy, ox, oy = _wall_fluid_contacts(
         i, pos, cell, cell[i], p, nbr_idx, nbr_start[i], nbr_split[i]
     )
+    if p.guard:
+        gx, gy, gox, goy = _guards_on_wall(
+            i, pos, cell, cell[i], topo, alive, p, nbr_idx, nbr_start[i], nbr_split[i]
+        )
+        fx += gx
+        fy += gy
+        ox += gox
+        oy += goy
     load = _outward_load(i, pos, topo, ox, oy)
     prev, nxt = topo.ring_prev[i], topo.ring_next[i]
     bprev, bnext = topo.bond_prev[i], topo.bond_next[i]
@@ -367,7 +499,7 @@ def force_kick(
     for i in prange(pos.shape[0]):
         if kind[i] == FLUID:
             fx, fy, drho_pairs[i] = _fluid_forces(
-                i, pos, mass, topo, p, start, split, idx, rev, nl.pair_force, nl.pair_vg
+                i, pos, mass, alive, topo, p, start, split, idx, rev, nl.pair_force, nl.pair_vg
             )
             if p.plates:  # only fluid that has left its cell ever reaches a plate
                 up, down = _plate_forces(pos[i, 1], plate_y, p.plate_k)

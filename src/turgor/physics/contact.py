@@ -45,3 +45,34 @@ def plate_force(overlap: float, k_plate: float) -> float:
     """Plate contact (docs/model.md section 7), N: ``k_plate * overlap`` along the plate normal
     for a wall particle ``overlap`` (m) past the plate, 0 when not touching."""
     return k_plate * overlap if overlap > 0.0 else 0.0
+
+
+GUARD_ON = 1.5  # the midpoint guard of a wall bond begins at length 1.5 r0 (m/m) ...
+GUARD_FULL = 1.7  # ... and is full from 1.7 r0
+GUARD_REACH = 0.5  # its reach, of r0: past the fluid's closest approach until 1.73 r0
+
+
+@njit(inline="always", cache=True)
+def guard_weight(l: float, r0: float) -> tuple[float, float]:
+    """Strength ``w`` of a wall bond's midpoint guard at bond length ``l`` (m), and
+    ``dw/dl`` (1/m) (docs/model.md section 4).
+
+    ``w = x^2 (3 - 2x)``, ``x = (l - 1.5 r0) / (0.2 r0)`` clamped to [0, 1]: 0 while the
+    wall-fluid reaches ``r0`` of the bond's two particles overlap widely, 1 from
+    ``l = 1.7 r0``.
+    """
+    width = (GUARD_FULL - GUARD_ON) * r0
+    x = (l - GUARD_ON * r0) / width
+    if x <= 0.0:
+        return 0.0, 0.0
+    if x >= 1.0:
+        return 1.0, 0.0
+    return x * x * (3.0 - 2.0 * x), 6.0 * x * (1.0 - x) / width
+
+
+@njit(inline="always", cache=True)
+def guard_lj(r0: float, f0: float) -> tuple[float, float]:
+    """``(r0_g, f0_g)`` of a guard's LJ (eq 9 form), from the wall-fluid ``r0, f0``:
+    reach ``r0_g = 0.5 r0`` and ``f0_g = f0 (r0_g / r0)^2``, so that its contact
+    stiffness ``4 f0_g / r0_g^2`` is the wall-fluid one (no new time-step limit)."""
+    return GUARD_REACH * r0, f0 * GUARD_REACH * GUARD_REACH
