@@ -388,3 +388,40 @@ def test_the_guard_changes_nothing_while_the_bonds_are_short(scenario):
     a, b = finals
     assert np.array_equal(a.pos, b.pos) and np.array_equal(a.vel, b.vel)
     assert np.array_equal(a.mass, b.mass)
+
+
+def test_the_list_holds_every_pair_a_guard_reaches_until_the_next_rebuild(scenario):
+    """The wall-fluid list reach (engine/passes.py ``wall_fluid_cut``) covers every fluid
+    particle a guard can reach while no particle has moved half a skin: forces from the
+    list built before a move of 0.49 skin equal, to the bit, those from a list that holds
+    every wall-fluid pair within 30 um."""
+    from turgor.engine.neighbours import build_neighbour_list
+    from turgor.observe import guard_energy
+
+    model, state = _stretched_cell(scenario, 1.0)
+    rng = np.random.default_rng(8)
+    t = model.topology
+    wall = t.particle_kind == 1
+    state.pos[wall] *= 2.0 + 0.3 * rng.random(wall.sum())[:, None]  # bonds 7.8-9 um
+    fluid = np.flatnonzero(~wall)
+    for n, b in enumerate(range(0, model.n_bonds, 2)):
+        mid = 0.5 * (state.pos[t.bond_a[b]] + state.pos[t.bond_b[b]])
+        d = (1.5 + 0.6 * rng.random()) * 1e-6  # about the guard's reach, 1.75 um
+        state.pos[fluid[n]] = mid * (1.0 - d / np.hypot(*mid))
+    eng = Engine(model, state)
+    assert eng.cut_wf() > eng.cut_w
+    step = rng.normal(size=state.pos.shape)
+    step *= 0.49 * eng.skin / np.hypot(*step.T).max()
+    state.pos += step
+    assert guard_energy(model, state) > 0.0  # guards act
+    eng.refresh()  # with the list of before the move
+    from_list = eng.work.force.copy()
+    forces = {}
+    for reach in (30e-6, eng.cut_w):
+        eng.nl = build_neighbour_list(
+            state.pos, t.particle_kind, t.particle_cell, eng.cut_ff, eng.cut_w, reach, eng.skin
+        )
+        eng.refresh()
+        forces[reach] = eng.work.force.copy()
+    assert np.array_equal(from_list, forces[30e-6])
+    assert not np.array_equal(from_list, forces[eng.cut_w])  # the wider reach is needed

@@ -114,7 +114,8 @@ class ContactConfig:
         True,
         "",
         "a wall bond stretched past 1.5 r0_wall_fluid also repels fluid from its midpoint "
-        "(full from 2 r0), so fluid cannot slip between its particles (docs/model.md 4)",
+        "(full from 1.7 r0, reach r0/2), so fluid cannot slip between its particles "
+        "(docs/model.md 4)",
     )
 
 
