@@ -27,6 +27,22 @@ def potential(model, state):
     return wall_energy(model, state) + contact_energy(model, state)
 
 
+def assert_minus_energy_gradient(model, state, f, particles, h=1e-11) -> int:
+    """Assert each force component ``f[i, d]`` of ``particles`` equals ``-dE/dx`` of
+    :func:`potential` by central differences; returns how many were checked."""
+    checked = 0
+    for i in particles:
+        for d in range(2):
+            state.pos[i, d] += h
+            ep = potential(model, state)
+            state.pos[i, d] -= 2 * h
+            em = potential(model, state)
+            state.pos[i, d] += h
+            assert f[i, d] == pytest.approx(-(ep - em) / (2 * h), rel=2e-4, abs=1e-9)
+            checked += 1
+    return checked
+
+
 def test_forces_are_minus_energy_gradient(scenario):
     """At zero fluid pressure and zero velocity the only forces are wall bonds (eq 15)
     and LJ contacts (eq 9): each must equal -dE/dx by central differences."""
@@ -41,17 +57,9 @@ def test_forces_are_minus_energy_gradient(scenario):
     eng = Engine(model, state)
     f = eng.work.force.copy()
     assert np.abs(eng.work.press).max() == 0.0
-    h = 1e-11
-    checked = 0
-    for i in np.flatnonzero(np.abs(f).max(axis=1) > 1e-7)[:25]:
-        for d in range(2):
-            state.pos[i, d] += h
-            ep = potential(model, state)
-            state.pos[i, d] -= 2 * h
-            em = potential(model, state)
-            state.pos[i, d] += h
-            assert f[i, d] == pytest.approx(-(ep - em) / (2 * h), rel=2e-4, abs=1e-9)
-            checked += 1
+    checked = assert_minus_energy_gradient(
+        model, state, f, np.flatnonzero(np.abs(f).max(axis=1) > 1e-7)[:25]
+    )
     assert checked >= 20
 
 
@@ -333,17 +341,8 @@ def test_the_midpoint_guard_is_minus_its_energy_gradient_and_conserves_momentum(
     assert np.abs(f.sum(axis=0)).max() < 1e-12 * scale * len(f)
     torque = np.sum(state.pos[:, 0] * f[:, 1] - state.pos[:, 1] * f[:, 0])
     assert abs(torque) < 1e-12 * scale * np.abs(state.pos).max() * len(f)
-    h = 1e-11
-    checked = 0
-    for i in [t.bond_a[b] for b in range(0, model.n_bonds, 3)] + list(fluid[:10]):
-        for d in range(2):
-            state.pos[i, d] += h
-            ep = potential(model, state)
-            state.pos[i, d] -= 2 * h
-            em = potential(model, state)
-            state.pos[i, d] += h
-            assert f[i, d] == pytest.approx(-(ep - em) / (2 * h), rel=2e-4, abs=1e-9)
-            checked += 1
+    particles = [t.bond_a[b] for b in range(0, model.n_bonds, 3)] + list(fluid[:10])
+    checked = assert_minus_energy_gradient(model, state, f, particles)
     assert checked >= 40
 
 
