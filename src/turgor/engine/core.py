@@ -225,6 +225,7 @@ def advance(
     sum_bottom = 0.0
     w.turgor_mean[:] = 0.0
     failing = p.rupture or p.debond
+    no_means = np.zeros(n_cells)
     for step in range(n_steps):
         if failing:
             break_bonds(
@@ -237,7 +238,11 @@ def advance(
         sum_bottom += f_bottom
         for c in range(n_cells):
             w.turgor_mean[c] += w.cell_turgor[c]
-        _, cell_rho = cell_means(topo.particle_kind, topo.particle_cell, w.press, w.rho, n_cells)
+        cell_rho = no_means  # only eq 7 on cell means reads them: skip the serial loop else
+        if p.lp > 0.0 and p.osmosis_cell_mean:
+            _, cell_rho = cell_means(
+                topo.particle_kind, topo.particle_cell, w.press, w.rho, n_cells
+            )
         continuity(
             nl,
             w.vel_new,
