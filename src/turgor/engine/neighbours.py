@@ -106,43 +106,37 @@ def bin_sort(pos: np.ndarray, bin_size: float):
     return x_min, y_min, nbx, nby, bin_start, order
 
 
-@njit(parallel=True, cache=True)
-def _in_bin_order(pos, kind, cell, order):
-    """Positions, kinds and cells in bin order (``order`` from :func:`bin_sort`), so the
-    scan reads each bin's particles from consecutive memory."""
-    n = pos.shape[0]
-    spos = np.empty((n, 2))
-    skind = np.empty(n, dtype=kind.dtype)
-    scell = np.empty(n, dtype=cell.dtype)
-    for t in prange(n):
-        j = order[t]
-        spos[t, 0] = pos[j, 0]
-        spos[t, 1] = pos[j, 1]
-        skind[t] = kind[j]
-        scell[t] = cell[j]
-    return spos, skind, scell
-
-
 @njit(inline="always", cache=True)
 def _scan(
-    i, pos, kind, cell, grid, cuts, out, first_fluid, first_wall, wall_step, room, low, room_low
+    i,
+    pos,
+    kind,
+    cell,
+    x_min,
+    y_min,
+    nbx,
+    nby,
+    bin_size,
+    bin_start,
+    order,
+    cff2,
+    cw2,
+    cwf2,
+    out,
+    first_fluid,
+    first_wall,
+    wall_step,
+    room,
 ):
     """Visit the 3x3 bins around particle ``i``: count its fluid and its wall entries,
     writing the k-th fluid one to ``out[first_fluid + k]`` and the k-th wall one to
-    ``out[first_wall + wall_step k]`` while fewer than ``room`` have been found; and
-    count the fluid particles that list ``i`` in their half (its owners, ``j < i``),
-    writing the k-th to ``low[k]`` while ``k < room_low``. ``grid``: the bins and the
-    particles in bin order (:func:`bin_sort`, :func:`_in_bin_order`); ``cuts``: the
-    squared reaches of :func:`pair_listed`."""
-    x_min, y_min, nbx, nby, bin_size, bin_start, order, spos, skind, scell = grid
-    cff2, cw2, cwf2 = cuts
+    ``out[first_wall + wall_step k]`` while fewer than ``room`` have been found."""
     xi, yi = pos[i, 0], pos[i, 1]
     bx = int((xi - x_min) / bin_size)
     by = int((yi - y_min) / bin_size)
     ki, ci = kind[i], cell[i]
     kf = 0
     kw = 0
-    kl = 0
     for gy in range(max(by - 1, 0), min(by + 2, nby)):
         for gx in range(max(bx - 1, 0), min(bx + 2, nbx)):
             b = gy * nbx + gx
@@ -150,12 +144,11 @@ def _scan(
                 j = order[t]
                 if j == i:
                     continue
-                dx = xi - spos[t, 0]
-                dy = yi - spos[t, 1]
+                dx = xi - pos[j, 0]
+                dy = yi - pos[j, 1]
                 r2 = dx * dx + dy * dy
-                kj, cj = skind[t], scell[t]
-                if pair_listed(i, j, ki, kj, ci, cj, r2, cff2, cw2, cwf2):
-                    if kj == FLUID:
+                if pair_listed(i, j, ki, kind[j], ci, cell[j], r2, cff2, cw2, cwf2):
+                    if kind[j] == FLUID:
                         if kf + kw < room:
                             out[first_fluid + kf] = j
                         kf += 1
@@ -163,15 +156,7 @@ def _scan(
                         if kf + kw < room:
                             out[first_wall + wall_step * kw] = j
                         kw += 1
-                elif (
-                    ki == FLUID
-                    and kj == FLUID
-                    and pair_listed(j, i, kj, ki, cj, ci, r2, cff2, cw2, cwf2)
-                ):
-                    if kl < room_low:  # j lists i in its half: an owner of i
-                        low[kl] = j
-                    kl += 1
-    return kf, kw, kl
+    return kf, kw
 
 
 @njit(inline="always", cache=True)
@@ -188,41 +173,33 @@ def _sort_segment(idx, a, b):
 
 
 ROW = 48  # entries per particle in the one-pass build; a particle with more is rescanned
-LOW = 24  # owners per particle (the reverse list) likewise
 
 
 @njit(parallel=True, cache=True)
 def build_neighbour_list(pos, kind, cell, cut_ff: float, cut_w: float, cut_wf: float, skin: float):
-    """Verlet list (CSR) of the entries that can interact, with a skin, and its reverse.
-    See module.
+    """Verlet list (CSR) of the entries that can interact, with a skin. See module.
 
     One scan per particle writes its fluid entries from the front of a scratch row of
-    ``ROW`` and its wall entries from the back, and its owners (the lower fluid
-    particles that list it) into a row of ``LOW``; the rows are then packed, each
-    segment sorted ascending. A particle whose row overflowed is scanned again straight
-    into the packed list. Each owner's entry for the particle is then found in the
-    owner's (sorted) segment. Every loop is parallel and writes only its own particle's
-    part, so the list does not depend on the threads."""
+    ``ROW`` and its wall entries from the back; the rows are then packed, each segment
+    sorted ascending. A particle whose row overflowed is scanned again straight into
+    the packed list."""
     n = pos.shape[0]
     bin_size = max(cut_ff, cut_w, cut_wf) + skin
     x_min, y_min, nbx, nby, bin_start, order = bin_sort(pos, bin_size)
-    spos, skind, scell = _in_bin_order(pos, kind, cell, order)
-    grid = (x_min, y_min, nbx, nby, bin_size, bin_start, order, spos, skind, scell)
-    cuts = ((cut_ff + skin) ** 2, (cut_w + skin) ** 2, (cut_wf + skin) ** 2)
+    cff2 = (cut_ff + skin) ** 2
+    cw2 = (cut_w + skin) ** 2
+    cwf2 = (cut_wf + skin) ** 2
     n_fluid = np.empty(n, dtype=np.int64)
     n_wall = np.empty(n, dtype=np.int64)
-    n_low = np.empty(n, dtype=np.int64)
     rows = np.empty((n, ROW), dtype=np.int32)
-    lows = np.empty((n, LOW), dtype=np.int32)
     for i in prange(n):
-        n_fluid[i], n_wall[i], n_low[i] = _scan(
-            i, pos, kind, cell, grid, cuts, rows[i], 0, ROW - 1, -1, ROW, lows[i], LOW
-        )
+        n_fluid[i], n_wall[i] = _scan(
+            i, pos, kind, cell, x_min, y_min, nbx, nby, bin_size, bin_start, order, cff2, cw2,
+            cwf2, rows[i], 0, ROW - 1, -1, ROW,
+        )  # fmt: skip
     nbr_start = np.zeros(n + 1, dtype=np.int64)
-    rev_start = np.zeros(n + 1, dtype=np.int64)
     for i in range(n):
         nbr_start[i + 1] = nbr_start[i] + n_fluid[i] + n_wall[i]
-        rev_start[i + 1] = rev_start[i] + n_low[i]
     nbr_idx = np.empty(nbr_start[n], dtype=np.int32)
     nbr_split = np.empty(n, dtype=np.int64)
     for i in prange(n):
@@ -234,26 +211,14 @@ def build_neighbour_list(pos, kind, cell, cut_ff: float, cut_w: float, cut_wf: f
             for k in range(nw):
                 nbr_idx[split + k] = rows[i, ROW - 1 - k]
         else:
-            _scan(i, pos, kind, cell, grid, cuts, nbr_idx, a, split, 1, nf + nw, lows[i], 0)
+            _scan(
+                i, pos, kind, cell, x_min, y_min, nbx, nby, bin_size, bin_start, order, cff2,
+                cw2, cwf2, nbr_idx, a, split, 1, nf + nw,
+            )  # fmt: skip
         _sort_segment(nbr_idx, a, split)
         _sort_segment(nbr_idx, split, nbr_start[i + 1])
         nbr_split[i] = split
-    rev_entry = np.empty(rev_start[n], dtype=np.int64)
-    rev_owner = np.empty(rev_start[n], dtype=np.int32)
-    for i in prange(n):
-        a, nl = rev_start[i], n_low[i]
-        if nl <= LOW:
-            for k in range(nl):
-                rev_owner[a + k] = lows[i, k]
-        else:
-            _scan(i, pos, kind, cell, grid, cuts, rows[i], 0, 0, 1, 0, rev_owner[a : a + nl], nl)
-        _sort_segment(rev_owner, a, a + nl)
-        for r in range(a, a + nl):
-            o = rev_owner[r]
-            k = nbr_start[o]
-            while k < nbr_split[o] and nbr_idx[k] != i:
-                k += 1
-            rev_entry[r] = k
+    rev_start, rev_entry, rev_owner = _reverse(nbr_start, nbr_split, nbr_idx, kind)
     m = nbr_idx.shape[0]
     return NeighbourList(
         nbr_start,
@@ -266,6 +231,31 @@ def build_neighbour_list(pos, kind, cell, cut_ff: float, cut_w: float, cut_wf: f
         np.empty((m, 2)),
         np.empty(m),
     )
+
+
+@njit(cache=True)
+def _reverse(nbr_start, nbr_split, nbr_idx, kind):
+    """The reverse of the fluid half list (module docstring), filled in entry order so
+    each particle's owners come out ascending."""
+    n = nbr_split.shape[0]
+    rev_start = np.zeros(n + 1, dtype=np.int64)
+    for i in range(n):
+        if kind[i] == FLUID:
+            for k in range(nbr_start[i], nbr_split[i]):
+                rev_start[nbr_idx[k] + 1] += 1
+    for i in range(n):
+        rev_start[i + 1] += rev_start[i]
+    cursor = rev_start[:-1].copy()
+    rev_entry = np.empty(rev_start[n], dtype=np.int64)
+    rev_owner = np.empty(rev_start[n], dtype=np.int32)
+    for i in range(n):
+        if kind[i] == FLUID:
+            for k in range(nbr_start[i], nbr_split[i]):
+                j = nbr_idx[k]
+                rev_entry[cursor[j]] = k
+                rev_owner[cursor[j]] = i
+                cursor[j] += 1
+    return rev_start, rev_entry, rev_owner
 
 
 def brute_force_pairs(
