@@ -41,7 +41,8 @@ def turgid_impact(threads: int = 0, turgid: Path | None = None) -> Engine:
     if not path.exists():
         print(f"bench impact: no turgid tissue in the cache ({path}); inflating it once")
         with tempfile.TemporaryDirectory() as tmp:
-            run_scenario(load_scenario("tissue-inflate"), Path(tmp) / "inflate", progress=True)
+            # progress as any run gives it: rewritten in place on a terminal, lines if piped
+            run_scenario(load_scenario("tissue-inflate"), Path(tmp) / "inflate")
     eng = build(sc)
     load_turgid(path, sc, eng)
     Press(sc.plates, sc.failure).begin(eng)
@@ -156,6 +157,8 @@ def stage_times(eng: Engine, reps: int = 50) -> dict[str, float]:
             eng.skin,
         ),
     }
+    if not (p.lp > 0.0 and p.osmosis_cell_mean):
+        del stages["cell_means"]  # the step skips them: nothing reads them (engine/core.py)
     out = {}
     for name, fn in stages.items():
         fn()
