@@ -238,7 +238,7 @@ def advance(
         sum_bottom += f_bottom
         for c in range(n_cells):
             w.turgor_mean[c] += w.cell_turgor[c]
-        cell_rho = no_means  # only eq 7 on cell means reads them: skip the serial loop else
+        cell_rho = no_means  # only eq 7 on cell means reads them; else skip the serial loop
         if p.lp > 0.0 and p.osmosis_cell_mean:
             _, cell_rho = cell_means(
                 topo.particle_kind, topo.particle_cell, w.press, w.rho, n_cells
