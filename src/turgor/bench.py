@@ -26,7 +26,14 @@ from .build import build_cell_grid, build_fluid_block, build_single_cell
 from .config import Scenario, scenario_from_dict
 from .engine import Engine
 from .engine.neighbours import build_neighbour_list
-from .engine.passes import cell_geometry, cell_means, continuity, drift, equation_of_state
+from .engine.passes import (
+    cell_geometry,
+    cell_means,
+    continuity,
+    drift,
+    equation_of_state,
+    reads_cell_means,
+)
 
 
 def turgid_impact(threads: int = 0, turgid: Path | None = None) -> Engine:
@@ -157,8 +164,8 @@ def stage_times(eng: Engine, reps: int = 50) -> dict[str, float]:
             eng.skin,
         ),
     }
-    if not (p.lp > 0.0 and p.osmosis_cell_mean):
-        del stages["cell_means"]  # the step skips them: nothing reads them (engine/core.py)
+    if not reads_cell_means(p):
+        del stages["cell_means"]  # the step skips them (engine/core.py)
     out = {}
     for name, fn in stages.items():
         fn()

@@ -38,6 +38,7 @@ from .passes import (
     equation_of_state,
     force_kick,
     plate_totals,
+    reads_cell_means,
     wall_fluid_cut,
 )
 from .threads import choose_threads
@@ -238,8 +239,8 @@ def advance(
         sum_bottom += f_bottom
         for c in range(n_cells):
             w.turgor_mean[c] += w.cell_turgor[c]
-        cell_rho = no_means  # only eq 7 on cell means reads them; else skip the serial loop
-        if p.lp > 0.0 and p.osmosis_cell_mean:
+        cell_rho = no_means  # not read: skip the serial loop
+        if reads_cell_means(p):
             _, cell_rho = cell_means(
                 topo.particle_kind, topo.particle_cell, w.press, w.rho, n_cells
             )

@@ -541,6 +541,14 @@ def plate_totals(plate_push):
     return f_top, f_bottom
 
 
+@njit(inline="always", cache=True)
+def reads_cell_means(p):
+    """Whether the step needs :func:`cell_means`: only eq 7 on each cell's mean density
+    reads them (osmosis on, ``L_p > 0``, with ``osmosis_cell_mean``; see
+    :func:`continuity`)."""
+    return p.lp > 0.0 and p.osmosis_cell_mean
+
+
 @njit(cache=True)
 def cell_means(kind, cell, press, rho, n_cells):
     """Mean fluid pressure (Pa) and density (kg/m^3) of each cell."""
