@@ -272,3 +272,18 @@ def test_movie_frames_leave_broken_wall_bonds_out():
     assert len(r.walls.get_segments()) == model.n_bonds - 7
     r.add(state.pos, np.zeros(len(state.pos)), "x", np.full(2, np.nan))
     assert len(r.walls.get_segments()) == model.n_bonds
+
+
+@pytest.mark.parametrize("spelling", ["failure.wall_rupture=true", "failure.wall_rupture = true"])
+def test_a_failure_run_with_rupture_builds_on_the_rupture_scenario(spelling):
+    """The figure sets take the ``-rupture`` scenario (spring limit 0.2) whenever rupture
+    is on in the resolved overrides, however the override is written; without it the
+    plain tissue scenario (0.4)."""
+    from turgor.experiments.failure import _scenario
+
+    on = _scenario("impact", ["tissue.structure=sparse", spelling])
+    assert on.name == "tissue-impact-rupture" and on.failure.wall_rupture
+    assert on.plates.spring_limit == 0.2 and on.tissue.structure == "sparse"
+    off = _scenario("impact", ["failure.wall_rupture=false"])
+    assert off.name == "tissue-impact" and not off.failure.wall_rupture
+    assert off.plates.spring_limit == 0.4

@@ -30,9 +30,10 @@ def _scenario(protocol: str, overrides: Sequence[str]) -> Scenario:
     """The tissue scenario of a failure run. With wall rupture among ``overrides`` it is
     built on ``tissue-<protocol>-rupture``, which presses at the default spring limit
     0.2: the plain tissue presses step at 0.4, at which the dense tissue hit at 5 m/s
-    blew up as its walls broke open (docs/model.md section 8)."""
-    rupture = any(o.replace(" ", "") == RUPTURE[0] for o in overrides)
-    return tissue_scenario(f"{protocol}-rupture" if rupture else protocol, overrides)
+    blew up as its walls broke open (docs/model.md section 8). Whether rupture is on is
+    read from the resolved scenario, not from how the override was spelled."""
+    sc = tissue_scenario(protocol, overrides)
+    return tissue_scenario(f"{protocol}-rupture", overrides) if sc.failure.wall_rupture else sc
 
 
 def _row(summary: dict, curve: dict) -> dict:
