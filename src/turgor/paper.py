@@ -990,9 +990,10 @@ def _in_parallel(sets: _Sets, order: list[str], jobs: int) -> None:
                 for name in names:
                     attempt(name)
     except KeyboardInterrupt:
-        for proc in list(getattr(pool, "_processes", {}).values()):
-            if proc.is_alive():  # checkpoint at the next record, as a single run does
-                os.kill(proc.pid, signal.SIGINT)
+        # the pool's workers are this process's only children: each checkpoints at its
+        # next record, as a single run does
+        for proc in multiprocessing.active_children():
+            os.kill(proc.pid, signal.SIGINT)
         raise
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
