@@ -97,6 +97,13 @@ def test_cut_test_writes_every_case_and_reads_finished_ones_back(tmp_path, turgi
     again = cut.cut_test(out, [turgid], SMALL, dampings=(None,), duration=2e-6, drained_max=3e-6)
     assert again["cases"] == res["cases"]
     assert (out / "crack_bond_table1" / "case.json").stat().st_mtime_ns == stamp
+    part = cut.cut_test(out, [turgid], SMALL, dampings=(None, 1.0), finished_only=True)
+    assert part["cases"] == res["cases"]  # the damping-1 cases were not run, only listed
+    assert part["not_run"] == [
+        "crack_bond_zeta1", "crack_drained_zeta1", "crack_knife_zeta1",
+        "break_bond_zeta1", "break_knife_zeta1",
+    ]  # fmt: skip
+    assert not (out / "crack_bond_zeta1").exists()
 
 
 def test_a_case_that_blew_up_at_once_leaves_the_others_drawn(tmp_path, turgid, monkeypatch):

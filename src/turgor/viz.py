@@ -192,7 +192,7 @@ def plot_damage_map(
     )
     if model.n_lamella:
         label += f"; broken lamella bonds {int((~state.lamella_alive).sum())} of {model.n_lamella}"
-    ax.text(0.0, -0.12, label, transform=ax.transAxes, fontsize=7)
+    ax.text(0.0, -0.18, label, transform=ax.transAxes, fontsize=7)
     if (~alive).any() or cracked.any() or (model.n_lamella and (~state.lamella_alive).any()):
         ax.legend(fontsize=7, loc="upper right")
     fig.colorbar(ScalarMappable(norm, cmap), ax=ax, label="sap drained through cracks (%)")

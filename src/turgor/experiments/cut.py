@@ -321,14 +321,18 @@ def cut_test(
     dampings: Sequence[float | None] = DAMPINGS,
     duration: float = DURATION,
     drained_max: float = DRAINED_MAX,
+    finished_only: bool = False,
 ) -> dict:
     """Every cut of :data:`CASES` under each law and wall damping (module docstring);
-    ``results.json`` with ``cases`` and the claims of the default law and damping."""
+    ``results.json`` with ``cases`` and the claims of the default law and damping.
+    ``finished_only``: read back the cases already run in ``out`` and leave the others
+    out (the report of a set still running elsewhere); ``results.json`` lists them in
+    ``not_run``."""
     from ..viz import plot_cut_test
 
     out.mkdir(parents=True, exist_ok=True)
     path = turgid_tissue(out, sets, turgid, store)
-    results = []
+    results, not_run = [], []
     for law in laws:
         for case in cases:
             if case == "drained" and law == "break":
@@ -336,6 +340,9 @@ def cut_test(
             for damping in dampings:
                 sc = _scenario(law, case, damping, sets)
                 label = _label(law, case, damping)
+                if finished_only and not (out / label / "case.json").exists():
+                    not_run.append(label)
+                    continue
                 results.append(
                     run_case(sc, law, case, damping, path, out / label, duration, drained_max)
                 )
@@ -352,6 +359,8 @@ def cut_test(
         )
     plot_cut_test(curves, out / "cut_test.png")
     res = {"cases": results, "claims": _claims(results)}
+    if not_run:
+        res["not_run"] = not_run
     write_json(out / "results.json", res)
     return res
 

@@ -653,8 +653,12 @@ def cut(out: Path, store: Path | None = None, sets: Sequence[str] = ()) -> tuple
     read back from ``out``."""
     from .cut import cut_test
 
-    _, turgid = _inflated(out, store, sets)
-    res = cut_test(out, turgid, sets, store)
+    res = cut_test(out, (), sets, store)  # inflates the dense tissue only, if needed
+    return cut_table(res), res
+
+
+def cut_table(res: dict) -> str:
+    """The cut test's table: one row per case of ``res`` (:func:`cut_test`'s result)."""
     rows = []
     for c in res["cases"]:
         zeta = "Table 1" if c["damping_ratio"] is None else f"{c['damping_ratio']:g}"
@@ -675,7 +679,7 @@ def cut(out: Path, store: Path | None = None, sets: Sequence[str] = ()) -> tuple
                 f"{c['cut_cell_turgor_end_ratio']:.2f}",
             ]
         )
-    md = _table(
+    return _table(
         [
             "law",
             "case",
@@ -686,12 +690,11 @@ def cut(out: Path, store: Path | None = None, sets: Sequence[str] = ()) -> tuple
             "uncut strips separated",
             "lowest uncut turgor / at 0",
             "neighbours' peak stretch / turgid",
-            "freed faces' mean stretch / turgid",
+            "freed faces' mean stretch / turgid (peak)",
             "cut cells' turgor / at 0",
         ],
         rows,
     )
-    return md, res
 
 
 SECTIONS: dict[str, Section] = {
