@@ -102,28 +102,25 @@ def _cmd_figure(args: argparse.Namespace) -> int:
         return 2
     fn, _ = FIGURES[args.name]
     kwargs = {}
-    if args.turgid:
-        if args.name not in TISSUE_FIGURES:
+    options = (  # option, its value, the figures that take it, why others do not
+        ("--turgid", args.turgid, TISSUE_FIGURES, "inflates its own cells"),
+        ("--set", args.set, TISSUE_FIGURES, "takes no overrides"),
+        ("--press-speed", args.press_speed, PRESS_SPEED_FIGURES, "has no quasi-static press"),
+    )
+    for option, value, allowed, why in options:
+        if value not in (None, []) and args.name not in allowed:
             print(
-                f"turgor: error: --turgid: figure {args.name!r} inflates its own cells; "
-                "only " + ", ".join(sorted(TISSUE_FIGURES)) + " take turgid files",
+                f"turgor: error: {option}: figure {args.name!r} {why}; only "
+                + ", ".join(sorted(allowed))
+                + " take it",
                 file=sys.stderr,
             )
             return 2
+    if args.turgid:
         kwargs["turgid"] = [Path(f) for f in args.turgid]
     if args.set:
-        if args.name not in TISSUE_FIGURES:
-            print(f"turgor: error: --set: figure {args.name!r} takes no overrides", file=sys.stderr)
-            return 2
         kwargs["sets"] = args.set
     if args.press_speed is not None:
-        if args.name not in PRESS_SPEED_FIGURES:
-            print(
-                f"turgor: error: --press-speed: figure {args.name!r} has no quasi-static press "
-                "of its own speed; only " + ", ".join(sorted(PRESS_SPEED_FIGURES)) + " take it",
-                file=sys.stderr,
-            )
-            return 2
         if not args.press_speed > 0:
             print(
                 f"turgor: error: --press-speed {args.press_speed:g}: must be > 0 (m/s)",
