@@ -62,6 +62,7 @@ def test_cut_test_writes_every_case_and_reads_finished_ones_back(tmp_path, turgi
         ("crack", "bond"),
         ("crack", "drained"),
         ("crack", "knife"),
+        ("crack", "rest"),
         ("break", "bond"),
         ("break", "knife"),
     ]
@@ -84,6 +85,9 @@ def test_cut_test_writes_every_case_and_reads_finished_ones_back(tmp_path, turgi
     assert by[("crack", "bond")]["wall_bonds"] == {"cracked": 1, "separated": 0}
     assert by[("break", "bond")]["wall_bonds"]["separated"] >= 1
     assert by[("crack", "knife")]["wall_bonds"]["separated"] == 4  # through the depth
+    rest = by[("crack", "rest")]  # the control: nothing cut, the same cells measured
+    assert rest["cut_bonds"] == [] and rest["cut_cells"] == by[("crack", "bond")]["cut_cells"]
+    assert rest["wall_bonds"]["cracked"] == 0 and rest["wall_bonds"]["separated"] == 0
     assert (
         by[("crack", "drained")]["drained_sap_fraction_of_cut"]
         > 10 * by[("crack", "bond")]["drained_sap_fraction_of_cut"]
@@ -134,5 +138,5 @@ def test_a_case_that_blew_up_at_once_leaves_the_others_drawn(tmp_path, turgid, m
 
     monkeypatch.setattr(cut, "run_case", fake)
     res = cut.cut_test(tmp_path / "cut", [turgid], SMALL, laws=("crack",), dampings=(None,))
-    assert calls == ["bond", "drained", "knife"] and len(res["cases"]) == 3
+    assert calls == ["bond", "drained", "knife", "rest"] and len(res["cases"]) == 4
     assert (tmp_path / "cut" / "cut_test.png").exists()

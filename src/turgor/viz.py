@@ -244,20 +244,26 @@ def plot_failure_set(
 def plot_cut_test(curves: dict[str, tuple[dict, dict[str, np.ndarray]]], path: Path):
     """The cut test: one row per case (bond, drained, knife), (a) ruptured cells and (b)
     the cut cells' turgor (kPa, dashed) and the lowest uncut cell's turgor over its
-    turgor at 0 (solid, right axis) against time (us); one colour per law and damping."""
+    turgor at 0 (solid, right axis) against time (us); one colour per law and damping.
+    The control (``rest``, nothing cut) is drawn in grey in the bond row."""
     names = ("bond", "drained", "knife")
-    cases = [c for c in names if any(info["case"] == c for info, _ in curves.values())]
+    row_of = {c: c for c in names} | {"rest": "bond"}
+    used = {row_of[info["case"]] for info, _ in curves.values()}
+    cases = [c for c in names if c in used]
     fig, axes = plt.subplots(
         len(cases), 2, figsize=(9.5, 2.8 * len(cases) + 0.4), dpi=150, squeeze=False
     )
     twins = [a2.twinx() for _, a2 in axes]
     colours: dict = {}
     for info, s in curves.values():
-        row = cases.index(info["case"])
-        key = (info["law"], info["damping_ratio"])
-        colour = colours.setdefault(key, f"C{len(colours)}")
+        row = cases.index(row_of[info["case"]])
         zeta = info["damping_ratio"]
         name = f"{info['law']}, " + ("Table 1 damping" if zeta is None else f"zeta {zeta:g}")
+        if info["case"] == "rest":
+            colour, name = "0.55", "control: nothing cut"
+        else:
+            key = (info["law"], zeta)
+            colour = colours.setdefault(key, f"C{len(colours)}")
         a1, a2 = axes[row]
         a1.plot(s["time_us"], s["ruptured_cells"], color=colour, label=name)
         a2.plot(s["time_us"], s["cut_cell_turgor"] / 1e3, "--", color=colour)

@@ -12,7 +12,10 @@ rupture on, and a cut made by hand at time 0:
   glued to a neighbour, where a crack does not drain by default (docs/model.md 5), so
   this case drains glued cracks too (``failure.drain_glued_cracks``);
 * ``knife``: a horizontal line through the centres of one middle row's cells separates
-  every wall bond it crosses (two per cell: a knife cuts through the depth).
+  every wall bond it crosses (two per cell: a knife cuts through the depth);
+* ``rest``: the control, nothing cut (crack law, Table 1's damping only): what the
+  measures read from the tissue's own ringing at rest, measured on the central cell
+  and its neighbours as in ``bond``.
 
 Each run lives in its own folder (``<law>_<case>_<damping>``) with its series, every
 cell's turgor over time and damage maps at 0, 20 us and the end; a finished run is read
@@ -36,7 +39,7 @@ from ..output.files import write_csv, write_json
 from .crack import freed_face_stretch, ring_modulus
 from .tissue import Store, inflate_scenario, matching_turgid, run_one
 
-CASES = ("bond", "drained", "knife")
+CASES = ("bond", "drained", "knife", "rest")
 LAWS = ("crack", "break")
 DAMPINGS = (None, 1.0, 2.0)  # wall.damping_ratio; None: Table 1's gamma
 DURATION = 200e-6  # s, the bond and knife cases
@@ -176,7 +179,10 @@ def run_case(
     else:
         first = central_cell(m, st.pos)
         cut_cells, bonds = np.array([first]), np.flatnonzero(t.bond_cell == first)[:1]
-        eng.rupture_wall_bond(int(bonds[0]))
+        if case == "rest":
+            bonds = bonds[:0]  # the control: the same cells measured, nothing cut
+        else:
+            eng.rupture_wall_bond(int(bonds[0]))
     cut = set(int(c) for c in cut_cells)
     neighbours = neighbours_of(m, cut)
     faces = face_bonds(m, cut, neighbours)
@@ -337,7 +343,11 @@ def cut_test(
         for case in cases:
             if case == "drained" and law == "break":
                 continue  # the literal law separates whatever the opening: the bond case
+            if case == "rest" and law == "break":
+                continue  # nothing is cut: one control, under the default law
             for damping in dampings:
+                if case == "rest" and damping is not None:
+                    continue
                 sc = _scenario(law, case, damping, sets)
                 label = _label(law, case, damping)
                 if finished_only and not (out / label / "case.json").exists():
