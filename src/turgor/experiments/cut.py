@@ -66,6 +66,17 @@ def _scenario(law: str, case: str, damping: float | None, sets: Sequence[str]) -
     return failure_scenario("impact", [*sets, "tissue.structure=dense", *RUPTURE, *extra])
 
 
+def _is_run(law: str, case: str, damping: float | None) -> bool:
+    """Whether the set runs this combination: the literal law has no ``drained`` case (it
+    separates whatever the opening: the ``bond`` case again) and the control ``rest`` is
+    run once, under the crack law at Table 1's damping (nothing is cut)."""
+    if case == "drained":
+        return law == "crack"
+    if case == "rest":
+        return law == "crack" and damping is None
+    return True
+
+
 def _label(law: str, case: str, damping: float | None) -> str:
     return f"{law}_{case}_" + ("table1" if damping is None else f"zeta{damping:g}")
 
@@ -341,28 +352,24 @@ def cut_test(
     results, not_run = [], []
     for law in laws:
         for case in cases:
-            if case == "drained" and law == "break":
-                continue  # the literal law separates whatever the opening: the bond case
-            if case == "rest" and law == "break":
-                continue  # nothing is cut: one control, under the default law
             for damping in dampings:
-                if case == "rest" and damping is not None:
+                if not _is_run(law, case, damping):
                     continue
-                sc = _scenario(law, case, damping, sets)
                 label = _label(law, case, damping)
                 if finished_only and not (out / label / "case.json").exists():
                     not_run.append(label)
                     continue
+                sc = _scenario(law, case, damping, sets)
                 results.append(
                     run_case(sc, law, case, damping, path, out / label, duration, drained_max)
                 )
     curves = {}
     for r in results:
         label = _label(r["law"], r["case"], r["damping_ratio"])
-        path = out / label / "series.csv"
-        if path.stat().st_size == 0:  # it went unstable before its first record
+        series = out / label / "series.csv"
+        if series.stat().st_size == 0:  # it went unstable before its first record
             continue
-        data = np.genfromtxt(path, delimiter=",", names=True)
+        data = np.genfromtxt(series, delimiter=",", names=True)
         curves[label] = (
             r,
             {k: np.atleast_1d(np.asarray(data[k], dtype=float)) for k in data.dtype.names},
