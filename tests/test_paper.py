@@ -78,6 +78,13 @@ def test_claim_values_map_to_the_three_verdicts():
     assert claims._pct(float("nan")) == "n/a" and claims._pct(0.1234) == "12.34 %"
 
 
+def test_report_counts_are_printed_whole_and_measures_to_three_digits():
+    assert claims._num(2708) == "2708"  # a count of cracked bonds, not 2.71e+03
+    assert claims._num(np.int64(43)) == "43"
+    assert claims._num(7.582205) == "7.58"
+    assert claims._num(None) == "n/a"
+
+
 def test_curvature_is_zero_for_a_straight_force_curve():
     straight = {"force_at_20pct_mN": 1.0, "force_at_30pct_mN": 2.0, "force_at_40pct_mN": 3.0}
     assert claims._curvature(straight) == pytest.approx(0.0)

@@ -5,6 +5,7 @@ of a set's ``results.json``; nothing here runs anything."""
 
 from __future__ import annotations
 
+import numbers
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -39,7 +40,12 @@ def _pct(x: Any) -> str:
 
 
 def _num(x: Any, fmt: str = ".3g") -> str:
-    return "n/a" if x is None else format(x, fmt)
+    """A measured value for the report: counts whole (2708, not 2.71e+03), others in ``fmt``."""
+    if x is None:
+        return "n/a"
+    if isinstance(x, numbers.Integral) and not isinstance(x, bool):
+        return str(int(x))
+    return format(x, fmt)
 
 
 def _bool_verdict(claim: str, value: Any, measured: str, reason: str = "") -> Verdict:
