@@ -647,3 +647,27 @@ def test_a_press_reuses_the_cached_turgid_state_and_refuses_a_corrupt_one(tmp_pa
     third = run_scenario(sc, tmp_path / "c", progress=False)
     assert third["inflation"] == "converged" and "refused" in third["turgid_cache"]
     assert (tmp_path / "c" / "timeseries.csv").read_bytes() == a
+
+
+def test_a_resume_accepts_the_same_turgid_state_under_another_name(tmp_path):
+    """A checkpoint records the turgid state's content, not only its path: a copy of the
+    same file elsewhere resumes (a content-addressed store moved, another --out), a file
+    with other bytes is refused, whatever its name."""
+    from turgor.config import ConfigError
+    from turgor.lifecycle import check_identity, identity
+
+    sc = load_scenario("cell-compress", PRESS)
+    first, copy, other = tmp_path / "a.npz", tmp_path / "b" / "a.npz", tmp_path / "c.npz"
+    copy.parent.mkdir()
+    first.write_bytes(b"turgid state")
+    copy.write_bytes(b"turgid state")
+    other.write_bytes(b"another state")
+    theirs = identity(sc, first)
+    check_identity(theirs, identity(sc, copy), tmp_path / "checkpoint.npz")
+    for ours in (identity(sc, other), identity(sc, None)):
+        with pytest.raises(ConfigError, match="--turgid"):
+            check_identity(theirs, ours, tmp_path / "checkpoint.npz")
+    old = {k: v for k, v in theirs.items() if k != "turgid_digest"}  # an older checkpoint
+    check_identity(old, identity(sc, first), tmp_path / "checkpoint.npz")
+    with pytest.raises(ConfigError, match="--turgid"):
+        check_identity(old, identity(sc, copy), tmp_path / "checkpoint.npz")

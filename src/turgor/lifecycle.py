@@ -18,6 +18,7 @@ checkpoints, and how it stops (completed, failed, or interrupted by a signal).
 
 from __future__ import annotations
 
+import hashlib
 import shutil
 import signal
 import threading
@@ -275,7 +276,6 @@ def run_key(sc: Scenario, turgid: Path | None = None) -> str:
     of the turgid file it starts from. The folders of ``turgor paper``'s runs and of a
     sweep's cases are named by it: the same run is the same folder, another value or
     other code another one."""
-    import hashlib
     import json
 
     flat = {k: v for k, v in flat_scenario(sc).items() if k not in NOT_RESULT_SHAPING}
@@ -287,8 +287,23 @@ def run_key(sc: Scenario, turgid: Path | None = None) -> str:
 
 
 def identity(sc: Scenario, turgid: Path | None) -> dict[str, Any]:
-    """What a checkpoint must match to be resumed: the code and the resolved scenario."""
-    return {"code_hash": code_hash(), "scenario": flat_scenario(sc), "turgid": str(turgid or "")}
+    """What a checkpoint must match to be resumed: the code, the resolved scenario and
+    the turgid state it started from (its path, to find it again, and its content)."""
+    return {
+        "code_hash": code_hash(),
+        "scenario": flat_scenario(sc),
+        "turgid": str(turgid or ""),
+        "turgid_digest": file_digest(turgid) if turgid is not None else "",
+    }
+
+
+def file_digest(path: Path) -> str:
+    """SHA-256 of a file's bytes, 16 hex digits: the same state under any name."""
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()[:16]
 
 
 def check_identity(theirs: dict[str, Any], ours: dict[str, Any], where: Path) -> None:
@@ -298,10 +313,14 @@ def check_identity(theirs: dict[str, Any], ours: dict[str, Any], where: Path) ->
             f"this code {ours['code_hash']}); it cannot be continued bitwise. Use --overwrite "
             "to run again"
         )
-    if theirs.get("turgid", "") != ours["turgid"]:
+    if "turgid_digest" in theirs:  # the same state, wherever it lies now
+        same = theirs["turgid_digest"] == ours["turgid_digest"]
+    else:  # a checkpoint from before the digest: only its path is known
+        same = theirs.get("turgid", "") == ours["turgid"]
+    if not same:
         raise ConfigError(
             f"--resume: {where} was started with --turgid {theirs.get('turgid') or '(none)'!r}, "
-            f"this run with {ours['turgid'] or '(none)'!r}: give the same --turgid"
+            f"this run with {ours['turgid'] or '(none)'!r}, not the same state: give the same --turgid"
         )
     shown = describe_differences(theirs.get("scenario", {}), ours["scenario"])
     if shown:
