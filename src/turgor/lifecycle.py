@@ -320,7 +320,8 @@ def check_identity(theirs: dict[str, Any], ours: dict[str, Any], where: Path) ->
     if not same:
         raise ConfigError(
             f"--resume: {where} was started with --turgid {theirs.get('turgid') or '(none)'!r}, "
-            f"this run with {ours['turgid'] or '(none)'!r}, not the same state: give the same --turgid"
+            f"this run with {ours['turgid'] or '(none)'!r}, not the same state: "
+            "give the same --turgid"
         )
     shown = describe_differences(theirs.get("scenario", {}), ours["scenario"])
     if shown:
