@@ -88,3 +88,44 @@ def test_hoop_geometry(inflated_circle):
     assert r_area == pytest.approx(r_perim, rel=2e-3)  # it rounded out
     assert abs(cells["x"][0]) < 1e-6 and abs(cells["y"][0]) < 1e-6
     assert np.isfinite(eng.state.pos).all()
+
+
+def test_the_wall_limit_point_is_the_peak_of_laplace_on_eq_15():
+    """The most a free cell's wall holds: the 112.8 um circle 268 kPa at stretch 1.195,
+    the 100 um circle 303 kPa (the limit scales as 1/size), the 100 um square (perimeter
+    400 um, inflating round) 238 kPa; the turgor at the peak is Laplace's law on eq
+    (15), F / (R h), and no stretch nearby holds more; a polygon ring of 100 bonds
+    (experiments/crack.py, written apart) peaks at the same stretch."""
+    from turgor.config import load_scenario
+    from turgor.experiments.crack import Ring
+    from turgor.model import params_from_scenario
+    from turgor.physics.wall import cell_depth, wall_tension
+    from turgor.plausibility import ring_turgor, wall_limit_point
+
+    circle = load_scenario("circle-inflate")
+    p_max, lam = wall_limit_point(circle)
+    assert p_max == pytest.approx(268.2e3, rel=1e-3) and lam == pytest.approx(1.195, abs=1e-3)
+    w, c = circle.wall, circle.cell
+    f = wall_tension.py_func(lam, w.youngs_modulus / 3, c.depth, w.thickness, w.beta, w.A, w.B)
+    r, h = lam * c.size / 2, cell_depth.py_func(c.depth, lam, w.beta)
+    assert ring_turgor(lam, circle) == pytest.approx(f / (r * h), rel=1e-12)
+    assert all(ring_turgor(lam + d, circle) < p_max for d in (-1e-3, 1e-3, -0.05, 0.05))
+    small = load_scenario("circle-inflate", ["cell.size=100e-6"])
+    assert wall_limit_point(small)[0] == pytest.approx(p_max * 112.8 / 100, rel=1e-9)
+    square = load_scenario("cell-inflate")
+    assert wall_limit_point(square)[0] == pytest.approx(p_max * math.pi * 112.8 / 400, rel=1e-9)
+    ring = Ring(100, math.pi * c.size / 100, 0.0, params_from_scenario(circle, 1e-12, 1e-6))
+    grid = [1.19 + 1e-4 * i for i in range(101)]
+    peak = max(grid, key=lambda x: ring.geometry(x)["turgor"])
+    assert peak == pytest.approx(lam, abs=2e-4)
+
+
+def test_a_turgor_past_the_wall_limit_point_is_refused_before_any_step(tmp_path, capsys):
+    from turgor.cli import main
+
+    out = tmp_path / "r"
+    code = main(["run", "cell-inflate", "--out", str(out), "--set", "cell.shape=circle",
+                 "--set", "inflation.turgor=3.5e5"])  # fmt: skip
+    err = capsys.readouterr().err
+    assert code == 2 and "inflation.turgor = 350000 Pa" in err and "3.026e+05 Pa" in err
+    assert "stretch 1.195" in err and not (out / "summary.json").exists()

@@ -11,6 +11,7 @@ import os
 
 from .config import ConfigError, PlatesConfig, Scenario
 from .physics.fluid import sound_speed
+from .physics.wall import cell_depth, wall_tension
 
 MAX_PARTICLES = 20_000_000
 BYTES_PER_PARTICLE = (
@@ -46,6 +47,61 @@ def particle_estimate(sc: Scenario) -> tuple[int, str]:
     if sc.system == "tissue":
         return per_cell * sc.tissue.rows * sc.tissue.columns, "tissue.rows"
     return per_cell, "cell.fluid_particles"
+
+
+def ring_turgor(lam: float, sc: Scenario) -> float:
+    """Turgor (Pa) that a free cell's wall holds at stretch ``lam``: Laplace's law on eq
+    (15), ``P = F(lam) / (R h)``, for the round shape any free single cell inflates to,
+    ``R = lam L0 / (2 pi)`` from its flaccid perimeter ``L0`` (m) and ``h`` the depth
+    closure ``z0 alpha(lam) lam`` (docs/model.md 3; ``z0`` without the closure)."""
+    c, w = sc.cell, sc.wall
+    perimeter = 4 * c.size if c.shape == "square" else math.pi * c.size
+    radius = lam * perimeter / (2 * math.pi)
+    depth = cell_depth.py_func(c.depth, lam, w.beta) if sc.engine.depth_closure else c.depth
+    g = w.youngs_modulus / 3.0
+    return wall_tension.py_func(lam, g, c.depth, w.thickness, w.beta, w.A, w.B) / (radius * depth)
+
+
+def wall_limit_point(sc: Scenario) -> tuple[float, float] | None:
+    """(turgor in Pa, stretch) at the peak of :func:`ring_turgor` over stretch 1-3: the
+    most a free single cell's wall law can hold (past it the wall stretches on under a
+    falling pressure, a balloon's limit point), or None where the turgor still rises at
+    stretch 3 (a stiffening law)."""
+    n = 2000
+    best, at = -1.0, 1.0
+    for i in range(n + 1):
+        lam = 1.0 + 2.0 * i / n
+        t = ring_turgor(lam, sc)
+        if t > best:
+            best, at = t, lam
+    if at >= 3.0:
+        return None
+    lo, hi = at - 2.0 / n, at + 2.0 / n  # refine the peak by golden-section search
+    for _ in range(60):
+        m1, m2 = lo + 0.382 * (hi - lo), lo + 0.618 * (hi - lo)
+        if ring_turgor(m1, sc) < ring_turgor(m2, sc):
+            lo = m1
+        else:
+            hi = m2
+    at = 0.5 * (lo + hi)
+    return ring_turgor(at, sc), at
+
+
+def _check_limit_point(sc: Scenario) -> None:
+    """A single cell asked for more turgor than its wall law can hold runs until it blows
+    up (a 100 um circle at 350 kPa: a fluid particle at 189 m/s after 288 us)."""
+    peak = wall_limit_point(sc)
+    if peak is None or sc.inflation.turgor <= peak[0]:
+        return
+    p_max, lam = peak
+    raise ConfigError(
+        f"inflation.turgor = {sc.inflation.turgor:g} Pa: more than this cell's wall can "
+        f"hold, {p_max:.4g} Pa at wall stretch {lam:.3f} (the limit point of eq 15 for a "
+        f"{sc.cell.shape} of cell.size {sc.cell.size:g} m, wall.A {sc.wall.A:g}, wall.B "
+        f"{sc.wall.B:g}, wall.beta {sc.wall.beta:g}); ask for less, or a smaller cell "
+        "(the limit scales as 1/size), a thicker or stiffer wall (wall.thickness, "
+        "wall.youngs_modulus) or less yield (wall.B)"
+    )
 
 
 def _check_tissue(sc: Scenario) -> None:
@@ -129,6 +185,8 @@ def check_plausible(sc: Scenario) -> None:
         )
     if sc.system == "tissue":
         _check_tissue(sc)
+    else:
+        _check_limit_point(sc)
     cell = sc.cell
     perimeter = 4 * cell.size if cell.shape == "square" else math.pi * cell.size
     spacing = perimeter / cell.wall_particles
