@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 import os
 
-from .config import ConfigError, PlatesConfig, Scenario
+from .config import CellConfig, ConfigError, PlatesConfig, Scenario
 from .physics.fluid import sound_speed
 from .physics.wall import cell_depth, wall_tension
 
@@ -49,14 +49,18 @@ def particle_estimate(sc: Scenario) -> tuple[int, str]:
     return per_cell, "cell.fluid_particles"
 
 
+def flaccid_perimeter(cell: CellConfig) -> float:
+    """The cell's wall length before inflation (m): a square's 4 sides or a circle's."""
+    return 4 * cell.size if cell.shape == "square" else math.pi * cell.size
+
+
 def ring_turgor(lam: float, sc: Scenario) -> float:
     """Turgor (Pa) that a free cell's wall holds at stretch ``lam``: Laplace's law on eq
     (15), ``P = F(lam) / (R h)``, for the round shape any free single cell inflates to,
     ``R = lam L0 / (2 pi)`` from its flaccid perimeter ``L0`` (m) and ``h`` the depth
     closure ``z0 alpha(lam) lam`` (docs/model.md 3; ``z0`` without the closure)."""
     c, w = sc.cell, sc.wall
-    perimeter = 4 * c.size if c.shape == "square" else math.pi * c.size
-    radius = lam * perimeter / (2 * math.pi)
+    radius = lam * flaccid_perimeter(c) / (2 * math.pi)
     depth = cell_depth.py_func(c.depth, lam, w.beta) if sc.engine.depth_closure else c.depth
     g = w.youngs_modulus / 3.0
     return wall_tension.py_func(lam, g, c.depth, w.thickness, w.beta, w.A, w.B) / (radius * depth)
@@ -188,7 +192,7 @@ def check_plausible(sc: Scenario) -> None:
     else:
         _check_limit_point(sc)
     cell = sc.cell
-    perimeter = 4 * cell.size if cell.shape == "square" else math.pi * cell.size
+    perimeter = flaccid_perimeter(cell)
     spacing = perimeter / cell.wall_particles
     r0 = sc.contact.r0_wall_fluid
     if spacing >= 2 * r0:
