@@ -11,10 +11,27 @@ Cases:
          lamella, both plates and the neighbour rebuilds that the motion causes. The
          turgid tissue comes from the cache; if it has none it is inflated once
          (``turgor run tissue-inflate``, several minutes, with progress)
+  scale  the same dense tissue at 6 x 10, 12 x 20 and 24 x 40 cells (35k to 560k
+         particles) under the 5 m/s plate, each size in its own process (peak memory
+         never falls within one): particle-steps/s, neighbour-list build time and peak
+         memory. It measures the step, not the physics, so it does not inflate (hours at
+         24 x 40): each tissue starts as built, its fluid compressed to the Tait density
+         of the target turgor (``start_turgid_density``), which its walls hold for the
+         bench's few hundred steps
+
+``--json`` prints one JSON object instead of lines: a key per case run (``fluid``,
+``cells``, ``impact``: ``particle_steps_per_s``, ``min``, ``max``, ``particles``...;
+``scale``: a list of ``{"cells", "particles", "particle_steps_per_s",
+"peak_rss_bytes", ...}``).
 """
 
 from __future__ import annotations
 
+import json
+import os
+import resource
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -34,26 +51,134 @@ from .engine.passes import (
     equation_of_state,
     reads_cell_means,
 )
+from .model import FLUID
+
+SCALE_SIZES = ((6, 10), (12, 20), (24, 40))  # rows x columns of ``--case scale``
 
 
-def turgid_impact(threads: int = 0, turgid: Path | None = None) -> Engine:
-    """The ``tissue-impact`` scenario's engine at its turgid state, plates moving."""
+def _tissue_overrides(threads: int, rows: int, columns: int) -> list[str]:
+    return [f"engine.threads={threads}", f"tissue.rows={rows}", f"tissue.columns={columns}"]
+
+
+def turgid_impact(
+    threads: int = 0, turgid: Path | None = None, rows: int = 6, columns: int = 10
+) -> Engine:
+    """The ``tissue-impact`` scenario's engine (``rows`` x ``columns`` cells) at its turgid
+    state, plates moving; inflated once (``tissue-inflate`` at that size) if the cache has
+    no turgid state for it."""
     from .config import load_scenario
     from .protocols import Press
     from .run import build, run_scenario
     from .turgid import cache_path, load_turgid
 
-    sc = load_scenario("tissue-impact", [f"engine.threads={threads}"])
+    keys = _tissue_overrides(threads, rows, columns)
+    sc = load_scenario("tissue-impact", keys)
     path = turgid or cache_path(sc)
     if not path.exists():
         print(f"bench impact: no turgid tissue in the cache ({path}); inflating it once")
         with tempfile.TemporaryDirectory() as tmp:
             # progress as any run gives it: rewritten in place on a terminal, lines if piped
-            run_scenario(load_scenario("tissue-inflate"), Path(tmp) / "inflate")
+            run_scenario(load_scenario("tissue-inflate", keys), Path(tmp) / "inflate")
     eng = build(sc)
     load_turgid(path, sc, eng)
     Press(sc.plates, sc.failure).begin(eng)
     return eng
+
+
+def tait_density(pressure: float, rho0: float, kappa: float, p0: float) -> float:
+    """The density (kg/m^3) at which eq (4) reads ``pressure`` (Pa): its inverse,
+    ``rho = rho0 ((P - P0)/kappa + 1)^(1/7)``."""
+    return rho0 * ((pressure - p0) / kappa + 1.0) ** (1.0 / 7.0)
+
+
+def start_turgid_density(eng: Engine, pressure: float) -> None:
+    """Compress every cell's fluid, as built, to the Tait density of ``pressure`` (Pa):
+    areal density and mass scaled alike, so the particles keep their volumes."""
+    p, s = eng.model.params, eng.state
+    fluid = eng.model.topology.particle_kind == FLUID
+    ratio = tait_density(pressure, p.rho0, p.kappa, p.p0) / p.rho0
+    s.rho_star[fluid] *= ratio
+    s.mass[fluid] *= ratio
+    eng.refresh()
+    eng.estimate_velocity()
+
+
+def scale_engine(rows: int, columns: int, threads: int = 0) -> Engine:
+    """The dense ``tissue-impact`` tissue at ``rows`` x ``columns`` cells for the scale
+    bench: as built, fluid at the target turgor's density, the top plate at 5 m/s."""
+    from .config import load_scenario
+    from .protocols import Press
+    from .run import build
+
+    sc = load_scenario("tissue-impact", _tissue_overrides(threads, rows, columns))
+    eng = build(sc)
+    start_turgid_density(eng, sc.inflation.turgor)
+    Press(sc.plates, sc.failure).begin(eng)
+    return eng
+
+
+def neighbour_build_time(eng: Engine, reps: int = 3) -> float:
+    """Median seconds of one neighbour-list build at the engine's state."""
+    t = eng.model.topology
+    times = []
+    for _ in range(reps + 1):
+        t0 = time.perf_counter()
+        build_neighbour_list(
+            eng.state.pos, t.particle_kind, t.particle_cell, eng.cut_ff, eng.cut_w,
+            eng.cut_wf(), eng.skin,
+        )  # fmt: skip
+        times.append(time.perf_counter() - t0)
+    return float(np.median(times[1:]))  # the first may compile
+
+
+def peak_rss_bytes() -> int:
+    """This process's peak resident memory in bytes (Linux reports kB)."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+
+
+def scale_point(rows: int, columns: int, steps: int) -> dict:
+    """One size of the scale bench, measured in this process."""
+    t0 = time.perf_counter()
+    eng = scale_engine(rows, columns)
+    setup = time.perf_counter() - t0
+    rate, lo, hi = measure(eng, steps)
+    n = eng.model.n_particles
+    rss = peak_rss_bytes()
+    return {
+        "cells": rows * columns,
+        "rows": rows,
+        "columns": columns,
+        "particles": n,
+        "particle_steps_per_s": rate,
+        "min": lo,
+        "max": hi,
+        "neighbour_build_s": neighbour_build_time(eng),
+        "rebuilds": eng.rebuilds,
+        "steps": eng.state.step,
+        "setup_s": setup,
+        "peak_rss_bytes": rss,
+        "peak_rss_bytes_per_particle": rss / n,
+        "pid": os.getpid(),
+    }
+
+
+def scale(steps: int, sizes=SCALE_SIZES) -> list[dict]:
+    """The scale bench: each size in a fresh interpreter, as peak memory never falls."""
+    out = []
+    for rows, columns in sizes:
+        code = (
+            "import json, sys; from turgor.bench import scale_point; "
+            f"print(json.dumps(scale_point({rows}, {columns}, {steps})))"
+        )
+        res = subprocess.run(
+            [sys.executable, "-c", code], capture_output=True, text=True, check=False
+        )
+        if res.returncode != 0:
+            raise RuntimeError(
+                f"bench scale {rows} x {columns}: exit {res.returncode}\n{res.stderr[-2000:]}"
+            )
+        out.append(json.loads(res.stdout.strip().splitlines()[-1]))
+    return out
 
 
 def make_case(case: str, threads: int = 0, turgid: Path | None = None) -> Engine:
@@ -192,33 +317,66 @@ def use_integrator(eng: Engine, integrator: str) -> None:
     eng.estimate_velocity()
 
 
+def _scale_line(r: dict) -> str:
+    return (
+        f"scale {r['rows']} x {r['columns']}: {r['particle_steps_per_s']:.3g} particle-steps/s "
+        f"(median of 5; {r['min']:.3g}-{r['max']:.3g})  (N = {r['particles']}, "
+        f"neighbour list {r['neighbour_build_s'] * 1e3:.0f} ms per build, "
+        f"{r['rebuilds']} rebuilds in {r['steps']} steps, peak memory "
+        f"{r['peak_rss_bytes'] / 2**20:.0f} MiB = {r['peak_rss_bytes_per_particle']:.0f} "
+        f"B/particle)"
+    )
+
+
 def main(
     case: str = "all",
     steps: int = 300,
     stages: bool = False,
     turgid: Path | None = None,
     integrator: str = "two-pass",
+    as_json: bool = False,
 ) -> int:
     cases = ["fluid", "cells", "impact"] if case == "all" else [case]
     threads = numba.config.NUMBA_NUM_THREADS
+    report: dict = {"threads": threads, "precision": "float64", "integrator": integrator}
     for c in cases:
+        if c == "scale":
+            report["scale"] = scale(steps)
+            if not as_json:
+                for r in report["scale"]:
+                    print(_scale_line(r))
+            continue
         eng = make_case(c, turgid=turgid)
         use_integrator(eng, integrator)
         rate, lo, hi = measure(eng, steps)
         n = eng.model.n_particles
         nbr = len(eng.nl.idx) / n
-        print(
-            f"{c}: {rate:.3g} particle-steps/s (median of 5; {lo:.3g}-{hi:.3g})  "
-            f"(N = {n}, float64, {threads} threads, {integrator}, "
-            f"{nbr:.1f} listed neighbours/particle, {eng.rebuilds} list rebuilds in "
-            f"{eng.state.step} steps)"
-        )
+        report[c] = {
+            "particle_steps_per_s": rate,
+            "min": lo,
+            "max": hi,
+            "particles": n,
+            "listed_neighbours_per_particle": nbr,
+            "rebuilds": eng.rebuilds,
+            "steps": eng.state.step,
+        }
+        if not as_json:
+            print(
+                f"{c}: {rate:.3g} particle-steps/s (median of 5; {lo:.3g}-{hi:.3g})  "
+                f"(N = {n}, float64, {threads} threads, {integrator}, "
+                f"{nbr:.1f} listed neighbours/particle, {eng.rebuilds} list rebuilds in "
+                f"{eng.state.step} steps)"
+            )
         if stages:
             st = stage_times(eng)
             per_step = eng.wall_time / max(eng.steps_run, 1)
-            for name, sec in st.items():
-                print(f"    {name:28s} {sec * 1e3:8.3f} ms")
-            print(f"    {'full step (measured)':28s} {per_step * 1e3:8.3f} ms")
+            report[c]["stages_s"] = st | {"full_step": per_step}
+            if not as_json:
+                for name, sec in st.items():
+                    print(f"    {name:28s} {sec * 1e3:8.3f} ms")
+                print(f"    {'full step (measured)':28s} {per_step * 1e3:8.3f} ms")
+    if as_json:
+        print(json.dumps(report, indent=1))
     return 0
 
 

@@ -213,7 +213,12 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
     try:
         return bench_main(
-            args.case, args.steps, args.stages, args.turgid and Path(args.turgid), args.integrator
+            args.case,
+            args.steps,
+            args.stages,
+            args.turgid and Path(args.turgid),
+            args.integrator,
+            args.json,
         )
     except ConfigError as exc:
         print(f"turgor: error: {exc}", file=sys.stderr)
@@ -333,7 +338,13 @@ def main(argv: list[str] | None = None) -> int:
     )
     v.set_defaults(func=_cmd_validate)
     b = sub.add_parser("bench", help="particle-steps per second of the engine")
-    b.add_argument("--case", choices=["fluid", "cells", "impact", "all"], default="all")
+    b.add_argument(
+        "--case",
+        choices=["fluid", "cells", "impact", "scale", "all"],
+        default="all",
+        help="all: fluid, cells and impact; scale: the dense tissue at 6 x 10, 12 x 20 and "
+        "24 x 40 cells, each in its own process",
+    )
     b.add_argument("--turgid", help="impact case: the turgid tissue to start from (default: cache)")
     b.add_argument("--steps", type=int, default=200, help="timed steps per repeat")
     b.add_argument("--stages", action="store_true", help="also time each stage")
@@ -342,6 +353,9 @@ def main(argv: list[str] | None = None) -> int:
         choices=["two-pass", "one-pass"],
         default="two-pass",
         help="step with this scheme (engine.integrator, docs/model.md 8) from the same start",
+    )
+    b.add_argument(
+        "--json", action="store_true", help="print one JSON object (docs/performance.md)"
     )
     b.set_defaults(func=_cmd_bench)
     pp = sub.add_parser("paper", help="run every figure of the paper (or those named); report")

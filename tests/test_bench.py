@@ -1,0 +1,47 @@
+"""The benchmark's plumbing: its JSON, its scale points, its turgid start (not its
+speed: speed targets live in the benchmark, never in a timed test)."""
+
+import json
+
+import pytest
+
+from turgor import bench
+from turgor.physics.fluid import tait_pressure
+
+
+def test_tait_density_inverts_eq_4():
+    for p in (0.0, 150e3, 2.3e5, 1e6):
+        rho = bench.tait_density(p, 1000.0, 3.1e6, 0.0)
+        assert tait_pressure.py_func(rho, 1000.0, 3.1e6, 0.0) == pytest.approx(p, abs=1e-6)
+
+
+def test_the_scale_start_holds_the_fluid_at_the_target_turgor_density():
+    eng = bench.scale_engine(2, 2)
+    p = eng.model.params
+    fluid = eng.model.topology.particle_kind == 0
+    rho = eng.work.rho[fluid]
+    assert rho == pytest.approx(bench.tait_density(150e3, p.rho0, p.kappa, p.p0), rel=1e-12)
+    assert eng.model.params.plates and eng.model.params.plate_v == pytest.approx(-5.0)
+
+
+def test_a_scale_point_reports_rate_memory_and_the_list_build():
+    r = bench.scale_point(2, 3, steps=2)
+    assert r["cells"] == 6 and r["particles"] == 6 * 584
+    assert r["particle_steps_per_s"] > 0 and r["min"] <= r["particle_steps_per_s"] <= r["max"]
+    assert r["peak_rss_bytes"] > 10 * 2**20 and r["neighbour_build_s"] > 0
+    assert r["steps"] == 20 + 5 * 2
+
+
+def test_bench_json_is_one_object_with_each_case(capsys):
+    assert bench.main("fluid", steps=2, as_json=True) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["fluid"]["particles"] == 190 * 190
+    assert out["fluid"]["particle_steps_per_s"] > 0 and out["threads"] >= 1
+
+
+def test_each_scale_size_runs_in_its_own_process():
+    import os
+
+    (r,) = bench.scale(2, sizes=((2, 2),))
+    assert r["cells"] == 4 and r["particles"] == 4 * 584
+    assert r["pid"] != os.getpid()
