@@ -129,3 +129,60 @@ def test_a_turgor_past_the_wall_limit_point_is_refused_before_any_step(tmp_path,
     err = capsys.readouterr().err
     assert code == 2 and "inflation.turgor = 350000 Pa" in err and "3.026e+05 Pa" in err
     assert "stretch 1.195" in err and not (out / "summary.json").exists()
+
+
+def _creep_records(peak_time: float, lam_rate: float, target: float):
+    """Synthetic records every 0.5 us over 100 us: the turgor rising to 213 kPa at
+    ``peak_time`` then easing, the mean stretch growing at ``lam_rate`` per us to a
+    plateau of 1.05 + lam_rate * 100 (a creeping or a settling tissue)."""
+    times = np.arange(1, 201) * 0.5e-6
+    us = times * 1e6
+    p = np.where(us < peak_time, 213e3 * us / peak_time, 213e3 - 150.0 * (us - peak_time))
+    lam = 1.0 + lam_rate * us
+    area = np.tile(lam[:, None] ** 2, (1, 4)) * 1e-8
+    return times, np.tile(p[:, None], (1, 4)), area, lam
+
+
+def _inflate_stage(target: float):
+    from turgor.config import load_scenario
+
+    sc = load_scenario("tissue-inflate", [f"inflation.turgor={target}"])
+    return Inflate(sc.inflation, sc.fluid.conductivity, 5e-7, limit_stretch=1.195)
+
+
+def test_creep_past_the_limit_point_is_diagnosed_and_settling_is_not():
+    """The stop rule on records: stretch past the limit point, turgor not rising and short
+    of the target, area still growing (protocols/inflate.py). A 3 x 4 tissue asked for 250
+    kPa peaked at 213 kPa near stretch 1.2 and crept on like this (docs/model.md 6)."""
+    stage = _inflate_stage(250e3)
+    why = stage.past_limit(*_creep_records(55.0, 0.0035, 250e3))
+    assert why is not None and "inflation.turgor = 250000 Pa" in why
+    assert "the most they held was 213.0 kPa" in why and "past 1.195" in why
+    # the same turgor history below the limit-point stretch: still inflating, not stopped
+    assert stage.past_limit(*_creep_records(55.0, 0.0015, 250e3)) is None
+    # past the stretch but the turgor still rising: not stopped
+    times, p, area, lam = _creep_records(200.0, 0.0035, 250e3)
+    assert stage.past_limit(times, p, area, lam) is None
+    # at the target (within tolerance): the settling criterion's business, not stopped
+    assert _inflate_stage(208e3).past_limit(*_creep_records(55.0, 0.0035, 208e3)) is None
+    # area no longer growing: not stopped
+    times, p, area, lam = _creep_records(55.0, 0.0035, 250e3)
+    area[:] = area[-1]
+    assert stage.past_limit(times, p, area, lam) is None
+
+
+def test_a_tissue_inflated_past_its_walls_limit_point_stops_with_the_diagnosis(tmp_path):
+    """A 2 x 2 tissue asked for 300 kPa: its walls' limit point is below that, the
+    turgor stalls as they stretch on, and the run stops ("failed", exit 1) with the
+    diagnosis instead of running to inflation.max_time."""
+    import json
+
+    from turgor.cli import main
+
+    out = tmp_path / "r"
+    code = main(["run", "tissue-inflate", "--out", str(out), "--set", "tissue.rows=2",
+                 "--set", "tissue.columns=2", "--set", "inflation.turgor=3e5"])  # fmt: skip
+    summary = json.loads((out / "summary.json").read_text())
+    assert code == 1 and summary["status"] == "failed"
+    assert "past the walls' limit point" in summary["diagnosis"]
+    assert summary["simulated_time"] < 100e-6  # max_time is 600 us

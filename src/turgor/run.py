@@ -10,6 +10,7 @@ drives it all with checkpoints and clean interrupts. What each file holds is in
 
 from __future__ import annotations
 
+import math
 import time
 from pathlib import Path
 from typing import Any, TextIO
@@ -51,7 +52,7 @@ from .output.writers import (
     TextureWriter,
     TrajectoryWriter,
 )
-from .plausibility import check_plausible
+from .plausibility import check_plausible, wall_limit_point
 from .protocols import Cavity, Inflate, Press
 from .provenance import provenance
 from .tissue import build_tissue
@@ -113,7 +114,13 @@ def plan(sc: Scenario, eng: Engine, out: Path, reuse_turgid: bool) -> Plan:
     else:
         if not reuse_turgid:
             series = "timeseries.csv" if sc.protocol == "inflate" else "inflation.csv"
-            infl = Inflate(sc.inflation, sc.fluid.conductivity, sc.engine.output_interval)
+            limit = wall_limit_point(sc)
+            infl = Inflate(
+                sc.inflation,
+                sc.fluid.conductivity,
+                sc.engine.output_interval,
+                limit_stretch=limit[1] if limit else math.inf,
+            )
             stages.append((infl, [SeriesWriter(out / series), InflationReport(out, sc)]))
         if sc.protocol in ("compress", "impact"):
             press_writers = [

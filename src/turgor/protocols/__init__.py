@@ -3,7 +3,7 @@ when they are done. A scenario composes them: inflate, then (optionally) press."
 
 from .base import Record, Stage
 from .cavity import Cavity, CavityResult
-from .inflate import Inflate, InflationResult
+from .inflate import Inflate, InflationResult, PastLimitPoint
 from .press import Press, PressResult
 
 __all__ = [
@@ -11,6 +11,7 @@ __all__ = [
     "CavityResult",
     "Inflate",
     "InflationResult",
+    "PastLimitPoint",
     "Press",
     "PressResult",
     "Record",

@@ -15,12 +15,13 @@ wall's damping, and record each wall bond's turgid length.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..config import InflationConfig
-from ..engine import Engine
+from ..engine import Engine, SimulationUnstable
 from ..model import FLUID
 from ..observe import bond_stretch_tension, kinetic_energy
 from ..physics.wall import damping_from_ratio
@@ -41,6 +42,11 @@ class InflationResult:
             "inflation_time": self.time,
             "inflation_steps": self.steps,
         }
+
+
+class PastLimitPoint(SimulationUnstable):
+    """The inflation crept past its walls' limit point: they stretch on while the turgor
+    stalls below the target, so it would never converge."""
 
 
 class Inflate(Stage):
@@ -65,9 +71,11 @@ class Inflate(Stage):
         cfg: InflationConfig,
         physical_lp: float,
         output_interval: float,
+        limit_stretch: float = math.inf,
     ):
         super().__init__()
         self.cfg = cfg
+        self.limit_stretch = limit_stretch
         self.physical_lp = physical_lp
         self.output_interval = output_interval
         self.status = "not_converged"
@@ -119,6 +127,48 @@ class Inflate(Stage):
         ok_a = np.all(np.abs(a_win - a_prev) <= self.cfg.settle_tolerance * a_win)
         return bool(ok_p and ok_a)
 
+    def past_limit(
+        self, times: np.ndarray, p: np.ndarray, area: np.ndarray, stretch: np.ndarray
+    ) -> str | None:
+        """Why the inflation has crept past the walls' limit point, or None. On per-record
+        arrays (times; per-cell turgor and area, (records, cells); mean wall stretch), over
+        the last two windows as :meth:`converged`: the mean stretch past
+        ``limit_stretch``, the tissue's mean turgor no higher than a window before and
+        short of the target by more than ``tolerance``, and its area still growing by more
+        than ``settle_tolerance``."""
+        w, target = self.cfg.window, self.cfg.turgor
+        t_now = times[-1]
+        if t_now - times[0] < 2.0 * w:
+            return None
+        last = times > t_now - w
+        prev = (times > t_now - 2.0 * w) & ~last
+        if not prev.any():
+            return None
+        lam = float(stretch[last].mean())
+        p_last, p_prev = float(p[last].mean()), float(p[prev].mean())
+        a_last, a_prev = float(area[last].sum(1).mean()), float(area[prev].sum(1).mean())
+        growth = (a_last - a_prev) / a_last
+        if not (
+            lam > self.limit_stretch
+            and p_last <= p_prev
+            and p_last < (1.0 - self.cfg.tolerance) * target
+            and growth > self.cfg.settle_tolerance
+        ):
+            return None
+        held = p.mean(axis=1)
+        k = int(np.argmax(held))
+        return (
+            f"inflation past the walls' limit point at t = {t_now * 1e6:.1f} us: the mean wall "
+            f"stretch {lam:.3f} is past {self.limit_stretch:.3f}, where eq 15 holds the most "
+            f"turgor, and the cells still grow (area +{growth * 100:.2f} % over the last "
+            f"{w * 1e6:g} us) while the turgor stalls at {p_last / 1e3:.1f} kPa "
+            f"({p_prev / 1e3:.1f} a window before), short of inflation.turgor = "
+            f"{target:g} Pa. These walls cannot hold it: the most they held was "
+            f"{held[k] / 1e3:.1f} kPa (mean stretch {stretch[k]:.3f}, t = "
+            f"{times[k] * 1e6:.1f} us); ask for less, or stiffer or thicker walls "
+            "(wall.youngs_modulus, wall.thickness) or less yield (wall.B)"
+        )
+
     def begin(self, eng: Engine) -> None:
         cfg = self.cfg
         eng.model = eng.model.with_params(
@@ -145,6 +195,13 @@ class Inflate(Stage):
             self.done = True
         elif eng.state.time - self.t_start >= self.cfg.max_time:
             self.done = True
+        elif why := self.past_limit(
+            np.array(self.times),
+            np.array(self.cell_pressures),
+            np.array(self.cell_areas),
+            np.array([r["mean_stretch"] for r in self.records]),
+        ):
+            raise PastLimitPoint(why)
         return rec
 
     def finish(self, eng: Engine) -> InflationResult:
