@@ -186,3 +186,31 @@ def test_a_tissue_inflated_past_its_walls_limit_point_stops_with_the_diagnosis(t
     assert code == 1 and summary["status"] == "failed"
     assert "past the walls' limit point" in summary["diagnosis"]
     assert summary["simulated_time"] < 100e-6  # max_time is 600 us
+
+
+def test_a_fluid_too_coarse_to_run_is_refused_naming_the_count_to_use(tmp_path, capsys):
+    """120 fluid particles in the 100 um square (s/dx 0.59) passed the old 0.5-4 check and
+    went unstable 74-225 us into every inflation of the resolution map; now refused."""
+    from turgor.cli import main
+
+    out = tmp_path / "r"
+    code = main(["run", "cell-inflate", "--out", str(out), "--set", "cell.fluid_particles=120"])
+    err = capsys.readouterr().err
+    assert code == 2 and "cell.fluid_particles = 120" in err and "0.589, below 0.72" in err
+    assert "use at least 180 fluid particles" in err and not (out / "summary.json").exists()
+    from turgor.config import load_scenario
+    from turgor.plausibility import check_plausible
+
+    check_plausible(load_scenario("cell-inflate", ["cell.fluid_particles=180"]))
+
+
+@pytest.mark.slow
+def test_the_resolution_map_edge_unstable_below_runs_above():
+    """Two cases of the resolution map (experiments/limits.py) either side of the limit:
+    150 fluid particles (s/dx 0.66) at 200 kPa and 100 mPa s go unstable, 180 (0.72) run."""
+    from turgor.experiments.limits import case
+
+    below = case(150, 100, 200e3, 0.1)
+    assert below["status"] == "unstable" and not below["runs"]
+    above = case(180, 100, 200e3, 0.1)
+    assert above["runs"] and above["leaked"] == 0

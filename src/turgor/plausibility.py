@@ -18,6 +18,11 @@ BYTES_PER_PARTICLE = (
     2_000  # state, work buffers and a Verlet list of ~40 entries (measured ~1.2 kB)
 )
 DEFAULT_SPRING_LIMIT = PlatesConfig().spring_limit
+# fluid.smoothing_length over the fluid spacing: the lowest ratio at which every case of
+# the resolution map ran (experiments/limits.py: 60-200 wall particles, 100 and 200 kPa,
+# 1 and 100 mPa s; 0.66 went unstable in 6 of its 12 cases), and the most neighbours
+MIN_SMOOTHING_RATIO = 0.72
+MAX_SMOOTHING_RATIO = 4.0
 MAX_MACH = 0.1  # weakly compressible SPH: density errors grow like Mach^2 (1 % at 0.1)
 MEMORY_SHARE = 0.5  # of the memory available now
 
@@ -211,9 +216,19 @@ def check_plausible(sc: Scenario) -> None:
         )
     dx = math.sqrt(inner / cell.fluid_particles)
     ratio = sc.fluid.smoothing_length / dx
-    if not 0.5 <= ratio <= 4.0:
+    if ratio < MIN_SMOOTHING_RATIO:
+        need = math.ceil(inner * (MIN_SMOOTHING_RATIO / sc.fluid.smoothing_length) ** 2)
         raise ConfigError(
             f"cell.fluid_particles = {cell.fluid_particles}: fluid spacing {dx:.3g} m gives "
-            f"fluid.smoothing_length / spacing = {ratio:.2g}, outside 0.5 to 4 (SPH needs "
-            "its neighbours within the kernel, and not thousands of them)"
+            f"fluid.smoothing_length / spacing = {ratio:.3f}, below "
+            f"{MIN_SMOOTHING_RATIO}: with so few neighbours in the kernel the inflating "
+            "fluid goes unstable (the resolution map of docs/validation.md: 0.59 and 0.66 "
+            f"failed, 0.72 ran in every case); use at least {need} fluid particles for this "
+            "cell, or a larger fluid.smoothing_length"
+        )
+    if ratio > MAX_SMOOTHING_RATIO:
+        raise ConfigError(
+            f"cell.fluid_particles = {cell.fluid_particles}: fluid spacing {dx:.3g} m gives "
+            f"fluid.smoothing_length / spacing = {ratio:.2g}, above {MAX_SMOOTHING_RATIO:g} "
+            "(thousands of neighbours in the kernel); use fewer fluid particles"
         )

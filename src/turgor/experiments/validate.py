@@ -697,8 +697,28 @@ def cut_table(res: dict) -> str:
     )
 
 
+def laplace_limit(out: Path) -> tuple[str, dict]:
+    """Laplace's law on the single cells inflated to 25-90 % of their wall's limit point
+    (experiments/limits.py)."""
+    from . import limits
+
+    rows = limits.laplace(out)
+    return limits.laplace_table(rows), {"cases": rows}
+
+
+def resolution(out: Path) -> tuple[str, dict]:
+    """The resolution map (experiments/limits.py): which fluid and wall resolutions,
+    turgors and viscosities inflate the square cell without going unstable."""
+    from . import limits
+
+    rows = limits.run(out)
+    return limits.table(rows), {"cases": rows}
+
+
 SECTIONS: dict[str, Section] = {
     "inflation": inflation,
+    "laplace-limit": laplace_limit,
+    "resolution": resolution,
     "single-cell-figures": single_cell_figures,
     "rate-check": rate_check,
     "cavity": cavity,
