@@ -214,3 +214,14 @@ def test_the_resolution_map_edge_unstable_below_runs_above():
     assert below["status"] == "unstable" and not below["runs"]
     above = case(180, 100, 200e3, 0.1)
     assert above["runs"] and above["leaked"] == 0
+
+
+def test_laplace_holds_within_3_percent_at_90_percent_of_the_limit_point():
+    """The circle inflated to 90 % of its wall's limit (241 kPa of 268): the wall load
+    still satisfies T = P R h within 3 % (0.19 % measured, docs/validation.md)."""
+    from turgor.experiments.limits import laplace_case
+
+    r = laplace_case("circle-inflate", 0.9)
+    assert r["status"] == "converged" and r["leaked"] == 0
+    assert r["turgor"] == pytest.approx(0.9 * 268.2e3, rel=0.015)
+    assert abs(r["laplace_relative_error"]) < 0.03
