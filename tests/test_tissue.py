@@ -211,3 +211,19 @@ def test_a_tissue_at_200_kpa_wall_load_sits_near_the_walls_limit_point(tmp_path)
     low = (stretch[150e3] - 1.0) / 150e3
     high = (stretch[200e3] - stretch[150e3]) / 50e3
     assert high > 3.0 * low, stretch
+
+
+def test_a_larger_tissue_may_take_longer_to_inflate():
+    """inflation.max_time was set on 6 x 10 cells; 12 x 20 took 149 us against 116, so a
+    tissue gets it times the larger of rows/6 and columns/10 (never less)."""
+    from turgor.config import load_scenario
+    from turgor.run import size_factor
+
+    assert size_factor(load_scenario("tissue-inflate")) == 1.0
+    big = load_scenario("tissue-inflate", ["tissue.rows=12", "tissue.columns=20"])
+    assert size_factor(big) == 2.0
+    assert size_factor(load_scenario("tissue-inflate", ["tissue.rows=3", "tissue.columns=4"])) == 1
+    assert (
+        size_factor(load_scenario("tissue-inflate", ["tissue.rows=6", "tissue.columns=25"])) == 2.5
+    )
+    assert size_factor(load_scenario("cell-inflate")) == 1.0

@@ -169,7 +169,13 @@ class InflationConfig:
     settle_tolerance: float = spec(
         2e-3, "", "max relative area change between consecutive windows", gt=0, lt=1
     )
-    max_time: float = spec(600e-6, "s", "give up (status 'not_converged') after this", gt=0)
+    max_time: float = spec(
+        600e-6,
+        "s",
+        "give up (status 'not_converged') after this; a tissue larger than 6 x 10 cells gets "
+        "it times the larger of rows/6 and columns/10",
+        gt=0,
+    )
     damping_ratio: float = spec(
         -1.0,
         "",

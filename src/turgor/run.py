@@ -61,6 +61,7 @@ from .turgid import cache_path, load_turgid
 UNITS = {
     "simulated_time": "s",
     "inflation_time": "s",
+    "inflation_max_time": "s",
     "press_time": "s",
     "press_dt": "s",
     "press_dt_limits": "s",
@@ -103,6 +104,15 @@ def build(sc: Scenario) -> Engine:
     return Engine(model, state, dt=dt, skin=sc.engine.skin, threads=sc.engine.threads)
 
 
+def size_factor(sc: Scenario) -> float:
+    """How much longer a tissue may take to inflate than the 6 x 10 one that
+    ``inflation.max_time`` was set on: the larger of rows / 6 and columns / 10, at least 1
+    (a 12 x 20 tissue took 149 us against 116: docs/model.md 6). 1 for a single cell."""
+    if sc.system != "tissue":
+        return 1.0
+    return max(1.0, sc.tissue.rows / 6, sc.tissue.columns / 10)
+
+
 def plan(sc: Scenario, eng: Engine, out: Path, reuse_turgid: bool) -> Plan:
     """The stages of the scenario with their writers, and the run-wide writers."""
     title = f"{sc.name}: plate at {sc.plates.speed:g} m/s"
@@ -120,6 +130,7 @@ def plan(sc: Scenario, eng: Engine, out: Path, reuse_turgid: bool) -> Plan:
                 sc.fluid.conductivity,
                 sc.engine.output_interval,
                 limit_stretch=limit[1] if limit else math.inf,
+                max_time=sc.inflation.max_time * size_factor(sc),
             )
             stages.append((infl, [SeriesWriter(out / series), InflationReport(out, sc)]))
         if sc.protocol in ("compress", "impact"):

@@ -35,12 +35,14 @@ class InflationResult:
     steps: int
     turgid_lengths: np.ndarray  # (n_bonds,) m
     records: list[dict] = field(default_factory=list)
+    max_time: float = math.inf  # s, the limit it ran under
 
     def summary(self) -> dict:
         return {
             "inflation": self.status,
             "inflation_time": self.time,
             "inflation_steps": self.steps,
+            "inflation_max_time": self.max_time,
         }
 
 
@@ -72,10 +74,13 @@ class Inflate(Stage):
         physical_lp: float,
         output_interval: float,
         limit_stretch: float = math.inf,
+        max_time: float | None = None,
     ):
         super().__init__()
         self.cfg = cfg
         self.limit_stretch = limit_stretch
+        # s: give up after this (``cfg.max_time`` unless a tissue's size scales it)
+        self.max_time = cfg.max_time if max_time is None else max_time
         self.physical_lp = physical_lp
         self.output_interval = output_interval
         self.status = "not_converged"
@@ -193,7 +198,7 @@ class Inflate(Stage):
         ):
             self.status = "converged"
             self.done = True
-        elif eng.state.time - self.t_start >= self.cfg.max_time:
+        elif eng.state.time - self.t_start >= self.max_time:
             self.done = True
         elif why := self.past_limit(
             np.array(self.times),
@@ -219,6 +224,7 @@ class Inflate(Stage):
             steps=self.step_end - self.step_start,
             turgid_lengths=self.turgid_lengths,
             records=self.records,
+            max_time=self.max_time,
         )
 
     def state_dict(self) -> dict:
