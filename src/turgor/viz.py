@@ -40,6 +40,9 @@ def plot_inflation(records: list[dict], target: float, path: Path):
     plt.close(fig)
 
 
+MAX_ARROWS = 30_000  # a snapshot draws at most this many velocity arrows (60 cells: all)
+
+
 def _map_axes(pos: np.ndarray):
     """A figure sized to the particles' extent (m), for a map drawn in um."""
     span = np.ptp(pos, axis=0)
@@ -77,11 +80,14 @@ def plot_snapshot(
     um = 1e6
     fig, ax = _map_axes(state.pos)
     lo, hi = np.percentile(pressure[fluid] / 1e3, [2, 98])
+    # markers sized for the 60-cell tissue (1.1 mm wide), shrunk for wider ones so that
+    # a larger tissue's fluid does not merge into one blot
+    width = float(np.ptp(state.pos[:, 0]))
     sc = ax.scatter(
         state.pos[fluid, 0] * um,
         state.pos[fluid, 1] * um,
         c=pressure[fluid] / 1e3,
-        s=6,
+        s=6.0 * min(1.0, (1.2e-3 / width) ** 2) if width > 0 else 6.0,
         cmap="viridis",
         vmin=lo,
         vmax=hi,
@@ -104,11 +110,12 @@ def plot_snapshot(
         v = state.vel[fluid]
         speed = np.hypot(v[:, 0], v[:, 1])
         ref = float(np.percentile(speed, 95)) or 1.0
+        every = max(1, int(np.ceil(len(v) / MAX_ARROWS)))  # one arrow per `every` particles
         q = ax.quiver(
-            state.pos[fluid, 0] * um,
-            state.pos[fluid, 1] * um,
-            v[:, 0],
-            v[:, 1],
+            state.pos[fluid, 0][::every] * um,
+            state.pos[fluid, 1][::every] * um,
+            v[::every, 0],
+            v[::every, 1],
             angles="xy",
             scale_units="xy",
             scale=ref / 8.0,
