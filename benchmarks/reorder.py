@@ -2,6 +2,7 @@
 three orders, alternated in one process.
 
     python benchmarks/reorder.py [--case impact|fluid|cells] [--turgid FILE] [--rounds 6]
+    python benchmarks/reorder.py --scale 24 40 --rounds 3 --steps 100
 
 Orders: "built" (as the builders lay them out: cell after cell, each cell's wall ring then
 its fluid lattice row by row), "binned" (sorted by the neighbour search's bins, row-major
@@ -23,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from turgor.bench import make_case
+from turgor.bench import make_case, scale_engine
 from turgor.engine import Engine
 from turgor.model import Model
 
@@ -91,8 +92,12 @@ def main() -> None:
     ap.add_argument("--turgid", type=Path)
     ap.add_argument("--rounds", type=int, default=6)
     ap.add_argument("--steps", type=int, default=300)
+    ap.add_argument(
+        "--scale", nargs=2, type=int, metavar=("ROWS", "COLUMNS"),
+        help="instead of --case: the scale bench's tissue of this size (turgor.bench)",
+    )  # fmt: skip
     a = ap.parse_args()
-    base = make_case(a.case, turgid=a.turgid)
+    base = scale_engine(*a.scale) if a.scale else make_case(a.case, turgid=a.turgid)
     base.run(20)
     rng = np.random.default_rng(0)
     orders = {
