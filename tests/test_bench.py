@@ -45,3 +45,16 @@ def test_each_scale_size_runs_in_its_own_process():
     (r,) = bench.scale(2, sizes=((2, 2),))
     assert r["cells"] == 4 and r["particles"] == 4 * 584
     assert r["pid"] != os.getpid()
+
+
+def test_the_allocator_keeps_large_blocks_unless_told_not_to(monkeypatch):
+    """engine/memory.py raises glibc's mmap threshold (a 24 x 40 tissue faulted 6.2
+    million pages in 1,020 steps without it); TURGOR_ALLOCATOR=default leaves glibc's."""
+    from turgor.engine import memory
+
+    if memory._libc() is None:
+        pytest.skip("no glibc mallopt here")
+    assert memory.configure_allocator() is True
+    monkeypatch.setenv("TURGOR_ALLOCATOR", "default")
+    assert memory.configure_allocator() is False
+    assert memory.set_allocator(memory.RAISED) is True
