@@ -20,7 +20,7 @@ BYTES_PER_PARTICLE = (
 DEFAULT_SPRING_LIMIT = PlatesConfig().spring_limit
 # fluid.smoothing_length over the fluid spacing: the lowest ratio at which every case of
 # the resolution map ran (experiments/limits.py: 60-200 wall particles, 100 and 200 kPa,
-# 1 and 100 mPa s; 0.66 went unstable in 6 of its 12 cases), and the most neighbours
+# 1 and 100 mPa s; 0.66 failed 5 of its 12 cases), and the most neighbours
 MIN_SMOOTHING_RATIO = 0.72
 MAX_SMOOTHING_RATIO = 4.0
 MAX_MACH = 0.1  # weakly compressible SPH: density errors grow like Mach^2 (1 % at 0.1)

@@ -726,9 +726,9 @@ SECTIONS: dict[str, Section] = {
     "failure": failure,
     "cut": cut,
 }
-# hours on 2 cores (the resolution map: 72 inflations, about 15 minutes): run only when
-# named (--only tissue); the STORED ones keep their runs in --store
-LONG = {"tissue", "failure", "cut", "resolution"}
+# hours on 2 cores: run only when named (--only tissue); the STORED ones keep their runs
+# in --store
+LONG = {"tissue", "failure", "cut"}
 STORED = {"tissue", "failure", "cut"}
 
 
