@@ -113,6 +113,19 @@ def size_factor(sc: Scenario) -> float:
     return max(1.0, sc.tissue.rows / 6, sc.tissue.columns / 10)
 
 
+def inflation_stage(sc: Scenario) -> Inflate:
+    """The scenario's inflation: stopped at its walls' limit point, allowed its size's
+    time (:func:`size_factor`)."""
+    limit = wall_limit_point(sc)
+    return Inflate(
+        sc.inflation,
+        sc.fluid.conductivity,
+        sc.engine.output_interval,
+        limit_stretch=limit[1] if limit else math.inf,
+        max_time=sc.inflation.max_time * size_factor(sc),
+    )
+
+
 def plan(sc: Scenario, eng: Engine, out: Path, reuse_turgid: bool) -> Plan:
     """The stages of the scenario with their writers, and the run-wide writers."""
     title = f"{sc.name}: plate at {sc.plates.speed:g} m/s"
@@ -124,14 +137,7 @@ def plan(sc: Scenario, eng: Engine, out: Path, reuse_turgid: bool) -> Plan:
     else:
         if not reuse_turgid:
             series = "timeseries.csv" if sc.protocol == "inflate" else "inflation.csv"
-            limit = wall_limit_point(sc)
-            infl = Inflate(
-                sc.inflation,
-                sc.fluid.conductivity,
-                sc.engine.output_interval,
-                limit_stretch=limit[1] if limit else math.inf,
-                max_time=sc.inflation.max_time * size_factor(sc),
-            )
+            infl = inflation_stage(sc)
             stages.append((infl, [SeriesWriter(out / series), InflationReport(out, sc)]))
         if sc.protocol in ("compress", "impact"):
             press_writers = [

@@ -41,8 +41,7 @@ def case(fluid: int, wall: int, turgor: float, viscosity: float) -> dict:
     from ..build import build_single_cell
     from ..engine import Engine, SimulationUnstable
     from ..observe import leaked_fluid
-    from ..plausibility import wall_limit_point
-    from ..protocols import Inflate
+    from ..run import inflation_stage
 
     sc = load_scenario(
         "cell-inflate",
@@ -56,13 +55,7 @@ def case(fluid: int, wall: int, turgor: float, viscosity: float) -> dict:
     )
     model, state = build_single_cell(sc)
     eng = Engine(model, state, skin=sc.engine.skin, threads=1)
-    limit = wall_limit_point(sc)
-    stage = Inflate(
-        sc.inflation,
-        sc.fluid.conductivity,
-        sc.engine.output_interval,
-        limit_stretch=limit[1] if limit else math.inf,
-    )
+    stage = inflation_stage(sc)
     row = {
         "fluid_particles": fluid,
         "wall_particles": wall,
@@ -91,16 +84,13 @@ def laplace_case(name: str, fraction: float) -> dict:
     from ..engine import Engine
     from ..observe import cell_table, laplace_error, leaked_fluid
     from ..plausibility import wall_limit_point
-    from ..protocols import Inflate
+    from ..run import inflation_stage
 
     p_max, lam_max = wall_limit_point(load_scenario(name))
     sc = load_scenario(name, [f"inflation.turgor={fraction * p_max}", "engine.threads=1"])
     model, state = build_single_cell(sc)
     eng = Engine(model, state, skin=sc.engine.skin, threads=1)
-    stage = Inflate(
-        sc.inflation, sc.fluid.conductivity, sc.engine.output_interval, limit_stretch=lam_max
-    )
-    res = stage.run(eng)
+    res = inflation_stage(sc).run(eng)
     cells = cell_table(eng.model, eng.state, eng.work, eng.nl)
     return {
         "scenario": name,

@@ -115,16 +115,23 @@ class Inflate(Stage):
         }
         return rec, turgor, eng.work.cell_area.copy()
 
-    def converged(self, times: np.ndarray, p: np.ndarray, area: np.ndarray) -> bool:
-        """The criterion of the module docstring, on per-record arrays (times, cells)."""
+    def _windows(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        """Masks of the records in the last ``window`` and in the one before it, or None
+        until the records span two windows."""
         w = self.cfg.window
         t_now = times[-1]
         if t_now - times[0] < 2.0 * w:
-            return False
+            return None
         last = times > t_now - w
         prev = (times > t_now - 2.0 * w) & ~last
-        if not prev.any():
+        return (last, prev) if prev.any() else None
+
+    def converged(self, times: np.ndarray, p: np.ndarray, area: np.ndarray) -> bool:
+        """The criterion of the module docstring, on per-record arrays (times, cells)."""
+        windows = self._windows(times)
+        if windows is None:
             return False
+        last, prev = windows
         p_win = p[last].mean(axis=0)
         a_win, a_prev = area[last].mean(axis=0), area[prev].mean(axis=0)
         target = self.cfg.turgor
@@ -142,13 +149,11 @@ class Inflate(Stage):
         short of the target by more than ``tolerance``, and its area still growing by more
         than ``settle_tolerance``."""
         w, target = self.cfg.window, self.cfg.turgor
+        windows = self._windows(times)
+        if windows is None:
+            return None
+        last, prev = windows
         t_now = times[-1]
-        if t_now - times[0] < 2.0 * w:
-            return None
-        last = times > t_now - w
-        prev = (times > t_now - 2.0 * w) & ~last
-        if not prev.any():
-            return None
         lam = float(stretch[last].mean())
         p_last, p_prev = float(p[last].mean()), float(p[prev].mean())
         a_last, a_prev = float(area[last].sum(1).mean()), float(area[prev].sum(1).mean())
