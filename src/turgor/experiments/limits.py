@@ -77,8 +77,9 @@ def case(fluid: int, wall: int, turgor: float, viscosity: float) -> dict:
 LIMIT_FRACTIONS = (0.25, 0.5, 0.75, 0.9)
 
 
-def laplace_case(name: str, fraction: float) -> dict:
-    """Inflate the scenario ``name``'s cell to ``fraction`` of its wall's limit-point
+def laplace_case(name: str, fraction: float, overrides: tuple[str, ...] = ()) -> dict:
+    """Inflate the scenario ``name``'s cell (keys changed by ``overrides``, e.g.
+    ``("engine.integrator=one-pass",)``) to ``fraction`` of its wall's limit-point
     turgor; Laplace's law ``T = P R h`` on the wall load (observe.laplace_error)."""
     from ..build import build_single_cell
     from ..engine import Engine
@@ -87,7 +88,8 @@ def laplace_case(name: str, fraction: float) -> dict:
     from ..run import inflation_stage
 
     p_max, lam_max = wall_limit_point(load_scenario(name))
-    sc = load_scenario(name, [f"inflation.turgor={fraction * p_max}", "engine.threads=1"])
+    keys = [f"inflation.turgor={fraction * p_max}", "engine.threads=1", *overrides]
+    sc = load_scenario(name, keys)
     model, state = build_single_cell(sc)
     eng = Engine(model, state, skin=sc.engine.skin, threads=1)
     res = inflation_stage(sc).run(eng)
