@@ -117,16 +117,22 @@ def scale_engine(rows: int, columns: int, threads: int = 0) -> Engine:
     return eng
 
 
+def build_list(eng: Engine):
+    """A neighbour list of the engine's state now, as its rebuilds make it (the engine's
+    own list untouched)."""
+    t = eng.model.topology
+    return build_neighbour_list(
+        eng.state.pos, t.particle_kind, t.particle_cell, eng.cut_ff, eng.cut_w,
+        eng.cut_wf(), eng.skin,
+    )  # fmt: skip
+
+
 def neighbour_build_time(eng: Engine, reps: int = 3) -> float:
     """Median seconds of one neighbour-list build at the engine's state."""
-    t = eng.model.topology
     times = []
     for _ in range(reps + 1):
         t0 = time.perf_counter()
-        build_neighbour_list(
-            eng.state.pos, t.particle_kind, t.particle_cell, eng.cut_ff, eng.cut_w,
-            eng.cut_wf(), eng.skin,
-        )  # fmt: skip
+        build_list(eng)
         times.append(time.perf_counter() - t0)
     return float(np.median(times[1:]))  # the first may compile
 
@@ -284,15 +290,7 @@ def stage_times(eng: Engine, reps: int = 50) -> dict[str, float]:
             force_prev,
             vel_est,
         ),
-        "neighbour_list (per build)": lambda: build_neighbour_list(
-            s.pos,
-            t.particle_kind,
-            t.particle_cell,
-            eng.cut_ff,
-            eng.cut_w,
-            eng.cut_wf(),
-            eng.skin,
-        ),
+        "neighbour_list (per build)": lambda: build_list(eng),
     }
     if not reads_cell_means(p):
         del stages["cell_means"]  # the step skips them (engine/core.py)

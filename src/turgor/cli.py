@@ -159,10 +159,10 @@ def _cmd_validate(args: argparse.Namespace) -> int:
         return 2
     store = Path(args.store) if args.store else None
     if store is not None:
-        if not set(only or []) & validate.STORED:
+        if not set(only or []) & validate.LONG:
             print(
                 f"turgor: error: --store {args.store!r}: only the sections "
-                + ", ".join(sorted(validate.STORED))
+                + ", ".join(sorted(validate.LONG))
                 + " keep runs in a store; name one with --only",
                 file=sys.stderr,
             )

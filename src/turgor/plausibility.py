@@ -59,6 +59,19 @@ def flaccid_perimeter(cell: CellConfig) -> float:
     return 4 * cell.size if cell.shape == "square" else math.pi * cell.size
 
 
+def fluid_area(sc: Scenario) -> float:
+    """The area the cell's fluid is built in (m^2): inside the wall by the wall-fluid
+    contact radius (build.py's lattices)."""
+    c, r0 = sc.cell, sc.contact.r0_wall_fluid
+    return (c.size - 2 * r0) ** 2 if c.shape == "square" else math.pi * (c.size / 2 - r0) ** 2
+
+
+def smoothing_ratio(sc: Scenario) -> float:
+    """``fluid.smoothing_length`` over the fluid spacing the cell is built with,
+    ``sqrt(fluid area / fluid_particles)`` (the resolution check's number)."""
+    return sc.fluid.smoothing_length / math.sqrt(fluid_area(sc) / sc.cell.fluid_particles)
+
+
 def ring_turgor(lam: float, sc: Scenario) -> float:
     """Turgor (Pa) that a free cell's wall holds at stretch ``lam``: Laplace's law on eq
     (15), ``P = F(lam) / (R h)``, for the round shape any free single cell inflates to,
@@ -206,16 +219,14 @@ def check_plausible(sc: Scenario) -> None:
             f"below 2 x contact.r0_wall_fluid = {2 * r0:.3g} m, so fluid would pass between "
             f"wall particles; use at least {math.ceil(perimeter / (2 * r0)) + 1} wall particles"
         )
-    inner = (
-        (cell.size - 2 * r0) ** 2 if cell.shape == "square" else math.pi * (cell.size / 2 - r0) ** 2
-    )
+    inner = fluid_area(sc)
     if cell.size <= 2 * r0 or inner <= 0:
         raise ConfigError(
             f"cell.size = {cell.size:g} m: no room for fluid inside the wall's contact radius "
             f"(contact.r0_wall_fluid = {r0:g} m)"
         )
-    dx = math.sqrt(inner / cell.fluid_particles)
-    ratio = sc.fluid.smoothing_length / dx
+    ratio = smoothing_ratio(sc)
+    dx = sc.fluid.smoothing_length / ratio
     if ratio < MIN_SMOOTHING_RATIO:
         need = math.ceil(inner * (MIN_SMOOTHING_RATIO / sc.fluid.smoothing_length) ** 2)
         raise ConfigError(

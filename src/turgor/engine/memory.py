@@ -16,24 +16,22 @@ in the environment leaves glibc's own settings (benchmarks/allocator.py compares
 from __future__ import annotations
 
 import ctypes
-import ctypes.util
 import os
 
 M_TRIM_THRESHOLD = -1
 M_TOP_PAD = -2
 M_MMAP_THRESHOLD = -3
 
-DEFAULT = {M_MMAP_THRESHOLD: 128 * 1024, M_TRIM_THRESHOLD: 128 * 1024, M_TOP_PAD: 0}
 RAISED = {M_MMAP_THRESHOLD: 1 << 30, M_TRIM_THRESHOLD: 1 << 30, M_TOP_PAD: 256 << 20}
 
 
 def _libc():
-    name = ctypes.util.find_library("c")
+    """The C library this process runs on, if it has ``mallopt`` (glibc), else None."""
     try:
-        libc = ctypes.CDLL(name)
-        return libc if hasattr(libc, "mallopt") else None
-    except OSError:
+        libc = ctypes.CDLL(None)
+    except (OSError, TypeError):  # no process handle to open (Windows)
         return None
+    return libc if hasattr(libc, "mallopt") else None
 
 
 def set_allocator(setting: dict[int, int]) -> bool:

@@ -14,25 +14,17 @@ particle outside its wall; otherwise the table gives how it ended and when.
 from __future__ import annotations
 
 import itertools
-import math
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from ..config import load_scenario
 from ..output.files import write_json
+from ..plausibility import smoothing_ratio
 
 FLUID = (120, 150, 180, 210, 250, 500)
 WALL = (60, 100, 200)
 TURGOR = (100e3, 200e3)
 VISCOSITY = (1e-3, 0.1)
-
-
-def smoothing_ratio(sc) -> float:
-    """``fluid.smoothing_length`` over the fluid spacing the cell is built with: the
-    square's inner side (less the wall-fluid contact radius each side), over
-    ``sqrt(fluid_particles)`` (the check of plausibility.py uses the same spacing)."""
-    inner = (sc.cell.size - 2 * sc.contact.r0_wall_fluid) ** 2
-    return sc.fluid.smoothing_length / math.sqrt(inner / sc.cell.fluid_particles)
 
 
 def case(fluid: int, wall: int, turgor: float, viscosity: float) -> dict:

@@ -726,10 +726,7 @@ SECTIONS: dict[str, Section] = {
     "failure": failure,
     "cut": cut,
 }
-# hours on 2 cores: run only when named (--only tissue); the STORED ones keep their runs
-# in --store
-LONG = {"tissue", "failure", "cut"}
-STORED = {"tissue", "failure", "cut"}
+LONG = {"tissue", "failure", "cut"}  # hours on 2 cores: run only when named (--only tissue)
 
 
 def replace_blocks(text: str, tables: dict[str, str]) -> str:
@@ -758,13 +755,13 @@ def run(
     out: Path, only: list[str] | None = None, docs: Path | None = None, store: Path | None = None
 ) -> dict:
     """Run the sections (all, or ``only``), write the tables; update ``docs`` if given.
-    ``store``: the STORED sections keep their runs content-addressed there (and share
+    ``store``: the LONG sections keep their runs content-addressed there (and share
     them: the failure section's inflations are the tissue section's)."""
     out.mkdir(parents=True, exist_ok=True)
     tables, results = {}, {}
     for name in only or default_sections():
         t0 = time.perf_counter()
-        kwargs = {"store": store} if name in STORED and store is not None else {}
+        kwargs = {"store": store} if name in LONG and store is not None else {}
         tables[name], results[name] = SECTIONS[name](out / name, **kwargs)
         results[name + "_wall_time_s"] = time.perf_counter() - t0
     text = "\n\n".join(

@@ -198,18 +198,15 @@ class Inflate(Stage):
         self.times.append(rec["time"])
         self.cell_pressures.append(p_cell)
         self.cell_areas.append(area)
-        if self.converged(
-            np.array(self.times), np.array(self.cell_pressures), np.array(self.cell_areas)
-        ):
+        times, p = np.array(self.times), np.array(self.cell_pressures)
+        area = np.array(self.cell_areas)
+        if self.converged(times, p, area):
             self.status = "converged"
             self.done = True
         elif eng.state.time - self.t_start >= self.max_time:
             self.done = True
         elif why := self.past_limit(
-            np.array(self.times),
-            np.array(self.cell_pressures),
-            np.array(self.cell_areas),
-            np.array([r["mean_stretch"] for r in self.records]),
+            times, p, area, np.array([r["mean_stretch"] for r in self.records])
         ):
             raise PastLimitPoint(why)
         return rec
