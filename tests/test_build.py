@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from turgor.build import build_cell_grid, build_single_cell, polygon_area
+from turgor.config import load_scenario
 from turgor.model import FLUID, WALL
 
 
@@ -41,3 +42,22 @@ def test_grid_keeps_cells_apart(scenario):
     cells = model.topology.particle_cell
     assert np.all(np.bincount(cells) == 584)
     assert model.n_bonds == 600
+
+
+def test_perturbation_moves_only_the_fluid_within_its_amplitude_by_seed():
+    """``engine.perturbation``: each fluid coordinate moves by at most the amplitude, the
+    walls not at all; the same seed gives the same start, another seed another, and 0
+    the unperturbed build."""
+    base = build_single_cell(load_scenario("cell-inflate"))
+    fluid = base[0].topology.particle_kind == FLUID
+
+    def pos(*sets):
+        return build_single_cell(load_scenario("cell-inflate", list(sets)))[1].pos
+
+    a = pos("engine.perturbation=1e-9", "seed=1")
+    d = np.abs(a - base[1].pos)
+    assert d[~fluid].max() == 0.0
+    assert 0.9e-9 < d[fluid].max() <= 1e-9
+    assert np.array_equal(a, pos("engine.perturbation=1e-9", "seed=1"))
+    assert not np.array_equal(a, pos("engine.perturbation=1e-9", "seed=2"))
+    assert np.array_equal(base[1].pos, pos("engine.perturbation=0", "seed=3"))

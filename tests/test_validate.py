@@ -91,3 +91,35 @@ def test_store_is_refused_where_no_section_keeps_runs_in_one(tmp_path, capsys):
     assert main(["validate", "--only", "tissue", "--out", str(out), "--store", str(a_file)]) == 2
     assert "not a folder" in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_sets_reach_every_section_and_name_themselves_in_the_tables(tmp_path, monkeypatch):
+    """``validate.run(sets=...)`` hands the overrides to each section it runs, and the
+    tables and results say which were given."""
+    seen = {}
+
+    def fake(out, sets=()):
+        seen[out.name] = list(sets)
+        return "| x |", {}
+
+    monkeypatch.setitem(validate.SECTIONS, "inflation", fake)
+    monkeypatch.setitem(validate.SECTIONS, "cavity", fake)
+    sets = ["engine.integrator=one-pass", "seed=1"]
+    validate.run(tmp_path, ["inflation", "cavity"], sets=sets)
+    assert seen == {"inflation": sets, "cavity": sets}
+    head = (tmp_path / "validation_tables.md").read_text().splitlines()[0]
+    assert "`--set engine.integrator=one-pass`, `--set seed=1`" in head
+    assert '"sets": [' in (tmp_path / "results.json").read_text()
+
+
+def test_set_is_checked_before_running_and_never_writes_the_docs(tmp_path, capsys):
+    """A bad ``--set`` is refused with exit 2 before any run; ``--set`` with ``--docs``
+    too (the docs hold the defaults' tables). Nothing is written."""
+    out = tmp_path / "v"
+    args = ["validate", "--only", "inflation", "--out", str(out)]
+    assert main([*args, "--set", "engine.integrator=three-pass"]) == 2
+    err = capsys.readouterr().err
+    assert "engine.integrator" in err and "three-pass" in err
+    assert main([*args, "--set", "seed=1", "--docs", str(DOCS)]) == 2
+    assert "--docs" in capsys.readouterr().err
+    assert not out.exists()

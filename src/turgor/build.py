@@ -110,12 +110,13 @@ def build_cells(sc: Scenario, centres: np.ndarray) -> tuple[Model, State]:
         offset += n_w + n_f
 
     pos = np.ascontiguousarray(np.concatenate(pos))
+    kind_arr = np.concatenate(kind).astype(np.int8)
+    perturb_fluid(pos, kind_arr == FLUID, sc.engine.perturbation, sc.seed)
     bond_a = np.asarray(bond_a, dtype=np.int32)
     bond_b = np.asarray(bond_b, dtype=np.int32)
     bond_l0 = np.linalg.norm(pos[bond_a] - pos[bond_b], axis=1)
     n_cells = len(centres)
     perim0 = np.bincount(np.asarray(bond_cell), weights=bond_l0, minlength=n_cells)
-    kind_arr = np.concatenate(kind).astype(np.int8)
     topo = Topology(
         particle_kind=kind_arr,
         particle_cell=np.concatenate(cell).astype(np.int32),
@@ -145,6 +146,15 @@ def build_cells(sc: Scenario, centres: np.ndarray) -> tuple[Model, State]:
         plate_y=np.array([-np.inf, np.inf]),
     )
     return model, state
+
+
+def perturb_fluid(pos: np.ndarray, fluid: np.ndarray, amplitude: float, seed: int) -> None:
+    """Move the ``fluid`` particles of ``pos`` (m, in place) by offsets drawn uniformly
+    from [-amplitude, amplitude] m in x and y with ``seed`` (``engine.perturbation``);
+    nothing when ``amplitude`` is 0."""
+    if amplitude > 0:
+        rng = np.random.default_rng(seed)
+        pos[fluid] += rng.uniform(-amplitude, amplitude, (int(fluid.sum()), 2))
 
 
 def build_single_cell(sc: Scenario) -> tuple[Model, State]:

@@ -157,6 +157,19 @@ def _cmd_validate(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 2
+    if args.set:
+        if args.docs:
+            print(
+                f"turgor: error: --docs {args.docs!r} with --set {args.set[0]!r}: the docs' "
+                "tables are the defaults'; write the others to --out only",
+                file=sys.stderr,
+            )
+            return 2
+        try:  # a bad key or value is refused now, not after the first section's runs
+            load_scenario("cell-inflate", args.set)
+        except ConfigError as exc:
+            print(f"turgor: error: {exc}", file=sys.stderr)
+            return 2
     store = Path(args.store) if args.store else None
     if store is not None:
         if not set(only or []) & validate.LONG:
@@ -192,7 +205,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     markers = ("validation_tables.md", "results.json", *validate.SECTIONS)
     try:
         with folder_lock(Path(args.out), kind="validation", markers=markers):
-            times = validate.run(Path(args.out), only, docs, store)
+            times = validate.run(Path(args.out), only, docs, store, args.set)
     except ConfigError as exc:  # the folder is a file, holds other files, or is in use
         print(f"turgor: error: {exc}", file=sys.stderr)
         return 2
@@ -335,6 +348,15 @@ def main(argv: list[str] | None = None) -> int:
         help="tissue, failure: keep their runs content-addressed in this folder, shared "
         "between the two; a 'turgor paper --out P' folder's P/runs makes the runs they "
         "share with the paper read back",
+    )
+    v.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a key in every run of every section (repeatable), e.g. "
+        "engine.integrator=one-pass, or engine.perturbation=1e-14 with seed=1 for the "
+        "run-to-run spread; not with --docs",
     )
     v.set_defaults(func=_cmd_validate)
     b = sub.add_parser("bench", help="particle-steps per second of the engine")

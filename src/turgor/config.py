@@ -347,6 +347,14 @@ class EngineConfig:
         "in the force pass (docs/model.md section 8)",
         choices=("two-pass", "one-pass"),
     )
+    perturbation: float = spec(
+        0.0,
+        "m",
+        "moves each fluid particle of the built cells by a uniform random offset of at most "
+        "this in x and y, drawn from `seed` (0: none); runs that differ only in `seed` then "
+        "give the run-to-run spread of the chaotic flow (docs/validation.md)",
+        ge=0,
+    )
     output_interval: float = spec(0.5e-6, "s", "simulated time between records", gt=0)
 
 
@@ -614,7 +622,8 @@ def reference_markdown() -> str:
         "| `description` | | | string | one line shown by `turgor scenarios` |",
         "| `protocol` | `inflate` | | " + ", ".join(PROTOCOLS) + " | what the run does |",
         "| `system` | `cell` | | " + ", ".join(SYSTEMS) + " | one cell, or a tissue of cells |",
-        "| `seed` | `0` | | integer | random seed for randomised layouts (single cells use none) |",
+        "| `seed` | `0` | | integer | random seed for randomised layouts and "
+        "`engine.perturbation` (otherwise unused) |",
     ]
     for name, cls in _SECTION_TYPES.items():
         for f in dataclasses.fields(cls):

@@ -34,7 +34,11 @@ NOT_SHAPING = {
 FORMAT = 2
 # shaping keys added after files of this format were first written, with the value every
 # file made before the key existed was made with (so such files stay usable)
-ADDED_LATER = {"engine.integrator": "two-pass", "contact.midpoint_guard": False}
+ADDED_LATER = {
+    "engine.integrator": "two-pass",
+    "contact.midpoint_guard": False,
+    "engine.perturbation": 0.0,
+}
 
 
 def shaping_keys(sc: Scenario) -> dict[str, object]:

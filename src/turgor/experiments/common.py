@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
 from ..build import build_single_cell
-from ..config import Scenario, scenario_from_dict
+from ..config import Scenario, apply_overrides, scenario_from_dict
 from ..engine import Engine
 from ..output.files import write_csv, write_json
 from ..protocols import Inflate, Press
@@ -15,12 +16,13 @@ from ..protocols import Inflate, Press
 CIRCLE = {"shape": "circle", "size": 112.8e-6}  # same area as the paper's 100 um square
 
 
-def circle_scenario(**sections) -> Scenario:
-    """The circular single cell with some sections overridden (nested dicts)."""
+def circle_scenario(sets: Sequence[str] = (), **sections) -> Scenario:
+    """The circular single cell with some sections overridden (nested dicts), then the
+    ``section.key=value`` overrides ``sets`` (``turgor validate --set``)."""
     raw = {"cell": dict(CIRCLE)}
     for k, v in sections.items():
         raw.setdefault(k, {}).update(v) if isinstance(v, dict) else raw.__setitem__(k, v)
-    return scenario_from_dict(raw)
+    return scenario_from_dict(apply_overrides(raw, list(sets)))
 
 
 def inflated(sc: Scenario) -> Engine:

@@ -14,6 +14,7 @@ particle outside its wall; otherwise the table gives how it ended and when.
 from __future__ import annotations
 
 import itertools
+from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -27,9 +28,12 @@ TURGOR = (100e3, 200e3)
 VISCOSITY = (1e-3, 0.1)
 
 
-def case(fluid: int, wall: int, turgor: float, viscosity: float) -> dict:
-    """Inflate one cell; how it ended (``converged``, ``not_converged`` or ``unstable``),
-    its simulated time (s), leaked fluid particles and the diagnosis if any."""
+def case(
+    fluid: int, wall: int, turgor: float, viscosity: float, overrides: tuple[str, ...] = ()
+) -> dict:
+    """Inflate one cell (other keys changed by ``overrides``); how it ended
+    (``converged``, ``not_converged`` or ``unstable``), its simulated time (s), leaked
+    fluid particles and the diagnosis if any."""
     from ..build import build_single_cell
     from ..engine import Engine, SimulationUnstable
     from ..observe import leaked_fluid
@@ -43,6 +47,7 @@ def case(fluid: int, wall: int, turgor: float, viscosity: float) -> dict:
             f"inflation.turgor={turgor}",
             f"fluid.viscosity={viscosity}",
             "engine.threads=1",
+            *overrides,
         ],
     )
     model, state = build_single_cell(sc)
@@ -79,7 +84,7 @@ def laplace_case(name: str, fraction: float, overrides: tuple[str, ...] = ()) ->
     from ..plausibility import wall_limit_point
     from ..run import inflation_stage
 
-    p_max, lam_max = wall_limit_point(load_scenario(name))
+    p_max, lam_max = wall_limit_point(load_scenario(name, list(overrides)))
     keys = [f"inflation.turgor={fraction * p_max}", "engine.threads=1", *overrides]
     sc = load_scenario(name, keys)
     model, state = build_single_cell(sc)
@@ -101,11 +106,13 @@ def laplace_case(name: str, fraction: float, overrides: tuple[str, ...] = ()) ->
     }
 
 
-def laplace(out: Path, jobs: int = 2) -> list[dict]:
-    """:func:`laplace_case` for the circle and the square at each of ``LIMIT_FRACTIONS``;
-    rows written to ``out/laplace.json``."""
+def laplace(out: Path, jobs: int = 2, sets: Sequence[str] = ()) -> list[dict]:
+    """:func:`laplace_case` (with ``sets``) for the circle and the square at each of
+    ``LIMIT_FRACTIONS``; rows written to ``out/laplace.json``."""
     out.mkdir(parents=True, exist_ok=True)
-    cases = [(n, f) for n in ("circle-inflate", "cell-inflate") for f in LIMIT_FRACTIONS]
+    cases = [
+        (n, f, tuple(sets)) for n in ("circle-inflate", "cell-inflate") for f in LIMIT_FRACTIONS
+    ]
     with ProcessPoolExecutor(max_workers=jobs) as pool:
         rows = list(pool.map(laplace_case, *zip(*cases, strict=True)))
     write_json(out / "laplace.json", {"cases": rows})
@@ -135,11 +142,11 @@ def grid() -> list[tuple]:
     return list(itertools.product(FLUID, WALL, TURGOR, VISCOSITY))
 
 
-def run(out: Path, jobs: int = 2) -> list[dict]:
-    """The resolution map: every case of :func:`grid`, ``jobs`` at a time (one thread
-    each); rows written to ``out/resolution.json``."""
+def run(out: Path, jobs: int = 2, sets: Sequence[str] = ()) -> list[dict]:
+    """The resolution map: every case of :func:`grid` (other keys changed by ``sets``),
+    ``jobs`` at a time (one thread each); rows written to ``out/resolution.json``."""
     out.mkdir(parents=True, exist_ok=True)
-    cases = grid()
+    cases = [(*c, tuple(sets)) for c in grid()]
     with ProcessPoolExecutor(max_workers=jobs) as pool:
         rows = list(pool.map(case, *zip(*cases, strict=True)))
     write_json(out / "resolution.json", {"cases": rows})

@@ -4,6 +4,7 @@ makes the accelerated quasi-static protocol trustworthy."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -16,16 +17,19 @@ from .common import circle_scenario, fork, inflated, press_curve, write_curves, 
 KEYS = ["strain", "force_top", "force_bottom", "stress", "mean_turgor", "ke_ratio", "max_stretch"]
 
 
-def fig2b(out: Path, speed: float = 0.2, max_strain: float = 0.45) -> dict:
+def fig2b(
+    out: Path, speed: float = 0.2, max_strain: float = 0.45, sets: Sequence[str] = ()
+) -> dict:
     """Compress a circular cell (112.8 um, 200 kPa) to 45 % with a uni-phasic (B = 0)
-    and a bi-phasic (A = 15, B = 0.9) wall; force against fractional deformation."""
+    and a bi-phasic (A = 15, B = 0.9) wall; force against fractional deformation.
+    ``sets``: overrides of every run's keys (as for all experiments here)."""
     out.mkdir(parents=True, exist_ok=True)
     curves, results = {}, {}
     for label, wall in (
         ("uni-phasic (B = 0)", {"B": 0.0}),
         ("bi-phasic (A = 15, B = 0.9)", {"A": 15.0, "B": 0.9}),
     ):
-        sc = circle_scenario(wall=wall, plates={"speed": speed, "max_strain": max_strain})
+        sc = circle_scenario(sets, wall=wall, plates={"speed": speed, "max_strain": max_strain})
         eng = inflated(sc)
         c = press_curve(eng, sc)
         curves[label] = c
@@ -46,15 +50,16 @@ def fig2b(out: Path, speed: float = 0.2, max_strain: float = 0.45) -> dict:
     return results
 
 
-def fig7(out: Path, strain: float = 0.07, speed: float = 5.0) -> dict:
+def fig7(out: Path, strain: float = 0.07, speed: float = 5.0, sets: Sequence[str] = ()) -> dict:
     """Impact a circular cell at 5 m/s; fluid velocity field at 7 % strain for mu0 and
     100 mu0 (the same turgid state for both)."""
     out.mkdir(parents=True, exist_ok=True)
-    base = circle_scenario()
+    base = circle_scenario(sets)
     turgid = inflated(base)
     results = {}
     for label, mu in (("mu0", 1e-3), ("100mu0", 0.1)):
         sc = circle_scenario(
+            sets,
             fluid={"viscosity": mu},
             plates={"speed": speed, "max_strain": strain + 0.005, "record_strain": 0.0025},
             output={"snapshot_strains": [strain]},
@@ -94,16 +99,20 @@ def fig7(out: Path, strain: float = 0.07, speed: float = 5.0) -> dict:
 
 
 def rate_check(
-    out: Path, speeds=(0.2, 0.05), viscosity: float = 1e-3, max_strain: float = 0.3
+    out: Path,
+    speeds=(0.2, 0.05),
+    viscosity: float = 1e-3,
+    max_strain: float = 0.3,
+    sets: Sequence[str] = (),
 ) -> dict:
     """Quasi-static compression at two plate speeds from one turgid state; the relative
     force difference at each strain, with the slower run as reference."""
     out.mkdir(parents=True, exist_ok=True)
-    eng0 = inflated(circle_scenario(fluid={"viscosity": viscosity}))
+    eng0 = inflated(circle_scenario(sets, fluid={"viscosity": viscosity}))
     curves = {}
     for v in speeds:
         sc = circle_scenario(
-            fluid={"viscosity": viscosity}, plates={"speed": v, "max_strain": max_strain}
+            sets, fluid={"viscosity": viscosity}, plates={"speed": v, "max_strain": max_strain}
         )
         curves[f"{v:g} m/s"] = press_curve(fork(eng0, sc), sc)
     fast, slow = curves[f"{speeds[0]:g} m/s"], curves[f"{speeds[-1]:g} m/s"]

@@ -24,7 +24,7 @@ def _pct(x: float) -> str:
     return f"{x * 100:+.2f} %"
 
 
-def inflation(out: Path) -> tuple[str, dict]:
+def inflation(out: Path, sets: Sequence[str] = ()) -> tuple[str, dict]:
     from ..config import load_scenario
     from ..run import run_scenario
 
@@ -33,7 +33,8 @@ def inflation(out: Path) -> tuple[str, dict]:
         ("circle, D = 112.8 um", "circle-inflate"),
         ("square, a = 100 um", "cell-inflate"),
     ):
-        s = run_scenario(load_scenario(name), out / name, progress=False, overwrite=True)
+        sc = load_scenario(name, list(sets))
+        s = run_scenario(sc, out / name, progress=False, overwrite=True)
         res[label] = {
             k: s[k]
             for k in (
@@ -78,12 +79,14 @@ def inflation(out: Path) -> tuple[str, dict]:
     return "\n".join(md), res
 
 
-def single_cell_figures(out: Path) -> tuple[str, dict]:
+def single_cell_figures(out: Path, sets: Sequence[str] = ()) -> tuple[str, dict]:
+    """Fig 2a (the wall strip against eq 15: the law alone, so ``sets`` do not reach
+    it), Fig 2b and Fig 7."""
     from . import single_cell, wall_stretch
 
     f2a = wall_stretch.run(out / "fig2a")
-    f2b = single_cell.fig2b(out / "fig2b")
-    f7 = single_cell.fig7(out / "fig7")
+    f2b = single_cell.fig2b(out / "fig2b", sets=sets)
+    f7 = single_cell.fig7(out / "fig7", sets=sets)
     uni, bi = f2b["uni-phasic (B = 0)"], f2b["bi-phasic (A = 15, B = 0.9)"]
     strains = (10, 20, 30, 40, 45)
     md = [
@@ -115,10 +118,10 @@ def single_cell_figures(out: Path) -> tuple[str, dict]:
     return "\n".join(md), {"fig2a": f2a, "fig2b": f2b, "fig7": f7}
 
 
-def rate_check(out: Path) -> tuple[str, dict]:
+def rate_check(out: Path, sets: Sequence[str] = ()) -> tuple[str, dict]:
     from . import single_cell
 
-    r = single_cell.rate_check(out / "rate-check")
+    r = single_cell.rate_check(out / "rate-check", sets=sets)
     md = ["| strain | 0.2 vs 0.05 m/s (mu0) |", "|---|---|"]
     md += [
         f"| {e * 100:.1f} % | {_pct(d)} |"
@@ -129,13 +132,14 @@ def rate_check(out: Path) -> tuple[str, dict]:
     return "\n".join(md), r
 
 
-def cavity(out: Path) -> tuple[str, dict]:
+def cavity(out: Path, sets: Sequence[str] = ()) -> tuple[str, dict]:
     from ..config import load_scenario
     from ..run import run_scenario
 
     res = {}
     for name in ("cavity-re1", "cavity-re100"):
-        res[name] = run_scenario(load_scenario(name), out / name, progress=False, overwrite=True)
+        sc = load_scenario(name, list(sets))
+        res[name] = run_scenario(sc, out / name, progress=False, overwrite=True)
     a, b = res["cavity-re1"], res["cavity-re100"]
     md = [
         "| | Re = 1 (4 L/U, averaged over the last 2) | Re = 100 (20 L/U, last 5) |",
@@ -697,21 +701,21 @@ def cut_table(res: dict) -> str:
     )
 
 
-def laplace_limit(out: Path) -> tuple[str, dict]:
+def laplace_limit(out: Path, sets: Sequence[str] = ()) -> tuple[str, dict]:
     """Laplace's law on the single cells inflated to 25-90 % of their wall's limit point
     (experiments/limits.py)."""
     from . import limits
 
-    rows = limits.laplace(out)
+    rows = limits.laplace(out, sets=sets)
     return limits.laplace_table(rows), {"cases": rows}
 
 
-def resolution(out: Path) -> tuple[str, dict]:
+def resolution(out: Path, sets: Sequence[str] = ()) -> tuple[str, dict]:
     """The resolution map (experiments/limits.py): which fluid and wall resolutions,
     turgors and viscosities inflate the square cell without going unstable."""
     from . import limits
 
-    rows = limits.run(out)
+    rows = limits.run(out, sets=sets)
     return limits.table(rows), {"cases": rows}
 
 
@@ -752,23 +756,30 @@ def default_sections() -> list[str]:
 
 
 def run(
-    out: Path, only: list[str] | None = None, docs: Path | None = None, store: Path | None = None
+    out: Path,
+    only: list[str] | None = None,
+    docs: Path | None = None,
+    store: Path | None = None,
+    sets: Sequence[str] = (),
 ) -> dict:
     """Run the sections (all, or ``only``), write the tables; update ``docs`` if given.
     ``store``: the LONG sections keep their runs content-addressed there (and share
-    them: the failure section's inflations are the tissue section's)."""
+    them: the failure section's inflations are the tissue section's). ``sets``:
+    ``section.key=value`` overrides of every run's keys (a scheme, a step or a
+    perturbation, to set its tables beside the defaults'); the tables say so."""
     out.mkdir(parents=True, exist_ok=True)
-    tables, results = {}, {}
+    tables, results = {}, {"sets": list(sets)}
     for name in only or default_sections():
         t0 = time.perf_counter()
         kwargs = {"store": store} if name in LONG and store is not None else {}
-        tables[name], results[name] = SECTIONS[name](out / name, **kwargs)
+        tables[name], results[name] = SECTIONS[name](out / name, sets=sets, **kwargs)
         results[name + "_wall_time_s"] = time.perf_counter() - t0
     text = "\n\n".join(
         f"<!-- validate:{k} -->\n{v}\n<!-- /validate:{k} -->" for k, v in tables.items()
     )
+    given = " with " + ", ".join(f"`--set {k}`" for k in sets) if sets else ""
     (out / "validation_tables.md").write_text(
-        f"Generated by `turgor validate` on {time.strftime('%Y-%m-%d')}.\n\n" + text + "\n"
+        f"Generated by `turgor validate`{given} on {time.strftime('%Y-%m-%d')}.\n\n" + text + "\n"
     )
     write_json(out / "results.json", results)
     if docs is not None:
