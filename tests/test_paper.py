@@ -230,3 +230,16 @@ def test_an_interrupted_run_stops_the_reproduction_with_exit_130(tmp_path, monke
     monkeypatch.setattr(paper, "reproduce", stopped)
     assert main(["paper", "fig9", "--out", str(tmp_path / "p")]) == 130
     assert "the same command continues it" in capsys.readouterr().err
+
+
+def test_the_help_examples_are_valid_for_every_set(capsys):
+    """The ``--set`` example in ``turgor paper --help`` is accepted by every figure set's
+    tissue runs, and ``turgor --help`` is plain text (no reST roles)."""
+    with pytest.raises(SystemExit):
+        main(["paper", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    example = re.search(r"e\.g\. (\S+=\S+)", text).group(1)
+    paper.runner.check_overrides([example], [s for f in paper.FIGURES for s in f.sets])
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    assert ":mod:" not in capsys.readouterr().out

@@ -291,7 +291,13 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 def main(argv: list[str] | None = None) -> int:
     from .provenance import version_string
 
-    ap = argparse.ArgumentParser(prog="turgor", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(
+        prog="turgor",
+        description="Plant tissue cell by cell: SPH cell interiors in bonded walls, glued by "
+        "the middle lamella; inflate, press, impact, rupture. Exit status: 0 completed, 1 a "
+        "run failed or did not converge, 2 bad input, 130 / 143 interrupted (continue with "
+        "--resume).",
+    )
     ap.add_argument("--version", action="version", version=version_string())
     sub = ap.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="run a built-in scenario (by name) or a TOML file")
@@ -396,7 +402,7 @@ def main(argv: list[str] | None = None) -> int:
         action="append",
         default=[],
         metavar="KEY=VALUE",
-        help="override a key in every run of the tissue sets, e.g. plates.spring_limit=0.4 "
+        help="override a key in every run of the tissue sets, e.g. inflation.turgor=1.2e5 "
         "(repeatable; the single-cell sets run as they are)",
     )
     pp.add_argument(
