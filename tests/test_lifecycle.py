@@ -671,3 +671,38 @@ def test_a_resume_accepts_the_same_turgid_state_under_another_name(tmp_path):
     check_identity(old, identity(sc, first), tmp_path / "checkpoint.npz")
     with pytest.raises(ConfigError, match="--turgid"):
         check_identity(old, identity(sc, copy), tmp_path / "checkpoint.npz")
+
+
+def test_load_run_reads_back_the_summary_scenario_and_every_table(straight_run, tmp_path):
+    """``turgor.load_run``: the summary as written, the resolved scenario equal to the
+    one run, each CSV a DataFrame with the file's columns and rows; a folder with no
+    finished run is a ConfigError naming what is missing."""
+    import turgor
+    from turgor.config import ConfigError
+
+    run = turgor.load_run(straight_run)
+    assert run.summary == json.loads((straight_run / "summary.json").read_text())
+    assert run.scenario == load_scenario("cell-compress", PRESS)
+    csvs = sorted(p.stem for p in straight_run.glob("*.csv"))
+    assert sorted(run.tables) == csvs and "timeseries" in csvs
+    ts = run["timeseries"]
+    with open(straight_run / "timeseries.csv") as f:
+        header = next(csv.reader(f))
+    assert list(ts.columns) == header and len(ts) == _rows(straight_run / "timeseries.csv")
+    with pytest.raises(KeyError, match="no nothing.csv"):
+        run["nothing"]
+    with pytest.raises(ConfigError, match="summary.json"):
+        turgor.load_run(tmp_path)
+
+
+def test_show_prints_the_resolved_scenario_that_loads_back(tmp_path, capsys):
+    """``turgor show NAME --set ...`` prints every key as TOML; that file loads to the
+    same scenario. A bad key exits 2."""
+    assert main(["show", "cell-compress", "--set", "fluid.viscosity=0.1"]) == 0
+    text = capsys.readouterr().out
+    (tmp_path / "s.toml").write_text(text)
+    want = load_scenario("cell-compress", ["fluid.viscosity=0.1"])
+    assert load_scenario(str(tmp_path / "s.toml")) == want
+    assert "[engine]" in text and "perturbation" in text
+    assert main(["show", "cell-compress", "--set", "fluid.viscosty=0.1"]) == 2
+    assert "viscosty" in capsys.readouterr().err

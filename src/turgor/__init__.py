@@ -7,6 +7,8 @@ Python API::
     summary = run_scenario(load_scenario("cell-inflate"), Path("out"))
 
     import turgor
+    run = turgor.load_run("out")  # summary, resolved scenario, each CSV as a DataFrame
+    run["timeseries"].plot(x="strain", y="force_bottom")
     table = turgor.sweep("sweep.toml", "sweep-out")  # a pandas DataFrame, one row a run
 
 Lower level: :func:`turgor.build.build_single_cell` gives a model and a state,
@@ -25,6 +27,15 @@ configure_kernel_cache()  # before any kernel module is imported: see turgor.pro
 if TYPE_CHECKING:
     import pandas as pd
 
+    from .results import Run
+
+
+def load_run(folder: Any) -> Run:
+    """A finished run folder read back (see :func:`turgor.results.load_run`)."""
+    from .results import load_run as _load_run
+
+    return _load_run(folder)
+
 
 def sweep(source: Any, out: Any, **kwargs: Any) -> pd.DataFrame:
     """Run a parameter sweep on dask; the results table (see :func:`turgor.sweeps.sweep`)."""
@@ -33,4 +44,4 @@ def sweep(source: Any, out: Any, **kwargs: Any) -> pd.DataFrame:
     return _sweep(source, out, **kwargs)
 
 
-__all__ = ["__version__", "sweep"]
+__all__ = ["__version__", "load_run", "sweep"]

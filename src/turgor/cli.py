@@ -90,6 +90,18 @@ def _cmd_scenarios(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_show(args: argparse.Namespace) -> int:
+    from .config import dump_scenario
+
+    try:
+        sc = load_scenario(args.scenario, args.set)
+    except ConfigError as exc:
+        print(f"turgor: error: {exc}", file=sys.stderr)
+        return 2
+    print(dump_scenario(sc), end="")
+    return 0
+
+
 def _cmd_figure(args: argparse.Namespace) -> int:
     from .experiments.registry import FIGURES, PRESS_SPEED_FIGURES, TISSUE_FIGURES
 
@@ -318,6 +330,12 @@ def main(argv: list[str] | None = None) -> int:
     r.set_defaults(func=_cmd_run)
     s = sub.add_parser("scenarios", help="list the built-in scenarios")
     s.set_defaults(func=_cmd_scenarios)
+    sh = sub.add_parser(
+        "show", help="print a scenario resolved (every key) as TOML, to copy and edit"
+    )
+    sh.add_argument("scenario", help="built-in name (see 'turgor scenarios') or path")
+    sh.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    sh.set_defaults(func=_cmd_show)
     f = sub.add_parser("figure", help="run one of the paper's experiments ('list' lists them)")
     f.add_argument("name")
     f.add_argument("--out", default=None, help="folder to write (default runs/NAME)")
