@@ -20,9 +20,13 @@ class Run:
     ``cells``, ``breaks``, ...) as a pandas DataFrame, in SI units as written."""
 
     folder: Path
-    summary: dict[str, Any]
-    scenario: Scenario
+    summary: dict[str, Any] = field(repr=False)
+    scenario: Scenario = field(repr=False)
     tables: dict[str, pd.DataFrame] = field(repr=False)
+
+    def __repr__(self) -> str:
+        status = self.summary.get("status", "?")
+        return f"Run({str(self.folder)!r}, {status}, tables: {', '.join(sorted(self.tables))})"
 
     def __getitem__(self, name: str) -> pd.DataFrame:
         """``run["timeseries"]``: the table ``name``.csv."""
