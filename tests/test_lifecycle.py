@@ -706,3 +706,25 @@ def test_show_prints_the_resolved_scenario_that_loads_back(tmp_path, capsys):
     assert "[engine]" in text and "perturbation" in text
     assert main(["show", "cell-compress", "--set", "fluid.viscosty=0.1"]) == 2
     assert "viscosty" in capsys.readouterr().err
+
+
+def test_cache_list_and_clear(tmp_path, monkeypatch, capsys):
+    """``turgor cache list`` names each turgid tissue, whether this code made it and what
+    it is; ``clear --stale`` removes only other code's, ``clear`` all of them, the
+    compiled kernels only with ``--kernels``."""
+    monkeypatch.setenv("TURGOR_CACHE", str(tmp_path))
+    sc = load_scenario("circle-inflate", SMALL)
+    run_scenario(sc, tmp_path / "run", progress=False)  # caches its turgid state
+    (tmp_path / "turgid" / "0123456789abcdef0123.npz").write_bytes(b"not a turgid file")
+    kernels = tmp_path / "numba" / "0.0-old"
+    kernels.mkdir(parents=True)
+    assert main(["cache", "list"]) == 0
+    out = capsys.readouterr().out
+    assert "this code   cell circle, 200 kPa" in out
+    assert "0123456789abcdef0123.npz" in out and "other code" in out
+    assert main(["cache", "clear", "--stale"]) == 0
+    left = sorted(p.name for p in (tmp_path / "turgid").glob("*.npz"))
+    assert len(left) == 1 and left[0] != "0123456789abcdef0123.npz"
+    assert "kept" in capsys.readouterr().out and kernels.exists()
+    assert main(["cache", "clear", "--kernels"]) == 0
+    assert not list((tmp_path / "turgid").glob("*.npz")) and not kernels.exists()

@@ -102,6 +102,56 @@ def _cmd_show(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_cache(args: argparse.Namespace) -> int:
+    import shutil
+    import time
+
+    from .provenance import cache_root, kernel_cache_dir
+    from .turgid import cache_entries
+
+    entries = cache_entries()
+    kernels = sorted(p for p in (cache_root() / "numba").glob("*") if p.is_dir())
+    if args.action == "list":
+        print(f"cache: {cache_root()} (set TURGOR_CACHE to move it)")
+        print(f"turgid tissues ({len(entries)}; keyed on the keys that shape them and the code):")
+        for e in entries:
+            k = e["keys"]
+            what = (
+                f"tissue {k.get('tissue.rows')} x {k.get('tissue.columns')} "
+                f"{k.get('tissue.structure')}"
+                if k.get("system") == "tissue"
+                else f"cell {k.get('cell.shape')}"
+            )
+            turgor = k.get("inflation.turgor")
+            print(
+                f"  {e['path'].name}  {e['bytes'] / 2**20:6.1f} MiB  "
+                f"{time.strftime('%Y-%m-%d %H:%M', time.localtime(e['modified']))}  "
+                f"{'this code ' if e['current'] else 'other code'}  {what}"
+                + (f", {turgor / 1e3:g} kPa" if isinstance(turgor, (int, float)) else "")
+            )
+        print(f"compiled kernels ({len(kernels)} folders; this code's: {kernel_cache_dir().name}):")
+        for p in kernels:
+            size = sum(f.stat().st_size for f in p.rglob("*") if f.is_file())
+            print(f"  {p.name}  {size / 2**20:6.1f} MiB")
+        return 0
+    gone = [e for e in entries if not (args.stale and e["current"])]
+    for e in gone:
+        e["path"].unlink(missing_ok=True)
+    print(
+        f"removed {len(gone)} turgid tissue(s)"
+        + (" made by other code" if args.stale else "")
+        + f" from {cache_root() / 'turgid'}"
+    )
+    if args.kernels:
+        old = [p for p in kernels if not (args.stale and p == kernel_cache_dir())]
+        for p in old:
+            shutil.rmtree(p, ignore_errors=True)
+        print(f"removed {len(old)} compiled-kernel folder(s) (recompiled when next needed)")
+    else:
+        print("compiled kernels kept (--kernels removes them too)")
+    return 0
+
+
 def _cmd_figure(args: argparse.Namespace) -> int:
     from .experiments.registry import FIGURES, PRESS_SPEED_FIGURES, TISSUE_FIGURES
 
@@ -336,6 +386,15 @@ def main(argv: list[str] | None = None) -> int:
     sh.add_argument("scenario", help="built-in name (see 'turgor scenarios') or path")
     sh.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     sh.set_defaults(func=_cmd_show)
+    ca = sub.add_parser(
+        "cache", help="list or clear the cache of turgid tissues (and compiled kernels)"
+    )
+    ca.add_argument("action", choices=["list", "clear"])
+    ca.add_argument(
+        "--stale", action="store_true", help="clear: only what other code made (not loadable)"
+    )
+    ca.add_argument("--kernels", action="store_true", help="clear: the compiled kernels too")
+    ca.set_defaults(func=_cmd_cache)
     f = sub.add_parser("figure", help="run one of the paper's experiments ('list' lists them)")
     f.add_argument("name")
     f.add_argument("--out", default=None, help="folder to write (default runs/NAME)")

@@ -60,6 +60,33 @@ def cache_path(sc: Scenario) -> Path:
     return cache_root() / "turgid" / f"{hashlib.sha256(key.encode()).hexdigest()[:20]}.npz"
 
 
+def cache_entries() -> list[dict]:
+    """The turgid tissues in the cache: ``path``, ``bytes``, ``modified`` (POSIX time),
+    ``current`` (made by this code, so runs of this code can load it) and ``keys`` (the
+    keys that shaped it; {} if the file cannot be read)."""
+    folder = cache_root() / "turgid"
+    out = []
+    for path in sorted(folder.glob("*.npz")) if folder.is_dir() else []:
+        try:
+            with np.load(path) as f:
+                keys = json.loads(str(f["shaped_by"]))
+        except (OSError, ValueError, KeyError):
+            keys = {}
+        name = json.dumps({"keys": keys, "code": code_hash()}, sort_keys=True)
+        current = hashlib.sha256(name.encode()).hexdigest()[:20] == path.stem
+        st = path.stat()
+        out.append(
+            {
+                "path": path,
+                "bytes": st.st_size,
+                "modified": st.st_mtime,
+                "current": current,
+                "keys": keys,
+            }
+        )
+    return out
+
+
 def store_in_cache(src: Path, sc: Scenario) -> Path | None:
     """Copy a freshly written turgid file into the cache (atomically); None if the cache
     cannot be written."""
