@@ -342,7 +342,14 @@ def advance(
         if max_d2 > half_skin2:
             cut_wf = wall_fluid_cut(pos, topo, alive, p, cut_w, skin)
             nl = build_neighbour_list(
-                pos, topo.particle_kind, topo.particle_cell, cut_ff, cut_w, cut_wf, skin
+                pos,
+                topo.particle_kind,
+                topo.particle_cell,
+                cut_ff,
+                cut_w,
+                cut_wf,
+                skin,
+                nl.pair_vg.dtype,
             )
             w.pos_at_build[:] = pos
             rebuilds += 1
@@ -383,6 +390,7 @@ class Engine:
         p = model.params
         self.dt = dt if dt is not None else model.time_step()
         self.skin = skin
+        self.pair_dtype = np.float64  # of the per-entry pair terms (benchmarks/precision.py)
         self.cut_ff = 2.0 * p.s
         self.cut_w = max(p.r0_wf, p.r0_ww, p.r0_cc)
         self.v_limit = v_limit if v_limit is not None else 0.5 * sound_speed(p.kappa, p.rho0)
@@ -524,7 +532,7 @@ class Engine:
         at = self.state.pos if at is None else at
         self.nl = build_neighbour_list(
             at, t.particle_kind, t.particle_cell, self.cut_ff, self.cut_w, self.cut_wf(at),
-            self.skin,
+            self.skin, self.pair_dtype,
         )  # fmt: skip
         self.work.pos_at_build[:] = at
 

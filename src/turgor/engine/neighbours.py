@@ -176,7 +176,9 @@ ROW = 48  # entries per particle in the one-pass build; a particle with more is 
 
 
 @njit(parallel=True, cache=True)
-def build_neighbour_list(pos, kind, cell, cut_ff: float, cut_w: float, cut_wf: float, skin: float):
+def build_neighbour_list(
+    pos, kind, cell, cut_ff: float, cut_w: float, cut_wf: float, skin: float, pair_dtype=np.float64
+):
     """Verlet list (CSR) of the entries that can interact, with a skin. See module.
 
     One scan per particle writes its fluid entries from the front of a scratch row of
@@ -227,9 +229,9 @@ def build_neighbour_list(pos, kind, cell, cut_ff: float, cut_w: float, cut_wf: f
         rev_start,
         rev_entry,
         rev_owner,
-        np.empty((m, 2)),  # scratch, written before it is read (engine/passes.py)
-        np.empty((m, 2)),
-        np.empty(m),
+        np.empty((m, 2), pair_dtype),  # scratch, written before it is read (engine/passes.py)
+        np.empty((m, 2), pair_dtype),
+        np.empty(m, pair_dtype),
     )
 
 
