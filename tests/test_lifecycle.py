@@ -728,3 +728,17 @@ def test_cache_list_and_clear(tmp_path, monkeypatch, capsys):
     assert "kept" in capsys.readouterr().out and kernels.exists()
     assert main(["cache", "clear", "--kernels"]) == 0
     assert not list((tmp_path / "turgid").glob("*.npz")) and not kernels.exists()
+
+
+def test_press_summary_gives_the_rate_and_forces_per_depth(straight_run):
+    """The press's nominal strain rate ``v / X0`` (1/s), the equivalent drop height
+    ``v^2 / 2g`` (m) and the peak forces per unit depth ``F / z0`` (N/m), with units."""
+    s = json.loads((straight_run / "summary.json").read_text())
+    sc = load_scenario("cell-compress", PRESS)
+    assert s["strain_rate"] == pytest.approx(sc.plates.speed / s["initial_gap"], rel=1e-12)
+    assert s["drop_height_equivalent"] == pytest.approx(0.5**2 / (2 * 9.81), rel=1e-12)
+    for side in ("top", "bottom"):
+        want = s[f"peak_force_{side}"] / sc.cell.depth
+        assert s[f"peak_force_{side}_per_depth"] == pytest.approx(want, rel=1e-12)
+        assert s["units"][f"peak_force_{side}_per_depth"] == "N/m"
+    assert s["units"]["strain_rate"] == "1/s"

@@ -83,6 +83,10 @@ UNITS = {
     "final_force_top": "N",
     "final_force_bottom": "N",
     "plate_speed": "m/s",
+    "strain_rate": "1/s",
+    "drop_height_equivalent": "m",
+    "peak_force_top_per_depth": "N/m",
+    "peak_force_bottom_per_depth": "N/m",
     "initial_gap": "m",
     "initial_width": "m",
     "viscosity": "Pa s",
@@ -144,7 +148,7 @@ def plan(sc: Scenario, eng: Engine, out: Path, reuse_turgid: bool) -> Plan:
                 SeriesWriter(out / "timeseries.csv"),
                 TextureWriter(out / "texture.csv"),
                 SnapshotWriter(out, sc.output.snapshot_strains, title),
-                PressReport(out, title),
+                PressReport(out, title, sc.cell.depth, sc.plates.speed),
             ]
             if sc.failure.wall_rupture or sc.failure.lamella:
                 press_writers.append(DamageReport(out, title))

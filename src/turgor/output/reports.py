@@ -107,11 +107,18 @@ class InflationReport(Writer):
         return out
 
 
-class PressReport(Writer):
-    """End of a press: ``force_strain.png`` and ``snapshot_final.png``."""
+G = 9.81  # m/s^2, for the drop height that gives the plate's speed
 
-    def __init__(self, folder: Path, title: str):
+
+class PressReport(Writer):
+    """End of a press: ``force_strain.png`` and ``snapshot_final.png``; in the summary the
+    press's rate as users quote it (nominal strain rate ``v / gap0``, 1/s; the height
+    ``v^2 / (2 g)`` a free fall reaches the plate speed from, m) and the peak forces per
+    unit depth of the slab (``F / z0``, N/m)."""
+
+    def __init__(self, folder: Path, title: str, depth: float, speed: float):
         self.folder, self.title = folder, title
+        self.depth, self.speed = depth, speed
 
     def end_stage(self, stage, result, eng):
         from ..viz import plot_force_strain, plot_snapshot
@@ -138,7 +145,12 @@ class PressReport(Writer):
             plate_y=tuple(eng.state.plate_y),
             quiver=True,
         )
-        return None
+        return {
+            "strain_rate": self.speed / result.gap0,
+            "drop_height_equivalent": self.speed**2 / (2 * G),
+            "peak_force_top_per_depth": max(r["force_top"] for r in recs) / self.depth,
+            "peak_force_bottom_per_depth": max(r["force_bottom"] for r in recs) / self.depth,
+        }
 
 
 class CellReport(Writer):
