@@ -92,6 +92,9 @@ def test_cavity_re1_against_finite_differences(tmp_path):
     assert s["u_min_sph"] == pytest.approx(s["u_min_fd"], rel=0.10)
     assert s["rms_error_u"] < 0.15 and s["rms_error_v"] < 0.15
     assert json.loads((tmp_path / "summary.json").read_text())["status"] == "completed"
+    from turgor.output.units import without_unit
+
+    assert without_unit(s) == [] and s["units"]["rms_error_u"] == "lid speed"
 
 
 @pytest.mark.slow

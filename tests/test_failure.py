@@ -295,3 +295,14 @@ def test_a_failure_run_with_rupture_builds_on_the_rupture_scenario(spelling):
     off = _scenario("impact", ["failure.wall_rupture=false"])
     assert off.name == "tissue-impact" and not off.failure.wall_rupture
     assert off.plates.spring_limit == 0.4
+
+
+def test_units_map_gives_every_number_of_a_failure_run_and_nothing_absent(tmp_path, turgid):
+    """summary.json's ``units``: a unit for every numeric key the run wrote (failure
+    measures, press, inflation figures), and no key the summary does not hold."""
+    from turgor.output.units import without_unit
+
+    _, s = _impact(tmp_path, turgid, "failure.wall_rupture=true", "failure.lamella=true")
+    assert without_unit(s) == []
+    assert set(s["units"]) <= set(s) and s["units"]["peak_force_top"] == "N"
+    assert s["units"]["ruptured_cells"] == "count" and s["units"]["dt_limits"] == "s"

@@ -72,7 +72,10 @@ def _same_outputs(a: Path, b: Path) -> None:
     sa = json.loads((a / "summary.json").read_text())
     sb = json.loads((b / "summary.json").read_text())
     for k in set(sa) | set(sb):
-        if k not in SESSION_KEYS:
+        if k == "units":  # the map of the keys each holds: alike but for the session's
+            ua, ub = ({u: x for u, x in d[k].items() if u not in SESSION_KEYS} for d in (sa, sb))
+            assert ua == ub
+        elif k not in SESSION_KEYS:
             assert sa.get(k) == sb.get(k), k
 
 
@@ -742,3 +745,15 @@ def test_press_summary_gives_the_rate_and_forces_per_depth(straight_run):
         assert s[f"peak_force_{side}_per_depth"] == pytest.approx(want, rel=1e-12)
         assert s["units"][f"peak_force_{side}_per_depth"] == "N/m"
     assert s["units"]["strain_rate"] == "1/s"
+
+
+def test_units_map_of_a_press_and_an_inflation(straight_run, tmp_path):
+    """Every numeric key of a single-cell press's summary and of an inflation's has its
+    unit in ``units``; the map holds only keys the summary has."""
+    from turgor.output.units import without_unit
+
+    press = json.loads((straight_run / "summary.json").read_text())
+    infl = run_scenario(load_scenario("circle-inflate", SMALL), tmp_path / "i", progress=False)
+    for s in (press, infl):
+        assert without_unit(s) == [] and set(s["units"]) <= set(s)
+    assert "plate_speed" not in infl["units"] and press["units"]["plate_speed"] == "m/s"

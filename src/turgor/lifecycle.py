@@ -31,6 +31,7 @@ from .config import ConfigError, Scenario, scenario_to_dict
 from .engine import Engine, SimulationUnstable
 from .output.files import check_out_folder, load_tree, save_tree, write_json
 from .output.triggers import WallClock
+from .output.units import units_of
 from .output.writers import RunLog, Writer
 from .protocols.base import Stage
 from .provenance import code_hash
@@ -360,4 +361,5 @@ def finish_summary(
         particle_steps_per_s=eng.particle_steps_per_s,
         neighbour_rebuilds=eng.rebuilds,
     )
+    summary["units"] = units_of(summary)
     write_json(folder / "summary.json", summary)

@@ -42,6 +42,7 @@ from .output.reports import (
     PressReport,
     turgid_figures,
 )
+from .output.units import units_of
 from .output.writers import (
     CellSeriesWriter,
     ContainmentWatch,
@@ -57,42 +58,6 @@ from .protocols import Cavity, Inflate, Press
 from .provenance import provenance
 from .tissue import build_tissue
 from .turgid import cache_path, load_turgid
-
-UNITS = {
-    "simulated_time": "s",
-    "inflation_time": "s",
-    "inflation_max_time": "s",
-    "press_time": "s",
-    "press_dt": "s",
-    "press_dt_limits": "s",
-    "dt": "s",
-    "wall_time_s": "s",
-    "wall_time_total_s": "s",
-    "stepping_wall_time_s": "s",
-    "particle_steps_per_s": "1/s",
-    "target_turgor": "Pa",
-    "turgid_mean_turgor": "Pa",
-    "turgid_mean_eos_pressure": "Pa",
-    "final_mean_turgor": "Pa",
-    "final_mean_eos_pressure": "Pa",
-    "laplace_relative_error": "",
-    "laplace_relative_error_eos_pressure": "",
-    "max_strain": "",
-    "peak_force_top": "N",
-    "peak_force_bottom": "N",
-    "final_force_top": "N",
-    "final_force_bottom": "N",
-    "plate_speed": "m/s",
-    "strain_rate": "1/s",
-    "drop_height_equivalent": "m",
-    "peak_force_top_per_depth": "N/m",
-    "peak_force_bottom_per_depth": "N/m",
-    "initial_gap": "m",
-    "initial_width": "m",
-    "viscosity": "Pa s",
-    "rms_error_u": "lid speed",
-    "rms_error_v": "lid speed",
-}
 
 
 def build(sc: Scenario) -> Engine:
@@ -181,7 +146,6 @@ def _start_summary(sc: Scenario, eng: Engine, turgid: Path | None) -> dict[str, 
         "n_lamella": eng.model.n_lamella,
         "dt": eng.dt,
         "dt_limits": eng.model.time_step_limits(),
-        "units": UNITS,
     }
     if sc.protocol == "cavity":
         s.update(viscosity=eng.model.params.mu, reynolds=sc.cavity.reynolds)
@@ -191,6 +155,7 @@ def _start_summary(sc: Scenario, eng: Engine, turgid: Path | None) -> dict[str, 
         s["plate_speed"] = sc.plates.speed
     if turgid is not None:
         s.update(inflation="reused", turgid_source=str(turgid))
+    s["units"] = units_of(s)
     return s
 
 
