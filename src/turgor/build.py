@@ -301,6 +301,7 @@ def build_cavity(
     n = n_w + n_f
     m_f = sc.fluid.density * dx * dx * sc.cell.depth
     kind = np.concatenate([np.full(n_w, WALL), np.full(n_f, FLUID)]).astype(np.int8)
+    perturb_fluid(pos, kind == FLUID, sc.engine.perturbation, sc.seed)
     topo = unbonded_topology(kind)
     params = params_from_scenario(sc, m_f, dx)._replace(lp=0.0, depth_closure=False)
     vel = np.zeros((n, 2))

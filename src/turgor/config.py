@@ -350,9 +350,10 @@ class EngineConfig:
     perturbation: float = spec(
         0.0,
         "m",
-        "moves each fluid particle of the built cells by a uniform random offset of at most "
-        "this in x and y, drawn from `seed` (0: none); runs that differ only in `seed` then "
-        "give the run-to-run spread of the chaotic flow (docs/validation.md)",
+        "moves each fluid particle of the built cells (or cavity) by a uniform random "
+        "offset of at most this in x and y, drawn from `seed` (0: none); runs that differ "
+        "only in `seed` then give the run-to-run spread of the chaotic flow "
+        "(docs/validation.md)",
         ge=0,
     )
     output_interval: float = spec(0.5e-6, "s", "simulated time between records", gt=0)
