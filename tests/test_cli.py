@@ -245,3 +245,27 @@ def test_run_log_lines_on_a_terminal_and_off_it(tmp_path):
     log.close()
     assert "\r" not in plain.getvalue() and "strain  10.0 %" in plain.getvalue()
     assert "strain  10.0 %" in (tmp_path / "run.log").read_text()
+
+
+def test_tissue_rate_check_takes_viscosities_and_slow_by(tmp_path, monkeypatch, capsys):
+    """``--viscosities 1,100 --slow-by 5`` reach the rate check (both speeds at each
+    viscosity); bad values and other figures are refused with exit 2."""
+    from turgor.experiments import registry
+
+    seen = {}
+
+    def fake(out, **kwargs):
+        seen.update(kwargs)
+        return {}
+
+    desc = registry.FIGURES["tissue-rate-check"][1]
+    monkeypatch.setitem(registry.FIGURES, "tissue-rate-check", (fake, desc))
+    out = str(tmp_path / "rc")
+    args = ["figure", "tissue-rate-check", "--out", out]
+    assert main([*args, "--viscosities", "1,100", "--slow-by", "5"]) == 0
+    assert seen == {"factors": (1, 100), "slow_factors": (1, 100), "slow_by": 5.0}
+    for bad in (["--viscosities", "1,x"], ["--viscosities", "0"], ["--slow-by", "1"]):
+        assert main([*args, *bad]) == 2
+        assert bad[0] in capsys.readouterr().err
+    assert main(["figure", "fig6", "--out", out, "--viscosities", "1"]) == 2
+    assert "tissue-rate-check" in capsys.readouterr().err

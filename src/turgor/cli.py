@@ -153,7 +153,7 @@ def _cmd_cache(args: argparse.Namespace) -> int:
 
 
 def _cmd_figure(args: argparse.Namespace) -> int:
-    from .experiments.registry import FIGURES, PRESS_SPEED_FIGURES, TISSUE_FIGURES
+    from .experiments.registry import FIGURES, PRESS_SPEED_FIGURES, RATE_CHECK, TISSUE_FIGURES
 
     if args.name == "list" or args.name not in FIGURES:
         for name, (_, desc) in FIGURES.items():
@@ -168,6 +168,8 @@ def _cmd_figure(args: argparse.Namespace) -> int:
         ("--turgid", args.turgid, TISSUE_FIGURES, "inflates its own cells"),
         ("--set", args.set, TISSUE_FIGURES, "takes no overrides"),
         ("--press-speed", args.press_speed, PRESS_SPEED_FIGURES, "has no quasi-static press"),
+        ("--viscosities", args.viscosities, RATE_CHECK, "compares no press speeds"),
+        ("--slow-by", args.slow_by, RATE_CHECK, "compares no press speeds"),
     )
     for option, value, allowed, why in options:
         if value not in (None, []) and args.name not in allowed:
@@ -190,6 +192,23 @@ def _cmd_figure(args: argparse.Namespace) -> int:
             )
             return 2
         kwargs["press_speed"] = args.press_speed
+    if args.viscosities is not None:
+        try:
+            factors = tuple(int(f) for f in args.viscosities.split(","))
+            assert factors and all(f >= 1 for f in factors)
+        except (ValueError, AssertionError):
+            print(
+                f"turgor: error: --viscosities {args.viscosities!r}: must be whole factors of "
+                "mu0 = 1 mPa s, >= 1, comma-separated (e.g. 1,10)",
+                file=sys.stderr,
+            )
+            return 2
+        kwargs["factors"] = kwargs["slow_factors"] = factors
+    if args.slow_by is not None:
+        if not args.slow_by > 1:
+            print(f"turgor: error: --slow-by {args.slow_by:g}: must be > 1", file=sys.stderr)
+            return 2
+        kwargs["slow_by"] = args.slow_by
     try:
         with folder_lock(Path(args.out), kind="figure set", markers=("results.json",)):
             results = fn(Path(args.out), **kwargs)
@@ -417,6 +436,19 @@ def main(argv: list[str] | None = None) -> int:
         metavar="M/S",
         help="fig9, fig10: the quasi-static press's plate speed (default 1 m/s; 0.2 is "
         "rate-converged, docs/validation.md); the impacts keep 5 m/s",
+    )
+    f.add_argument(
+        "--viscosities",
+        metavar="F,F",
+        help="tissue-rate-check: the viscosities as factors of mu0 (default 1,10); each is "
+        "pressed at the press speed (--set plates.speed=..., default 1 m/s) and --slow-by "
+        "times slower, in folders named FACTORmu0_SPEEDms",
+    )
+    f.add_argument(
+        "--slow-by",
+        type=float,
+        metavar="K",
+        help="tissue-rate-check: the slower press's speed is the press speed over K (default 4)",
     )
     f.set_defaults(func=_cmd_figure)
     v = sub.add_parser("validate", help="run what docs/validation.md reports; write its tables")

@@ -15,7 +15,11 @@ FIGURES: dict[str, tuple[Callable[[Path], dict], str]] = {
     "fig3-4": (tissue.fig3_4, "dense and sparse tissue inflated to turgor: void fraction, F_eq"),
     "fig5b": (tissue.fig5b, "tissue compressed quasi-statically, dense vs sparse, uni/bi-phasic"),
     "fig6": (tissue.fig6, "tissue hit at 5 m/s at 1, 10, 100, 1000 mu0, dense and sparse"),
-    "tissue-rate-check": (tissue.rate_check, "tissue compression at 1 vs 0.25 m/s, mu0, 10 mu0"),
+    "tissue-rate-check": (
+        tissue.rate_check,
+        "dense tissue pressed at the press speed (1 m/s) and --slow-by (4) times slower, at "
+        "--viscosities (1,10) x mu0",
+    ),
     "fig9": (failure.fig9, "dense tissue hit at 5 m/s with wall rupture, mu0 and 100 mu0"),
     "fig10": (failure.fig10, "sparse tissue hit at 5 m/s with wall rupture, 1-1000 mu0"),
     "fig12": (failure.fig12, "dense tissue hit at 5 m/s with lamella debonding, mu0, 100 mu0"),
@@ -40,4 +44,5 @@ TISSUE_FIGURES = {
     "rupture-chain",
     "cut-test",
 }  # these accept --turgid files
+RATE_CHECK = {"tissue-rate-check"}  # these accept --viscosities and --slow-by
 PRESS_SPEED_FIGURES = {"fig9", "fig10"}  # these accept --press-speed (their quasi-static run)
