@@ -172,3 +172,15 @@ def test_the_tissue_presses_step_at_0_4_and_their_rupture_versions_at_the_defaul
         debond = failure._scenario(protocol, failure.DEBOND)
         assert debond.name == f"tissue-{protocol}" and debond.plates.spring_limit == 0.4
     assert load_scenario("tissue-impact-debond").plates.spring_limit == 0.4
+
+
+def test_fluid_speed_notes_say_where_the_fluid_passed_a_tenth_of_the_sound_speed():
+    """Fluid past 0.1 c is noted with the strain it began at and the fastest speed; a
+    flow below it gets no note."""
+    from turgor.protocols.press import fluid_speed_notes
+
+    strain = np.array([0.0, 0.01, 0.02, 0.03, 0.04])
+    assert fluid_speed_notes(strain, np.array([1.0, 5.0, 20.0, 26.0, 10.0]), 264.6) == []
+    (note,) = fluid_speed_notes(strain, np.array([1.0, 30.0, 70.0, 40.0, 10.0]), 264.6)
+    assert "from strain 0.0100" in note and "up to 70 m/s at strain 0.0200" in note
+    assert "7.0%" in note  # (70 / 264.6)^2

@@ -32,6 +32,8 @@ from ..observe import (
     sap_ledger,
     wall_bond_states,
 )
+from ..physics.fluid import sound_speed
+from ..plausibility import MAX_MACH
 from .base import Record, Stage
 
 # strain below which a free cell may still be settling onto the bottom plate
@@ -115,6 +117,22 @@ def contact_notes(strain: np.ndarray, force_bottom: np.ndarray) -> list[str]:
                 f"strain {back:.4f}: force_bottom = 0 in between is no material response"
             )
     return notes
+
+
+def fluid_speed_notes(strain: np.ndarray, v_fluid: np.ndarray, c: float) -> list[str]:
+    """A note if a fluid particle went faster than ``MAX_MACH`` of the sound speed ``c``
+    (m/s): the weakly compressible fluid's density error grows as (v/c)^2, about 1 % at
+    0.1 c, so the flow there is outside the model's validity (walls are not counted)."""
+    fast = np.nonzero(v_fluid > MAX_MACH * c)[0]
+    if not len(fast):
+        return []
+    k = int(np.argmax(v_fluid))
+    return [
+        f"fluid particles faster than {MAX_MACH:g} of the sound speed ({MAX_MACH * c:.3g} m/s) "
+        f"from strain {strain[fast[0]]:.4f}, up to {v_fluid[k]:.3g} m/s at strain "
+        f"{strain[k]:.4f}: the weakly compressible fluid is outside its validity there "
+        f"(density error about (v/c)^2 = {(v_fluid[k] / c) ** 2:.1%})"
+    ]
 
 
 class Press(Stage):
@@ -239,6 +257,7 @@ class Press(Stage):
             "ke_ratio": ke / self.work if self.work > 0 else float("nan"),
             "max_stretch": float(lam.max()),
             "v_max": float(np.sqrt((eng.state.vel**2).sum(1).max())),
+            "v_max_fluid": float(np.sqrt((eng.state.vel[fluid] ** 2).sum(1).max())),
             "ruptured_cells": int(ruptured_cells(eng.model, eng.state).sum()),
             "failed_bond_fraction": self.failed_bond_fraction(eng),
         }
@@ -297,6 +316,9 @@ class Press(Stage):
     def finish(self, eng: Engine) -> PressResult:
         strain = np.array([r["strain"] for r in self.records])
         self.notes = contact_notes(strain, np.array([r["force_bottom"] for r in self.records]))
+        c = sound_speed(eng.model.params.kappa, eng.model.params.rho0)
+        v_fluid = np.array([r["v_max_fluid"] for r in self.records])
+        self.notes += fluid_speed_notes(strain, v_fluid, c)
         self.fluid_mass_end = float(eng.state.mass[eng.model.topology.particle_kind == FLUID].sum())
         self.dt_limits = eng.model.time_step_limits(v_max=self.cfg.speed)
         return self.result()
