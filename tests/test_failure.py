@@ -103,6 +103,13 @@ def test_wall_rupture_breaks_bonds_past_lambda_c_and_logs_each(tmp_path, turgid)
     assert s["leaked_fluid_particles"] == 0
     assert abs(s["fluid_mass_change"]) < 1e-6
     assert (out / "damage_end.png").exists() and (out / "damage_onset.png").exists()
+    # the stretch columns read intact bonds only: none is past lambda_c by more than one
+    # step's travel (the law acts at each step's start; 5 m/s x 2.1 ns / 4.8 um = 2e-3),
+    # while a separated bond's ends part by whole cell sizes
+    lam_c = load_scenario("tissue-impact").failure.critical_stretch
+    assert max(float(r["max_turgid_stretch"]) for r in series) <= lam_c + 5e-3
+    assert max(float(r["max_stretch"]) for r in series) < 2.0
+    assert s["final_max_turgid_stretch"] <= lam_c + 5e-3
     profile = _rows(out / "damage_profile.csv")
     assert sum(int(r["cells"]) for r in profile) == 4
 

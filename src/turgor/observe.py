@@ -145,6 +145,12 @@ def sap_ledger(model: Model, state: State, escaped: np.ndarray | None = None) ->
     return out
 
 
+def intact_bonds(state: State) -> np.ndarray:
+    """Mask of the wall bonds neither cracked nor separated: the ones whose stretch says
+    how far the wall is loaded (a broken bond's length says how far its ends parted)."""
+    return state.bond_alive & (state.bond_crack == 0.0)
+
+
 def kinetic_energy(state: State) -> float:
     """``sum m v^2 / 2`` in J (with the stored half-step velocities)."""
     return 0.5 * float(np.sum(state.mass * (state.vel**2).sum(axis=1)))
@@ -156,7 +162,8 @@ def cell_table(model: Model, state: State, work, nl) -> dict[str, np.ndarray]:
     the steps of the engine's last run; the instantaneous load is noisy, +-20 % in an
     inflated cell), turgor_now (Pa, the same now: :func:`contact_load` over perimeter x
     depth), eos_pressure (Pa, the mean equation-of-state pressure of its fluid
-    particles), mean wall tension (N) and max wall stretch ``l/l0``. Pass the engine's
+    particles), mean wall tension (N) and max wall stretch ``l/l0`` over its intact
+    bonds (:func:`intact_bonds`; NaN if none is left). Pass the engine's
     work buffers and neighbour list (``engine.work``, ``engine.nl``)."""
     t = model.topology
     lam, ten = bond_stretch_tension(state.pos, t, model.params)
@@ -168,8 +175,10 @@ def cell_table(model: Model, state: State, work, nl) -> dict[str, np.ndarray]:
     alive = state.bond_alive
     n_b = np.bincount(t.bond_cell[alive], minlength=nc)
     ten_mean = np.bincount(t.bond_cell[alive], weights=ten[alive], minlength=nc)
+    intact = intact_bonds(state)
     max_lam = np.full(nc, -np.inf)
-    np.maximum.at(max_lam, t.bond_cell, lam)
+    np.maximum.at(max_lam, t.bond_cell[intact], lam[intact])
+    max_lam[np.isinf(max_lam)] = np.nan  # a cell with no intact wall bond left
     cx, cy = np.array([polygon_centroid(poly) for poly in ring_polygons(model, state.pos)]).T
     return {
         "cell": np.arange(nc),

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..config import Scenario
 from ..model import FLUID
-from ..observe import cell_table, lamella_forces, laplace_error, void_fraction
+from ..observe import cell_table, intact_bonds, lamella_forces, laplace_error, void_fraction
 from ..turgid import save_turgid, store_in_cache
 from .files import write_csv
 from .writers import Writer
@@ -178,11 +178,14 @@ class CellReport(Writer):
         lam = cells["max_stretch"]
         t = eng.model.topology
         l_now = np.linalg.norm(eng.state.pos[t.bond_a] - eng.state.pos[t.bond_b], axis=1)
+        intact = intact_bonds(eng.state)  # a broken bond's length is not a stretch
         out = {
             "final_mean_turgor": float(cells["turgor"].mean()),
             "final_mean_eos_pressure": float(cells["eos_pressure"].mean()),
-            "final_mean_stretch": float(np.mean(l_now / t.bond_l0)),
-            "final_max_stretch": float(lam.max()),
+            "final_mean_stretch": float(np.mean(l_now[intact] / t.bond_l0[intact]))
+            if intact.any()
+            else float("nan"),
+            "final_max_stretch": float(np.nanmax(lam)) if np.isfinite(lam).any() else float("nan"),
         }
         if eng.model.n_cells > 1:
             out["final_void_fraction"] = void_fraction(eng.model, eng.state)

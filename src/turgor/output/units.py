@@ -45,6 +45,7 @@ UNITS: dict[str, str | dict[str, str]] = {
     "final_mean_eos_pressure": PA,
     "final_mean_stretch": ONE,
     "final_max_stretch": ONE,
+    "final_max_turgid_stretch": ONE,
     "laplace_relative_error": ONE,
     "laplace_relative_error_eos_pressure": ONE,
     "void_fraction": ONE,

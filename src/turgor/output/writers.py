@@ -176,7 +176,7 @@ class CellSeriesWriter(Writer):
     record of every stage, one row per cell: ``stage``, ``time`` (s, the state's),
     ``strain`` (presses; empty otherwise), ``cell``, centroid ``x``, ``y`` (m), ``area``
     (m^2), ``turgor`` (its fluid's load on its wall, Pa), ``eos_pressure`` (mean particle
-    pressure, Pa), ``max_stretch`` (largest wall bond ``l/l0``); and, in a press, its
+    pressure, Pa), ``max_stretch`` (largest ``l/l0`` of its intact wall bonds); and, in a press, its
     sap accounting since the press began (``drained_sap_fraction``,
     ``escaped_fluid_fraction``, of its fluid mass then) and its ``cracked_wall_bonds`` and
     ``separated_wall_bonds`` now (empty in other stages)."""

@@ -27,6 +27,7 @@ from ..model import FLUID, WALL
 from ..observe import (
     bond_stretch_tension,
     escaped_fluid,
+    intact_bonds,
     kinetic_energy,
     ruptured_cells,
     sap_ledger,
@@ -76,6 +77,7 @@ class PressResult:
             "final_force_bottom": recs[-1]["force_bottom"],
             "final_ke_ratio": recs[-1]["ke_ratio"],
             "final_max_stretch": recs[-1]["max_stretch"],
+            "final_max_turgid_stretch": recs[-1]["max_turgid_stretch"],
             "fluid_mass_change": self.fluid_mass_change,
             **{k: recs[-1][k] for k in SAP_KEYS},
             "notes": self.notes,
@@ -234,6 +236,8 @@ class Press(Stage):
         self.work += eng.plate_force_top * (gap_before - gap)
         strain = (self.gap0 - gap) / self.gap0
         lam, _ = bond_stretch_tension(eng.state.pos, t, eng.model.params)
+        intact = intact_bonds(eng.state)
+        turgid = lam * t.bond_l0 / eng.failure_ref.bond_length  # l / l_turgid
         ke = kinetic_energy(eng.state)
         nc = eng.model.n_cells
         cnt = np.bincount(t.particle_cell[fluid], minlength=nc)
@@ -255,7 +259,8 @@ class Press(Stage):
             "kinetic_energy": ke,
             "plate_work": self.work,
             "ke_ratio": ke / self.work if self.work > 0 else float("nan"),
-            "max_stretch": float(lam.max()),
+            "max_stretch": float(lam[intact].max()) if intact.any() else float("nan"),
+            "max_turgid_stretch": float(turgid[intact].max()) if intact.any() else float("nan"),
             "v_max": float(np.sqrt((eng.state.vel**2).sum(1).max())),
             "v_max_fluid": float(np.sqrt((eng.state.vel[fluid] ** 2).sum(1).max())),
             "ruptured_cells": int(ruptured_cells(eng.model, eng.state).sum()),
