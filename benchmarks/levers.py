@@ -1,14 +1,16 @@
 """The validation numbers of a speed lever beside the defaults' and their spread.
 
     python benchmarks/levers.py default=DIR spread=DIR [spread=DIR ...] LEVER=DIR ...
-                                [--out FILE.md]
+                                [--out FILE.md] [--docs FILE.md BLOCK]
 
 docs/model.md 8: a scheme, a step or a precision may become the default once the
 validation tables move by no more than their run-to-run spread. Each ``DIR`` is a
 ``turgor validate --out DIR`` folder (its ``results.json``) or a ``turgor figure fig6
 --out DIR`` folder (Fig 6's claims); ``default`` is the run at the defaults, each
 ``spread`` the same run with ``--set engine.perturbation=1e-14 --set seed=K`` (the fluid
-moved by up to 1e-14 m), every other label a lever (``one-pass=DIR``).
+moved by up to 1e-14 m), every other label a lever (``one-pass=DIR``). ``DIR`` may be
+several folders joined by ``+``, the later ones' numbers replacing the earlier ones'
+(a section rerun on its own).
 
 For each number, the spread is the largest distance of a perturbed run from the
 default; a lever's value is **out** where it lies farther from the default than every
@@ -94,9 +96,14 @@ def _fig6_numbers(r: dict) -> Numbers:
     return out
 
 
-def numbers(folder: Path) -> Numbers:
-    r = json.loads((folder / "results.json").read_text())
-    return _fig6_numbers(r) if "claims" in r else _validate_numbers(r)
+def numbers(folders: str) -> Numbers:
+    """The numbers of one run: ``folders`` is a folder or several joined by ``+`` (the
+    later ones' numbers replace the earlier ones', e.g. a section rerun on its own)."""
+    out: Numbers = {}
+    for folder in folders.split("+"):
+        r = json.loads((Path(folder) / "results.json").read_text())
+        out |= _fig6_numbers(r) if "claims" in r else _validate_numbers(r)
+    return out
 
 
 def _fmt(x: float | None, unit: str) -> str:
@@ -110,7 +117,7 @@ def _outside(x: float, x0: float, members: list[float]) -> bool:
     return abs(x - x0) > max(abs(m - x0) for m in members)
 
 
-def table(runs: list[tuple[str, Path]]) -> str:
+def table(runs: list[tuple[str, str]]) -> str:
     got = [(label, numbers(folder)) for label, folder in runs]
     default = next(n for label, n in got if label == "default")
     spreads = [n for label, n in got if label == "spread"]
@@ -118,6 +125,7 @@ def table(runs: list[tuple[str, Path]]) -> str:
     head = ["", "default", f"spread ({len(spreads)} runs)"] + [label for label, _ in levers]
     md = ["| " + " | ".join(head) + " |", "|---|" + "---|" * (len(head) - 1)]
     outside = {label: 0 for label, _ in levers}
+    judged = {label: 0 for label, _ in levers}
     null = [0] * len(spreads)  # each perturbed run judged against the others
     compared = 0
     for name, (x0, unit) in default.items():
@@ -140,7 +148,9 @@ def table(runs: list[tuple[str, Path]]) -> str:
                 row.append("")
                 continue
             x = n[name][0]
-            out = perturbed and len(members) == len(spreads) and _outside(x, x0, members)
+            counted = perturbed and len(members) == len(spreads)
+            out = counted and _outside(x, x0, members)
+            judged[label] += counted
             outside[label] += out
             cell = f"{_fmt(x, unit)} ({x - x0:+.3g})"
             row.append(f"**{cell} out**" if out else cell)
@@ -148,8 +158,9 @@ def table(runs: list[tuple[str, Path]]) -> str:
     k = len(spreads)
     md += ["", f"Of the {compared} numbers the perturbation reaches:"]
     md += [
-        f"- {label}: {outside[label]} outside the spread (a run that only differs by round-off "
-        f"would be outside {k} perturbed runs' spread {1 / (k + 1):.0%} of the time)"
+        f"- {label}: {outside[label]} of {judged[label]} outside the spread (a run that differed "
+        f"by round-off alone would be outside the spread of {k} perturbed runs for "
+        f"{1 / (k + 1):.0%} of its numbers)"
         for label, _ in levers
     ]
     if k >= 2:
@@ -161,15 +172,31 @@ def table(runs: list[tuple[str, Path]]) -> str:
     return "\n".join(md)
 
 
+def replace_block(text: str, name: str, md: str) -> str:
+    """``text`` with what lies between ``<!-- levers:NAME -->`` and ``<!-- /levers:NAME
+    -->`` replaced by ``md``; ValueError if it has no such block."""
+    start, end = f"<!-- levers:{name} -->", f"<!-- /levers:{name} -->"
+    if start not in text or end not in text:
+        raise ValueError(f"no {start} ... {end} block")
+    head, rest = text.split(start, 1)
+    return head + start + "\n" + md + "\n" + end + rest.split(end, 1)[1]
+
+
 def main(argv: list[str] | None = None, say: Callable[[str], None] = print) -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("runs", nargs="+", metavar="LABEL=DIR")
-    ap.add_argument("--out", type=Path)
+    ap.add_argument("--out", type=Path, help="also write the table to this file")
+    ap.add_argument(
+        "--docs", nargs=2, metavar=("FILE", "BLOCK"), help="replace the levers:BLOCK block of FILE"
+    )
     a = ap.parse_args(argv)
-    runs = [(s.split("=", 1)[0], Path(s.split("=", 1)[1])) for s in a.runs]
+    runs = [(s.split("=", 1)[0], s.split("=", 1)[1]) for s in a.runs]
     md = table(runs)
     if a.out:
         a.out.write_text(md + "\n")
+    if a.docs:
+        path = Path(a.docs[0])
+        path.write_text(replace_block(path.read_text(), a.docs[1], md))
     say(md)
 
 
