@@ -313,3 +313,23 @@ def test_units_map_gives_every_number_of_a_failure_run_and_nothing_absent(tmp_pa
     assert without_unit(s) == []
     assert set(s["units"]) <= set(s) and s["units"]["peak_force_top"] == "N"
     assert s["units"]["ruptured_cells"] == "count" and s["units"]["dt_limits"] == "s"
+
+
+def test_cell_files_mark_ruptured_and_opened_cells(tmp_path, turgid):
+    """cells.csv and cells_timeseries.csv say which cells ruptured and which opened (an
+    opened cell's polygon is no geometry: nan); damage_cells.csv gives the strain of each
+    cell's first wall rupture and first lamella break apart, the former NRC's event."""
+    out, s = _impact(tmp_path, turgid, "failure.wall_rupture=true", "failure.rupture_law=break")
+    cells = _rows(out / "cells.csv")
+    opened = [r for r in cells if r["opened"] == "True"]
+    assert opened and all(r["area"] == "nan" and r["x"] == "nan" for r in opened)
+    assert sum(r["ruptured"] == "True" for r in cells) == s["ruptured_cells"]
+    assert all(r["area"] != "nan" for r in cells if r["opened"] == "False")
+    last = [r for r in _rows(out / "cells_timeseries.csv") if r["stage"] == "press"][-len(cells) :]
+    assert [r["opened"] for r in last] == [r["opened"] for r in cells]
+    dmg = _rows(out / "damage_cells.csv")
+    for d in dmg:
+        assert (d["ruptured_at_strain"] != "nan") == (d["ruptured"] == "True")
+        assert "row_from_impact" in d and d["debonded_at_strain"] == "nan"  # no lamella law
+    first = min(float(d["ruptured_at_strain"]) for d in dmg if d["ruptured"] == "True")
+    assert first == pytest.approx(s["damage_onset_strain"])

@@ -72,6 +72,27 @@ def ruptured_cells(model: Model, state: State) -> np.ndarray:
     return np.bincount(t.bond_cell, weights=state.bond_crack > 0.0, minlength=model.n_cells) > 0
 
 
+def opened_cells(model: Model, state: State) -> np.ndarray:
+    """Bool per cell: a wall bond has separated, so its wall is no longer a closed ring
+    and its polygon (area, centroid) means nothing."""
+    t = model.topology
+    return np.bincount(t.bond_cell, weights=~state.bond_alive, minlength=model.n_cells) > 0
+
+
+def cell_rows(model: Model, state: State, cells: dict[str, np.ndarray]) -> dict:
+    """:func:`cell_table`'s columns as written to cells.csv and cells_timeseries.csv:
+    with ``ruptured`` (:func:`ruptured_cells`) and ``opened`` (:func:`opened_cells`), and
+    an opened cell's geometry (``x``, ``y``, ``area``, ``perimeter``) NaN."""
+    out = dict(cells)
+    opened = opened_cells(model, state)
+    for k in ("x", "y", "area", "perimeter"):
+        if k in out:
+            out[k] = np.where(opened, np.nan, out[k])
+    out["ruptured"] = ruptured_cells(model, state)
+    out["opened"] = opened
+    return out
+
+
 def wall_bond_states(model: Model, state: State) -> dict[str, np.ndarray]:
     """Per cell, its wall bonds that are ``cracked`` (holding a crack) and ``separated``
     (int arrays, n_cells)."""

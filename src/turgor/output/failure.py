@@ -156,6 +156,8 @@ class DamageReport(Writer):
         nfb = np.array([r["failed_bond_fraction"] for r in stage.records])
         radius = damage.JUNCTION_RADIUS * lay["size"]
         first: dict[int, tuple] = {}
+        first_wall: dict[int, float] = {}  # cell -> strain of its wall's first rupture
+        first_lamella: dict[int, float] = {}  # cell -> strain of its first lamella break
         breaks = stage.breaks
         wall_breaks = first_wall_events(breaks)
         lam_breaks = [b for b in breaks if b[2] == "lamella"]
@@ -175,6 +177,7 @@ class DamageReport(Writer):
             x0, y0 = lay["wall_bond_at" if wall else "lamella_bond_at"][bond]
             for c in cells:
                 first.setdefault(c, (time, e, kind, x0, y0))
+                (first_wall if wall else first_lamella).setdefault(c, e)
         ruptured = ruptured_cells(m, eng.state)
         sap = stage.cell_sap(eng)
         initial = np.maximum(sap["initial"], 1e-300)
@@ -189,9 +192,11 @@ class DamageReport(Writer):
             rows.append(
                 {
                     "cell": c,
-                    "row": int(lay["row"][c]),
+                    "row_from_impact": int(lay["row"][c]),
                     "depth": float(lay["depth"][c]),
                     "ruptured": bool(ruptured[c]),
+                    "ruptured_at_strain": first_wall.get(c, float("nan")),
+                    "debonded_at_strain": first_lamella.get(c, float("nan")),
                     "cracked_wall_bonds": int(sap["cracked"][c]),
                     "separated_wall_bonds": int(sap["separated"][c]),
                     "drained_sap_fraction": float(sap["drained"][c] / initial[c]),
@@ -210,7 +215,7 @@ class DamageReport(Writer):
             in_row = lay["row"] == r
             profile.append(
                 {
-                    "row": r,
+                    "row_from_impact": r,
                     "depth": float(lay["depth"][in_row].mean()),
                     "cells": int(in_row.sum()),
                     "damaged": int((damaged & in_row).sum()),

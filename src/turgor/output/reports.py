@@ -9,7 +9,14 @@ import numpy as np
 
 from ..config import Scenario
 from ..model import FLUID
-from ..observe import cell_table, intact_bonds, lamella_forces, laplace_error, void_fraction
+from ..observe import (
+    cell_rows,
+    cell_table,
+    intact_bonds,
+    lamella_forces,
+    laplace_error,
+    void_fraction,
+)
 from ..turgid import save_turgid, store_in_cache
 from .files import write_csv
 from .writers import Writer
@@ -164,7 +171,7 @@ class CellReport(Writer):
         from ..viz import plot_snapshot
 
         cells = cell_table(eng.model, eng.state, eng.work, eng.nl)
-        write_csv(self.folder / "cells.csv", cells)
+        write_csv(self.folder / "cells.csv", cell_rows(eng.model, eng.state, cells))
         plot_snapshot(
             eng.model,
             eng.state,

@@ -176,7 +176,9 @@ class CellSeriesWriter(Writer):
     record of every stage, one row per cell: ``stage``, ``time`` (s, the state's),
     ``strain`` (presses; empty otherwise), ``cell``, centroid ``x``, ``y`` (m), ``area``
     (m^2), ``turgor`` (its fluid's load on its wall, Pa), ``eos_pressure`` (mean particle
-    pressure, Pa), ``max_stretch`` (largest ``l/l0`` of its intact wall bonds); and, in a press, its
+    pressure, Pa), ``max_stretch`` (largest ``l/l0`` of its intact wall bonds),
+    ``ruptured`` and ``opened`` (a wall bond cracked or separated; separated, when its
+    geometry is NaN: observe.cell_rows); and, in a press, its
     sap accounting since the press began (``drained_sap_fraction``,
     ``escaped_fluid_fraction``, of its fluid mass then) and its ``cracked_wall_bonds`` and
     ``separated_wall_bonds`` now (empty in other stages)."""
@@ -192,15 +194,17 @@ class CellSeriesWriter(Writer):
     def record(self, stage, rec, eng):
         if not self.trigger(rec):
             return
-        from ..observe import cell_table
+        from ..observe import cell_rows, cell_table
 
-        cells = cell_table(eng.model, eng.state, eng.work, eng.nl)
+        cells = cell_rows(eng.model, eng.state, cell_table(eng.model, eng.state, eng.work, eng.nl))
         sap = stage.cell_sap(eng) if isinstance(stage, Press) else None
         for c in range(eng.model.n_cells):
             row = {"stage": stage.name, "time": eng.state.time, "strain": rec.get("strain", "")}
             row["cell"] = c
             for k in self.COLUMNS:
                 row[k] = float(cells[k][c])
+            row["ruptured"] = bool(cells["ruptured"][c])
+            row["opened"] = bool(cells["opened"][c])
             for k in (*self.SAP, *self.BONDS):
                 row[k] = ""
             if sap is not None:
