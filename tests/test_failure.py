@@ -106,6 +106,17 @@ def test_wall_rupture_breaks_bonds_past_lambda_c_and_logs_each(tmp_path, turgid)
     # the stretch columns read intact bonds only: none is past lambda_c by more than one
     # step's travel (the law acts at each step's start; 5 m/s x 2.1 ns / 4.8 um = 2e-3),
     # while a separated bond's ends part by whole cell sizes
+    # one clock: every file's time is the state's since the flaccid start, press_time the
+    # press's own; they differ by when the press began, the same in every file
+    t0 = s["simulated_time"] - s["press_time"]
+    assert t0 > 0  # the turgid state carries its inflation's time
+    for row in [*series, *rows]:
+        assert float(row["time"]) - float(row["press_time"]) == pytest.approx(t0, rel=1e-9)
+    assert float(series[-1]["time"]) == pytest.approx(s["simulated_time"], rel=1e-9)
+    for d in _rows(out / "damage_cells.csv"):
+        if d["first_break_time"] != "nan":
+            t = float(d["first_break_time"]) - float(d["first_break_press_time"])
+            assert t == pytest.approx(t0, rel=1e-9)
     lam_c = load_scenario("tissue-impact").failure.critical_stretch
     assert max(float(r["max_turgid_stretch"]) for r in series) <= lam_c + 5e-3
     assert max(float(r["max_stretch"]) for r in series) < 2.0

@@ -56,7 +56,8 @@ def test_press_moves_the_top_plate_and_records(scenario):
     assert eng.state.plate_y[0] == pytest.approx(y_bottom)  # bottom plate fixed
     assert recs[-1]["strain"] >= 0.1
     # gap closes at the plate speed
-    dt_total = recs[-1]["time"]
+    dt_total = recs[-1]["press_time"]
+    assert recs[-1]["time"] == pytest.approx(eng.state.time)  # the state's clock
     assert res.gap0 - recs[-1]["gap"] == pytest.approx(0.1 * dt_total, rel=1e-9)
     strain = np.array([r["strain"] for r in recs])
     assert np.all(np.diff(strain) > 0)

@@ -21,6 +21,7 @@ AT_PLATE = 2e-6  # m: a break this near the top plate is one at the plate contac
 WALL_KINDS = ("crack", "separation")  # the failure events of a wall bond
 BREAK_COLUMNS = (
     "time",
+    "press_time",
     "strain",
     "kind",
     "bond",
@@ -34,8 +35,9 @@ BREAK_COLUMNS = (
 
 
 class BreakWriter(Writer):
-    """``breaks.csv``: one row per failure event, in the order they happened: time (s
-    from the press start), strain, kind (``crack``: a wall bond ruptured and holds a
+    """``breaks.csv``: one row per failure event, in the order they happened: time (s,
+    the state's clock since the flaccid start), press_time (s since the press began),
+    strain, kind (``crack``: a wall bond ruptured and holds a
     crack; ``separation``: a wall bond separated, its crack through the depth or, under
     the literal law, at rupture; ``lamella``: a lamella bond broke), the bond's index
     among the wall or the lamella bonds, its two particles and their cells, and its
@@ -55,7 +57,8 @@ class BreakWriter(Writer):
                 a, b = int(t.bond_a[bond]), int(t.bond_b[bond])
             else:
                 a, b = int(t.lamella_a[bond]), int(t.lamella_b[bond])
-            row = {"time": time, "strain": strain, "kind": kind, "bond": bond}
+            row = {"time": time, "press_time": time - stage.t0, "strain": strain}
+            row.update(kind=kind, bond=bond)
             row.update(particle_a=a, particle_b=b)
             row.update(cell_a=int(t.particle_cell[a]), cell_b=int(t.particle_cell[b]), x=x, y=y)
             self.csv.append(row)
@@ -202,6 +205,7 @@ class DamageReport(Writer):
                     "drained_sap_fraction": float(sap["drained"][c] / initial[c]),
                     "escaped_fluid_fraction": float(sap["escaped"][c] / initial[c]),
                     "first_break_time": f[0] if f else float("nan"),
+                    "first_break_press_time": f[0] - stage.t0 if f else float("nan"),
                     "first_break_strain": f[1] if f else float("nan"),
                     "first_break_kind": f[2] if f else "",
                     "first_break_junction_distance": d_j,

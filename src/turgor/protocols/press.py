@@ -231,7 +231,7 @@ class Press(Stage):
         eng.run(self.steps)
         for _step, time, kind, bond, x, y, gap_then in eng.take_breaks():
             strain_then = (self.gap0 - gap_then) / self.gap0
-            self.breaks.append((time - self.t0, strain_then, kind, bond, x, y))
+            self.breaks.append((time, strain_then, kind, bond, x, y))  # the state's clock
         gap = eng.state.plate_y[1] - eng.state.plate_y[0]
         self.work += eng.plate_force_top * (gap_before - gap)
         strain = (self.gap0 - gap) / self.gap0
@@ -245,7 +245,8 @@ class Press(Stage):
             t.particle_cell[fluid], weights=eng.work.press[fluid], minlength=nc
         ) / np.maximum(cnt, 1)
         rec = {
-            "time": eng.state.time - self.t0,
+            "time": eng.state.time,
+            "press_time": eng.state.time - self.t0,
             "step": eng.state.step,
             "strain": strain,
             "gap": gap,
@@ -316,7 +317,7 @@ class Press(Stage):
         proportional to it, the strain is not while the plate speeds up."""
         v, x = self.cfg.speed, self.gap0
         total = self.cfg.max_strain * x / v + self.cfg.ramp_strain * x / v  # ramp: +T/2
-        return (self.records[-1]["time"] if self.records else 0.0, total)
+        return (self.records[-1]["press_time"] if self.records else 0.0, total)
 
     def finish(self, eng: Engine) -> PressResult:
         strain = np.array([r["strain"] for r in self.records])
@@ -334,7 +335,7 @@ class Press(Stage):
             self.records,
             self.gap0,
             self.width0,
-            time=last["time"],
+            time=last["press_time"],
             steps=int(last["step"] - self.step0),
             notes=self.notes,
             dt_limits=self.dt_limits,
