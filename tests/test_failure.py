@@ -103,6 +103,7 @@ def test_wall_rupture_breaks_bonds_past_lambda_c_and_logs_each(tmp_path, turgid)
     assert s["leaked_fluid_particles"] == 0
     assert abs(s["fluid_mass_change"]) < 1e-6
     assert (out / "damage_end.png").exists() and (out / "damage_onset.png").exists()
+    assert (out / "force_damage.png").exists() and (out / "force_time.png").exists()
     # the stretch columns read intact bonds only: none is past lambda_c by more than one
     # step's travel (the law acts at each step's start; 5 m/s x 2.1 ns / 4.8 um = 2e-3),
     # while a separated bond's ends part by whole cell sizes

@@ -339,6 +339,36 @@ def plot_force_strain(curves: dict[str, tuple[np.ndarray, np.ndarray]], path: Pa
     plot_curves(scaled, path, "plate force (mN)", title)
 
 
+def plot_force_damage(
+    strain: np.ndarray,
+    force: np.ndarray,
+    nrc: np.ndarray,
+    nfb: np.ndarray,
+    path: Path,
+    title: str = "",
+) -> None:
+    """The paper's Fig 9 form: transmitted force (mN, left axis) and the share of ruptured
+    cells and of failed bonds (%, right axis) against strain (%), on shared axes."""
+    fig, ax = plt.subplots(figsize=(5.5, 4), dpi=150)
+    e = np.asarray(strain) * 100
+    ax.plot(e, np.asarray(force) * 1e3, color="k", label="transmitted force")
+    ax.set_xlabel("strain (%)")
+    ax.set_ylabel("transmitted (bottom-plate) force (mN)")
+    ax.grid(alpha=0.3)
+    ax2 = ax.twinx()
+    ax2.plot(e, np.asarray(nrc) * 100, color="tab:red", label="ruptured cells (NRC)")
+    ax2.plot(e, np.asarray(nfb) * 100, color="tab:blue", ls="--", label="failed bonds (NFB)")
+    ax2.set_ylabel("share of cells / bonds (%)")
+    ax2.set_ylim(0, 105)
+    lines = ax.get_lines() + ax2.get_lines()
+    ax.legend(lines, [ln.get_label() for ln in lines], fontsize=8, loc="upper left")
+    if title:
+        ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
 class MovieRenderer:
     """Draws movie frames one at a time into GIF frames: fluid coloured by pressure
     (kPa, fixed range 0 to ``p_max``, arrows on the colour bar where it saturates),

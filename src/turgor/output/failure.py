@@ -148,6 +148,17 @@ class DamageReport(Writer):
             return None
         if stage.records:
             self._draw("end", stage, stage.records[-1], eng)
+            from ..viz import plot_force_damage
+
+            recs = stage.records
+            plot_force_damage(
+                np.array([r["strain"] for r in recs]),
+                np.array([r["force_bottom"] for r in recs]),
+                np.array([r["ruptured_cells"] for r in recs]) / eng.model.n_cells,
+                np.array([r["failed_bond_fraction"] for r in recs]),
+                self.folder / "force_damage.png",
+                title=self.title,
+            )
         return self.summarise(stage, eng)
 
     def summarise(self, stage: Press, eng) -> dict:

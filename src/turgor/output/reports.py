@@ -128,10 +128,25 @@ class PressReport(Writer):
         self.depth, self.speed = depth, speed
 
     def end_stage(self, stage, result, eng):
-        from ..viz import plot_force_strain, plot_snapshot
+        from ..viz import plot_curves, plot_force_strain, plot_snapshot
 
         recs = result.records
         strain = np.array([r["strain"] for r in recs])
+        t_us = np.array([r["press_time"] for r in recs]) * 1e6
+        plot_curves(
+            {
+                "top plate": (t_us, np.array([r["force_top"] for r in recs]) * 1e3),
+                "bottom plate (transmitted)": (
+                    t_us,
+                    np.array([r["force_bottom"] for r in recs]) * 1e3,
+                ),
+            },
+            self.folder / "force_time.png",
+            "plate force (mN)",
+            title=self.title,
+            xlabel="time since the press began (us)",
+            xscale=1.0,
+        )
         plot_force_strain(
             {
                 "top plate": (strain, np.array([r["force_top"] for r in recs])),
