@@ -199,12 +199,11 @@ def plot_damage_map(
     )
     if model.n_lamella:
         label += f"; broken lamella bonds {int((~state.lamella_alive).sum())} of {model.n_lamella}"
-    ax.text(0.0, -0.18, label, transform=ax.transAxes, fontsize=7)
     if (~alive).any() or cracked.any() or (model.n_lamella and (~state.lamella_alive).any()):
         ax.legend(fontsize=7, loc="upper right")
     fig.colorbar(ScalarMappable(norm, cmap), ax=ax, label="sap drained through cracks (%)")
     ax.autoscale_view()
-    _finish_map(fig, ax, path, title)
+    _finish_map(fig, ax, path, f"{title}\n{label}" if title else label)  # caption above
 
 
 def plot_failure_set(
