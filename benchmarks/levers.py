@@ -156,6 +156,8 @@ def table(runs: list[tuple[str, str]]) -> str:
             row.append(f"**{cell} out**" if out else cell)
         md.append("| " + " | ".join(row) + " |")
     k = len(spreads)
+    if not k:
+        return "\n".join(md + ["", "No perturbed runs given: no spread to judge by."])
     md += ["", f"Of the {compared} numbers the perturbation reaches:"]
     md += [
         f"- {label}: {outside[label]} of {judged[label]} outside the spread (a run that differed "
