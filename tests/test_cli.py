@@ -206,12 +206,12 @@ def test_eta_after_a_resume_is_at_the_pace_since_the_resume():
 
     stage = Press(PlatesConfig(max_strain=0.25))
     stage.gap0 = 100e-6
-    stage.records = [{"strain": 0.1, "time": 40e-6}]  # from the checkpoint
+    stage.records = [{"strain": 0.1, "time": 40e-6, "press_time": 40e-6}]  # checkpointed
     state, model = SimpleNamespace(step=5000), SimpleNamespace(n_particles=9)
     eng = SimpleNamespace(state=state, model=model, threads=1)
     log = RunLog(None, "x", interactive=False, every=0.0, stream=io.StringIO())
     log.begin_stage(stage, eng)
-    stage.records.append({"strain": 0.11, "time": 41e-6})  # 1 us more in 10 s of wall time
+    stage.records.append({"strain": 0.11, "time": 41e-6, "press_time": 41e-6})  # 1 us in 10 s
     log._stage_t0 = time.perf_counter() - 10.0
     line = log.status_line(stage, {"time": 41e-6, "step": 6000, "strain": 0.11})
     target = stage.progress()[1]
@@ -230,7 +230,7 @@ def test_run_log_lines_on_a_terminal_and_off_it(tmp_path):
 
     stage = Press(PlatesConfig(max_strain=0.25))
     stage.gap0 = 100e-6
-    stage.records = [{"strain": 0.1, "time": 2e-6}]
+    stage.records = [{"strain": 0.1, "time": 2e-6, "press_time": 2e-6}]
     rec = {"time": 2e-6, "step": 1000, "strain": 0.1, "mean_turgor": 2e5}
     tty = io.StringIO()
     loud = RunLog(None, "x", interactive=True, every=3600, stream=tty)
