@@ -185,3 +185,14 @@ def test_fluid_speed_notes_say_where_the_fluid_passed_a_tenth_of_the_sound_speed
     (note,) = fluid_speed_notes(strain, np.array([1.0, 30.0, 70.0, 40.0, 10.0]), 264.6)
     assert "from strain 0.0100" in note and "up to 70 m/s at strain 0.0200" in note
     assert "7.0%" in note  # (70 / 264.6)^2
+
+
+def test_limit_point_notes_say_when_cells_passed_the_walls_limit_point():
+    """Cells whose mean wall stretch passed the limit point are noted with the strain it
+    began at and the most at once; none, no note."""
+    from turgor.protocols.press import limit_point_notes
+
+    strain = np.array([0.0, 0.05, 0.10, 0.15])
+    assert limit_point_notes(strain, np.array([0, 0, 0, 0]), 1.195) == []
+    (note,) = limit_point_notes(strain, np.array([0, 2, 5, 3]), 1.195)
+    assert "above 1.195" in note and "from strain 0.0500" in note and "at most 5" in note

@@ -117,7 +117,9 @@ def plan(sc: Scenario, eng: Engine, out: Path, reuse_turgid: bool) -> Plan:
             ]
             if sc.failure.wall_rupture or sc.failure.lamella:
                 press_writers.append(DamageReport(out, title))
-            stages.append((Press(sc.plates, sc.failure), press_writers))
+            limit = wall_limit_point(sc)
+            press = Press(sc.plates, sc.failure, limit_stretch=limit[1] if limit else math.inf)
+            stages.append((press, press_writers))
     writers: list = []
     if sc.system == "tissue":
         writers.append(CellSeriesWriter(out / "cells_timeseries.csv", sc.output.cells_every))

@@ -137,6 +137,21 @@ def fluid_speed_notes(strain: np.ndarray, v_fluid: np.ndarray, c: float) -> list
     ]
 
 
+def limit_point_notes(strain: np.ndarray, past: np.ndarray, limit: float) -> list[str]:
+    """A note if any cell's mean wall stretch passed ``limit``, the wall law's limit-point
+    stretch: a free cell stretched that far cannot hold its turgor (eq 15's tension rises
+    too slowly), so such a cell is held only by the plates (and its neighbours)."""
+    hit = np.nonzero(past > 0)[0]
+    if not len(hit):
+        return []
+    return [
+        f"cells past their wall's limit point (mean wall stretch above {limit:.3f}, where a "
+        f"free cell can no longer hold its turgor) from strain {strain[hit[0]]:.4f}, at "
+        f"most {int(past.max())} at once: they are held by the plates and, in a tissue, their "
+        "neighbours"
+    ]
+
+
 class Press(Stage):
     """Move the top plate down at ``cfg.speed`` to ``cfg.max_strain``, with the failure
     laws of ``failure`` on (each a switch). The failure events are kept in
@@ -163,10 +178,17 @@ class Press(Stage):
         "ledger0",
     )
 
-    def __init__(self, cfg: PlatesConfig, failure: FailureConfig | None = None):
+    def __init__(
+        self,
+        cfg: PlatesConfig,
+        failure: FailureConfig | None = None,
+        limit_stretch: float = math.inf,
+    ):
         super().__init__()
         self.cfg = cfg
         self.failure = failure if failure is not None else FailureConfig()
+        # the wall law's limit-point stretch (plausibility.wall_limit_point), for the note
+        self.limit_stretch = limit_stretch
         self.lamella0 = 0  # intact lamella bonds when the press began
         self.fluid_mass0 = 0.0  # kg, total fluid mass when the press began
         self.fluid_mass_end = 0.0
@@ -238,6 +260,9 @@ class Press(Stage):
         lam, _ = bond_stretch_tension(eng.state.pos, t, eng.model.params)
         intact = intact_bonds(eng.state)
         turgid = lam * t.bond_l0 / eng.failure_ref.bond_length  # l / l_turgid
+        n_b = np.bincount(t.bond_cell[intact], minlength=eng.model.n_cells)
+        lam_cell = np.bincount(t.bond_cell[intact], weights=lam[intact], minlength=n_b.size)
+        lam_cell = lam_cell / np.maximum(n_b, 1)  # each cell's mean intact-bond stretch
         ke = kinetic_energy(eng.state)
         nc = eng.model.n_cells
         cnt = np.bincount(t.particle_cell[fluid], minlength=nc)
@@ -264,6 +289,7 @@ class Press(Stage):
             "max_turgid_stretch": float(turgid[intact].max()) if intact.any() else float("nan"),
             "v_max": float(np.sqrt((eng.state.vel**2).sum(1).max())),
             "v_max_fluid": float(np.sqrt((eng.state.vel[fluid] ** 2).sum(1).max())),
+            "cells_past_limit": int(((lam_cell > self.limit_stretch) & (n_b > 0)).sum()),
             "ruptured_cells": int(ruptured_cells(eng.model, eng.state).sum()),
             "failed_bond_fraction": self.failed_bond_fraction(eng),
         }
@@ -325,6 +351,8 @@ class Press(Stage):
         c = sound_speed(eng.model.params.kappa, eng.model.params.rho0)
         v_fluid = np.array([r["v_max_fluid"] for r in self.records])
         self.notes += fluid_speed_notes(strain, v_fluid, c)
+        past = np.array([r["cells_past_limit"] for r in self.records])
+        self.notes += limit_point_notes(strain, past, self.limit_stretch)
         self.fluid_mass_end = float(eng.state.mass[eng.model.topology.particle_kind == FLUID].sum())
         self.dt_limits = eng.model.time_step_limits(v_max=self.cfg.speed)
         return self.result()
