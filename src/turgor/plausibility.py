@@ -6,6 +6,7 @@ the value and the limit.
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 
@@ -84,6 +85,7 @@ def ring_turgor(lam: float, sc: Scenario) -> float:
     return wall_tension.py_func(lam, g, c.depth, w.thickness, w.beta, w.A, w.B) / (radius * depth)
 
 
+@functools.lru_cache(maxsize=64)  # a pure function of the (frozen) scenario; 50 ms a scan
 def wall_limit_point(sc: Scenario) -> tuple[float, float] | None:
     """(turgor in Pa, stretch) at the peak of :func:`ring_turgor` over stretch 1-3: the
     most a free single cell's wall law can hold (past it the wall stretches on under a
@@ -107,6 +109,12 @@ def wall_limit_point(sc: Scenario) -> tuple[float, float] | None:
             hi = m2
     at = 0.5 * (lo + hi)
     return ring_turgor(at, sc), at
+
+
+def limit_stretch(sc: Scenario) -> float:
+    """The stretch of :func:`wall_limit_point`; infinite where the wall law has none."""
+    peak = wall_limit_point(sc)
+    return peak[1] if peak else math.inf
 
 
 def _check_limit_point(sc: Scenario) -> None:

@@ -10,7 +10,6 @@ drives it all with checkpoints and clean interrupts. What each file holds is in
 
 from __future__ import annotations
 
-import math
 import time
 from pathlib import Path
 from typing import Any, TextIO
@@ -53,7 +52,7 @@ from .output.writers import (
     TextureWriter,
     TrajectoryWriter,
 )
-from .plausibility import check_plausible, wall_limit_point
+from .plausibility import check_plausible, limit_stretch
 from .protocols import Cavity, Inflate, Press
 from .provenance import provenance
 from .tissue import build_tissue
@@ -85,12 +84,11 @@ def size_factor(sc: Scenario) -> float:
 def inflation_stage(sc: Scenario) -> Inflate:
     """The scenario's inflation: stopped at its walls' limit point, allowed its size's
     time (:func:`size_factor`)."""
-    limit = wall_limit_point(sc)
     return Inflate(
         sc.inflation,
         sc.fluid.conductivity,
         sc.engine.output_interval,
-        limit_stretch=limit[1] if limit else math.inf,
+        limit_stretch=limit_stretch(sc),
         max_time=sc.inflation.max_time * size_factor(sc),
     )
 
@@ -117,8 +115,7 @@ def plan(sc: Scenario, eng: Engine, out: Path, reuse_turgid: bool) -> Plan:
             ]
             if sc.failure.wall_rupture or sc.failure.lamella:
                 press_writers.append(DamageReport(out, title))
-            limit = wall_limit_point(sc)
-            press = Press(sc.plates, sc.failure, limit_stretch=limit[1] if limit else math.inf)
+            press = Press(sc.plates, sc.failure, limit_stretch=limit_stretch(sc))
             stages.append((press, press_writers))
     writers: list = []
     if sc.system == "tissue":

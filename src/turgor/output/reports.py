@@ -132,14 +132,13 @@ class PressReport(Writer):
 
         recs = result.records
         strain = np.array([r["strain"] for r in recs])
+        f_top = np.array([r["force_top"] for r in recs])
+        f_bottom = np.array([r["force_bottom"] for r in recs])
         t_us = np.array([r["press_time"] for r in recs]) * 1e6
         plot_curves(
             {
-                "top plate": (t_us, np.array([r["force_top"] for r in recs]) * 1e3),
-                "bottom plate (transmitted)": (
-                    t_us,
-                    np.array([r["force_bottom"] for r in recs]) * 1e3,
-                ),
+                "top plate": (t_us, f_top * 1e3),
+                "bottom plate (transmitted)": (t_us, f_bottom * 1e3),
             },
             self.folder / "force_time.png",
             "plate force (mN)",
@@ -148,13 +147,7 @@ class PressReport(Writer):
             xscale=1.0,
         )
         plot_force_strain(
-            {
-                "top plate": (strain, np.array([r["force_top"] for r in recs])),
-                "bottom plate (transmitted)": (
-                    strain,
-                    np.array([r["force_bottom"] for r in recs]),
-                ),
-            },
+            {"top plate": (strain, f_top), "bottom plate (transmitted)": (strain, f_bottom)},
             self.folder / "force_strain.png",
             title=self.title,
         )
@@ -170,8 +163,8 @@ class PressReport(Writer):
         return {
             "strain_rate": self.speed / result.gap0,
             "drop_height_equivalent": self.speed**2 / (2 * G),
-            "peak_force_top_per_depth": max(r["force_top"] for r in recs) / self.depth,
-            "peak_force_bottom_per_depth": max(r["force_bottom"] for r in recs) / self.depth,
+            "peak_force_top_per_depth": float(f_top.max()) / self.depth,
+            "peak_force_bottom_per_depth": float(f_bottom.max()) / self.depth,
         }
 
 
