@@ -305,7 +305,7 @@ def test_movie_frames_leave_broken_wall_bonds_out():
 def test_a_failure_run_with_rupture_builds_on_the_rupture_scenario(spelling):
     """The figure sets take the ``-rupture`` scenario (spring limit 0.2) whenever rupture
     is on in the resolved overrides, however the override is written; without it the
-    plain tissue scenario (0.4)."""
+    plain tissue scenario (0.45)."""
     from turgor.experiments.failure import _scenario
 
     on = _scenario("impact", ["tissue.structure=sparse", spelling])
@@ -313,7 +313,7 @@ def test_a_failure_run_with_rupture_builds_on_the_rupture_scenario(spelling):
     assert on.plates.spring_limit == 0.2 and on.tissue.structure == "sparse"
     off = _scenario("impact", ["failure.wall_rupture=false"])
     assert off.name == "tissue-impact" and not off.failure.wall_rupture
-    assert off.plates.spring_limit == 0.4
+    assert off.plates.spring_limit == 0.45
 
 
 def test_units_map_gives_every_number_of_a_failure_run_and_nothing_absent(tmp_path, turgid):

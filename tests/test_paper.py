@@ -122,6 +122,8 @@ def test_the_quick_paper_writes_a_whole_report_and_reuses_its_work(tmp_path):
     assert sum(map(int, counts.groups())) == len(verdicts)
     # the data the paper compares with are not here: said so, not faked
     assert "not measurable**: the bi-phasic wall matches the compressed tomato cell" in md
+    # the quasi-static presses say how far they are from the rate-converged curve
+    assert "| 1 m/s against the rate-converged 0.2 m/s (dense, mu0) | stress differs by" in md
     html = (out / "report.html").read_text()
     assert html.count("data:image/png;base64,") == md.count("![")
     assert "src='http" not in html and 'src="http' not in html  # reads offline

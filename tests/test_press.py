@@ -196,3 +196,24 @@ def test_limit_point_notes_say_when_cells_passed_the_walls_limit_point():
     assert limit_point_notes(strain, np.array([0, 0, 0, 0]), 1.195) == []
     (note,) = limit_point_notes(strain, np.array([0, 2, 5, 3]), 1.195)
     assert "above 1.195" in note and "from strain 0.0500" in note and "at most 5" in note
+
+
+def test_rate_notes_mark_quasi_static_presses_faster_than_the_converged_speed():
+    """A ramped (quasi-static) press faster than 0.2 m/s is noted with its multiple of the
+    converged speed; one at the converged speed, or an impact (no ramp), is not."""
+    from turgor.protocols.press import rate_notes
+
+    (note,) = rate_notes(1.0, 0.04)
+    assert "1 m/s, 5x the rate-converged 0.2 m/s" in note
+    assert rate_notes(0.2, 0.04) == [] and rate_notes(5.0, 0.0) == []
+
+
+def test_the_plain_tissue_presses_step_at_the_acoustic_limit_and_rupture_at_the_default():
+    """The lever docs/model.md 8 admitted on Fig 6: the plain tissue scenarios press at
+    c = 0.45; wall rupture keeps 0.2 and lamella debonding 0.4."""
+    from turgor.config import load_scenario
+
+    for name in ("tissue-compress", "tissue-compress-converged", "tissue-impact"):
+        assert load_scenario(name).plates.spring_limit == 0.45
+    assert load_scenario("tissue-impact-rupture").plates.spring_limit == 0.2
+    assert load_scenario("tissue-impact-debond").plates.spring_limit == 0.4

@@ -448,7 +448,8 @@ def main(argv: list[str] | None = None) -> int:
         "--slow-by",
         type=float,
         metavar="K",
-        help="tissue-rate-check: the slower press's speed is the press speed over K (default 4)",
+        help="tissue-rate-check: the slower press's speed is the press speed over K (default 5: "
+        "0.2 m/s from 1, the rate-converged speed)",
     )
     f.set_defaults(func=_cmd_figure)
     v = sub.add_parser("validate", help="run what docs/validation.md reports; write its tables")

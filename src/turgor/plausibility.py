@@ -25,6 +25,10 @@ DEFAULT_SPRING_LIMIT = PlatesConfig().spring_limit
 MIN_SMOOTHING_RATIO = 0.72
 MAX_SMOOTHING_RATIO = 4.0
 MAX_MACH = 0.1  # weakly compressible SPH: density errors grow like Mach^2 (1 % at 0.1)
+# m/s: the plate speed at which a press is rate-converged (the single cell: 0.2 against
+# 0.05 m/s; the 60-cell dense tissue at mu0: within 2.23 % of 0.05 m/s from 5 % strain;
+# docs/validation.md, the rate checks)
+RATE_CONVERGED_SPEED = 0.2
 MEMORY_SHARE = 0.5  # of the memory available now
 
 

@@ -17,7 +17,7 @@ FIGURES: dict[str, tuple[Callable[[Path], dict], str]] = {
     "fig6": (tissue.fig6, "tissue hit at 5 m/s at 1, 10, 100, 1000 mu0, dense and sparse"),
     "tissue-rate-check": (
         tissue.rate_check,
-        "dense tissue pressed at the press speed (1 m/s) and --slow-by (4) times slower, at "
+        "dense tissue pressed at the press speed (1 m/s) and --slow-by (5) times slower, at "
         "--viscosities (1,10) x mu0",
     ),
     "fig9": (failure.fig9, "dense tissue hit at 5 m/s with wall rupture, mu0 and 100 mu0"),

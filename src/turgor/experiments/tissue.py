@@ -207,7 +207,7 @@ def rate_check(
     sets: Sequence[str] = (),
     store: Path | Store | None = None,
     factors=(1, 10),
-    slow_by=4,
+    slow_by=5,
     slow_factors=(1, 10),
 ) -> dict:
     """Tissue-scale rate check: compression at the scenario's plate speed for each

@@ -230,13 +230,30 @@ def _fig34_verdicts(r):
 
 def _fig5b_measured(r):
     res = r["fig5b"]
-    return [
+    rows = [
         (
             label.replace("_", ", "),
             ", ".join(f"{v:.0f}" for v in row.values()) + " kPa at 5/10/15/20/25 %",
         )
         for label, row in res.items()
         if isinstance(row, dict)
+    ]
+    return rows + _rate_rows(r.get("tissue-rate-check") or {})
+
+
+def _rate_rows(rc: dict) -> list[tuple[str, str]]:
+    """How far the presses above are from quasi-static: the dense tissue's stress at
+    their plate speed against the rate-converged one (mu0), the largest relative
+    difference over the strains from 5 % and from 10 %."""
+    if "1mu0_max_relative_stress_difference_from_5pct" not in rc:
+        return []
+    fast, slow = rc["plate_speed_m_per_s"], rc["slower_speed_m_per_s"]
+    return [
+        (
+            f"{fast:g} m/s against the rate-converged {slow:g} m/s (dense, mu0)",
+            f"stress differs by at most {_pct(rc['1mu0_max_relative_stress_difference_from_5pct'])}"
+            f" from 5 % strain, {_pct(rc['1mu0_the_same_from_10pct'])} from 10 %",
+        )
     ]
 
 
@@ -604,7 +621,7 @@ FIGURES: tuple[Figure, ...] = (
             "Stress against strain of the dense and the sparse tissue, uni- and bi-phasic walls, "
             "beside apple tissue: dense is stiffer than sparse."
         ),
-        ("fig5b",),
+        ("fig5b", "tissue-rate-check"),
         (("fig5b", "fig5b.png"),),
         _fig5b_measured,
         _fig5b_verdicts,

@@ -25,6 +25,7 @@ QUICK_TISSUE = (
     "cell.wall_particles=50",
     "cell.fluid_particles=125",
 )
+RATE_CHECK = {"factors": (1,), "slow_factors": (1,), "slow_by": 5}
 # per set: keyword arguments of the set function (full paper, --quick)
 OPTIONS: dict[str, tuple[dict, dict]] = {
     "fig2a": ({}, {}),
@@ -33,13 +34,24 @@ OPTIONS: dict[str, tuple[dict, dict]] = {
     "fig3-4": ({}, {"sets": QUICK_TISSUE}),
     "fig5b": ({}, {"sets": QUICK_TISSUE}),
     "fig6": ({}, {"sets": QUICK_TISSUE}),
+    # the 1 m/s press against the rate-converged 0.2 m/s (dense, mu0): how far the
+    # paper sets' quasi-static presses are from quasi-static (Fig 5b's report)
+    "tissue-rate-check": (RATE_CHECK, {**RATE_CHECK, "sets": QUICK_TISSUE}),
     "fig9": ({}, {"sets": QUICK_TISSUE}),
     "fig10": ({}, {"sets": QUICK_TISSUE}),
     "fig12": ({}, {"sets": QUICK_TISSUE}),
     "rupture-sensitivity": ({}, {"sets": QUICK_TISSUE}),
 }
 # start from fig3-4's tissues
-TISSUE_SETS = {"fig5b", "fig6", "fig9", "fig10", "fig12", "rupture-sensitivity"}
+TISSUE_SETS = {
+    "fig5b",
+    "fig6",
+    "tissue-rate-check",
+    "fig9",
+    "fig10",
+    "fig12",
+    "rupture-sensitivity",
+}
 TISSUE_RUN_SETS = TISSUE_SETS | {"fig3-4"}  # sets of tissue runs: stored, and take --set
 
 

@@ -34,7 +34,7 @@ from ..observe import (
     wall_bond_states,
 )
 from ..physics.fluid import sound_speed
-from ..plausibility import MAX_MACH
+from ..plausibility import MAX_MACH, RATE_CONVERGED_SPEED
 from .base import Record, Stage
 
 # strain below which a free cell may still be settling onto the bottom plate
@@ -134,6 +134,20 @@ def fluid_speed_notes(strain: np.ndarray, v_fluid: np.ndarray, c: float) -> list
         f"from strain {strain[fast[0]]:.4f}, up to {v_fluid[k]:.3g} m/s at strain "
         f"{strain[k]:.4f}: the weakly compressible fluid is outside its validity there "
         f"(density error about (v/c)^2 = {(v_fluid[k] / c) ** 2:.1%})"
+    ]
+
+
+def rate_notes(speed: float, ramp_strain: float) -> list[str]:
+    """A note if a quasi-static press (one that ramps its plate up, ``ramp_strain`` > 0)
+    runs faster than :data:`RATE_CONVERGED_SPEED` (m/s): its stress is not the
+    rate-independent curve; the tissue rate check measures by how much."""
+    if ramp_strain <= 0 or speed <= RATE_CONVERGED_SPEED:
+        return []
+    return [
+        f"a quasi-static press at {speed:g} m/s, {speed / RATE_CONVERGED_SPEED:.3g}x the "
+        f"rate-converged {RATE_CONVERGED_SPEED:g} m/s: its stress is not the rate-independent "
+        "curve (how far it is at 1 m/s: docs/validation.md, the tissue rate check; "
+        "tissue-compress-converged presses at the converged speed)"
     ]
 
 
@@ -353,6 +367,7 @@ class Press(Stage):
         self.notes += fluid_speed_notes(strain, v_fluid, c)
         past = np.array([r["cells_past_limit"] for r in self.records])
         self.notes += limit_point_notes(strain, past, self.limit_stretch)
+        self.notes += rate_notes(self.cfg.speed, self.cfg.ramp_strain)
         self.fluid_mass_end = float(eng.state.mass[eng.model.topology.particle_kind == FLUID].sum())
         self.dt_limits = eng.model.time_step_limits(v_max=self.cfg.speed)
         return self.result()
