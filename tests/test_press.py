@@ -153,10 +153,11 @@ def test_a_larger_spring_limit_with_wall_rupture_is_refused(tmp_path, capsys):
     assert "tissue-impact-rupture" in err and "plates.spring_limit=0.2" in err
 
 
-def test_the_tissue_presses_step_at_0_4_and_their_rupture_versions_at_the_default():
-    """The built-in tissue presses set ``plates.spring_limit = 0.4``; each rupture scenario
-    is its base with wall rupture and the default 0.2, nothing else (the failure sets
-    build on them, so the two must not drift apart); the debonding one presses at 0.4."""
+def test_the_tissue_presses_step_at_0_45_and_their_rupture_versions_at_the_default():
+    """The built-in tissue presses set ``plates.spring_limit = 0.45``; each rupture
+    scenario is its base with wall rupture and the default 0.2, nothing else (the failure
+    sets build on them, so the two must not drift apart); debonding presses at 0.4, and
+    a spring limit given with it is kept."""
     from turgor.config import load_scenario
     from turgor.experiments import failure
     from turgor.lifecycle import flat_scenario
@@ -164,7 +165,7 @@ def test_the_tissue_presses_step_at_0_4_and_their_rupture_versions_at_the_defaul
     for protocol in ("compress", "impact"):
         base = flat_scenario(load_scenario(f"tissue-{protocol}"))
         rupture = flat_scenario(load_scenario(f"tissue-{protocol}-rupture"))
-        assert base["plates.spring_limit"] == 0.4 and rupture["plates.spring_limit"] == 0.2
+        assert base["plates.spring_limit"] == 0.45 and rupture["plates.spring_limit"] == 0.2
         differ = {k for k in base.keys() | rupture.keys() if base.get(k) != rupture.get(k)}
         assert differ == {"name", "description", "failure.wall_rupture", "plates.spring_limit"}
         sc = failure._scenario(protocol, ["fluid.viscosity=1e-2", *failure.RUPTURE])
@@ -172,6 +173,8 @@ def test_the_tissue_presses_step_at_0_4_and_their_rupture_versions_at_the_defaul
         assert sc.fluid.viscosity == 1e-2
         debond = failure._scenario(protocol, failure.DEBOND)
         assert debond.name == f"tissue-{protocol}" and debond.plates.spring_limit == 0.4
+        given = failure._scenario(protocol, [*failure.DEBOND, "plates.spring_limit=0.3"])
+        assert given.plates.spring_limit == 0.3
     assert load_scenario("tissue-impact-debond").plates.spring_limit == 0.4
 
 

@@ -23,6 +23,9 @@ from .tissue import MU0, Store, read_curve, run_all, run_one, tissue_scenario
 
 RUPTURE = ("failure.wall_rupture=true",)
 DEBOND = ("failure.lamella=true",)
+# the press step of lamella debonding: Fig 12 was measured at c = 0.4; the plain presses'
+# 0.45 (docs/model.md 8) was set against the run-to-run spread without debonding
+DEBOND_SPRING_LIMIT = 0.4
 RECORD_STRAIN = 0.0025  # records of the impacts: onsets closer than this are a tie
 DEPTH_TIE = 5e-6  # m, 5 % of a cell: depths closer than this are a tie
 
@@ -30,11 +33,17 @@ DEPTH_TIE = 5e-6  # m, 5 % of a cell: depths closer than this are a tie
 def _scenario(protocol: str, overrides: Sequence[str]) -> Scenario:
     """The tissue scenario of a failure run. With wall rupture among ``overrides`` it is
     built on ``tissue-<protocol>-rupture``, which presses at the default spring limit
-    0.2: the plain tissue presses step at 0.4, at which the dense tissue hit at 5 m/s
-    blew up as its walls broke open (docs/model.md section 8). Whether rupture is on is
-    read from the resolved scenario, not from how the override was spelled."""
+    0.2: at 0.4 the dense tissue hit at 5 m/s blew up as its walls broke open
+    (docs/model.md section 8). With lamella debonding alone it presses at
+    :data:`DEBOND_SPRING_LIMIT` (as ``tissue-impact-debond``), unless ``overrides`` set
+    another. Whether a law is on is read from the resolved scenario, not from how the
+    override was spelled."""
     sc = tissue_scenario(protocol, overrides)
-    return tissue_scenario(f"{protocol}-rupture", overrides) if sc.failure.wall_rupture else sc
+    if sc.failure.wall_rupture:
+        return tissue_scenario(f"{protocol}-rupture", overrides)
+    if sc.failure.lamella:
+        return tissue_scenario(protocol, [f"plates.spring_limit={DEBOND_SPRING_LIMIT}", *overrides])
+    return sc
 
 
 def _row(summary: dict, curve: dict) -> dict:
