@@ -50,6 +50,39 @@ def test_inflation_reaches_target_and_settles(inflated_circle):
     assert stretch.mean() == pytest.approx(brentq(balance, 1.0001, 1.19), rel=2e-3)
 
 
+def test_the_volumetric_modulus_is_the_tangent_of_laplace_on_eq_15(inflated_circle):
+    """``V dP/dV`` measured on the inflation against the free ring's: ``P(lam)`` from
+    Laplace on eq (15) (plausibility.ring_turgor) and ``V = pi R^2 h(lam)``, so
+    ``eps = dP/dlam / (2/lam + dln h/dlam)`` at the turgid stretch; within 5 % (the 3 %
+    band's curvature bias is +2.6 % here, observe.volumetric_modulus)."""
+    from turgor.physics.wall import cell_depth
+    from turgor.plausibility import ring_turgor
+
+    sc, eng, result, _, _ = inflated_circle
+    lam = float(np.mean(result.turgid_lengths / eng.model.topology.bond_l0))
+    w, d = sc.wall, 1e-5
+
+    def ln_h(x):
+        return math.log(cell_depth.py_func(sc.cell.depth, x, w.beta))
+
+    dp = (ring_turgor(lam + d, sc) - ring_turgor(lam - d, sc)) / (2 * d)
+    eps = dp / (2 / lam + (ln_h(lam + d) - ln_h(lam - d)) / (2 * d))
+    assert result.volumetric_modulus[0] == pytest.approx(eps, rel=0.05)
+    assert result.summary()["volumetric_modulus"] == result.volumetric_modulus[0]
+
+
+def test_the_volumetric_modulus_fit_recovers_a_known_slope():
+    """On ``P = eps ln(V / V0)`` with noise-free records the fit gives ``eps`` exactly;
+    records outside the band do not count; a cell with too few records is NaN."""
+    from turgor.observe import volumetric_modulus
+
+    v = np.linspace(1.0, 1.2, 200)[:, None] * np.array([1.0, 2.0])
+    p = 2e6 * np.log(v / v[0]) + 180e3
+    p[:, 1] = 1e3  # never near the target
+    eps = volumetric_modulus(p, v, target=p[-1, 0], band=0.03)
+    assert eps[0] == pytest.approx(2e6, rel=1e-9) and np.isnan(eps[1])
+
+
 def test_laplace_law_against_turgor(inflated_circle):
     """Mean bond tension = P R h within 5 %, with P the turgor (the load the fluid puts
     on the wall, contact force per wall area) and R the ring's circumradius."""

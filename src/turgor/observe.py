@@ -172,6 +172,28 @@ def intact_bonds(state: State) -> np.ndarray:
     return state.bond_alive & (state.bond_crack == 0.0)
 
 
+def volumetric_modulus(
+    p: np.ndarray, volume: np.ndarray, target: float, band: float = 0.03
+) -> np.ndarray:
+    """Each cell's volumetric elastic modulus ``epsilon = V dP/dV = dP / d(ln V)`` (Pa),
+    the quantity pressure-probe studies report, from its inflation: the least-squares
+    slope of turgor ``P`` (Pa) against ``ln V`` (``V`` in m^3, area x depth) over the
+    records where ``P`` lies within ``band`` of ``target``, as the cell approaches and
+    settles at its turgid state. ``band``: on the 112.8 um circle at 200 kPa, whose
+    tangent from eq 15 and Laplace is 0.985 MPa, 3 % gives 1.01 MPa (eq 15's curvature
+    biases wider bands up: 10 % gives 1.14), 1 % 0.63 (the load's noise dominates).
+    ``p``, ``volume``: (records, cells). NaN for a cell with fewer than 3 such records or
+    no spread of volume among them."""
+    out = np.full(p.shape[1], np.nan)
+    for c in range(p.shape[1]):
+        near = np.abs(p[:, c] - target) <= band * target
+        x, y = np.log(volume[near, c]), p[near, c]
+        if len(x) >= 3 and np.ptp(x) > 0:
+            dx = x - x.mean()
+            out[c] = float(dx @ (y - y.mean()) / (dx @ dx))
+    return out
+
+
 def kinetic_energy(state: State) -> float:
     """``sum m v^2 / 2`` in J (with the stored half-step velocities)."""
     return 0.5 * float(np.sum(state.mass * (state.vel**2).sum(axis=1)))

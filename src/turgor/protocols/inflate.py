@@ -23,7 +23,7 @@ import numpy as np
 from ..config import InflationConfig
 from ..engine import Engine, SimulationUnstable
 from ..model import FLUID
-from ..observe import bond_stretch_tension, kinetic_energy
+from ..observe import bond_stretch_tension, kinetic_energy, volumetric_modulus
 from ..physics.wall import damping_from_ratio
 from .base import Record, Stage
 
@@ -36,13 +36,22 @@ class InflationResult:
     turgid_lengths: np.ndarray  # (n_bonds,) m
     records: list[dict] = field(default_factory=list)
     max_time: float = math.inf  # s, the limit it ran under
+    # Pa, per cell: V dP/dV through the turgid state (observe.volumetric_modulus)
+    volumetric_modulus: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     def summary(self) -> dict:
+        eps = self.volumetric_modulus
+        known = eps[np.isfinite(eps)]
+        stat = (lambda f: float(f(known))) if len(known) else (lambda f: None)
         return {
             "inflation": self.status,
             "inflation_time": self.time,
             "inflation_steps": self.steps,
             "inflation_max_time": self.max_time,
+            "volumetric_modulus": stat(np.median),
+            "volumetric_modulus_min": stat(np.min),
+            "volumetric_modulus_max": stat(np.max),
+            "cell_volumetric_modulus": [float(e) if np.isfinite(e) else None for e in eps],
         }
 
 
@@ -62,6 +71,7 @@ class Inflate(Stage):
         "times",
         "cell_pressures",
         "cell_areas",
+        "cell_volumes",
         "t_end",
         "step_end",
         "turgid_lengths",
@@ -89,10 +99,11 @@ class Inflate(Stage):
         self.times: list[float] = []
         self.cell_pressures: list[np.ndarray] = []
         self.cell_areas: list[np.ndarray] = []
+        self.cell_volumes: list[np.ndarray] = []  # m^3, area x depth
         self.turgid_lengths = np.zeros(0)
         self.gamma_after = -1.0  # the wall damping to restore at the end, N s/m
 
-    def _record(self, eng: Engine) -> tuple[Record, np.ndarray, np.ndarray]:
+    def _record(self, eng: Engine) -> tuple[Record, np.ndarray, np.ndarray, np.ndarray]:
         t = eng.model.topology
         fluid = t.particle_kind == FLUID
         nc = eng.model.n_cells
@@ -113,7 +124,8 @@ class Inflate(Stage):
             "mean_stretch": float(lam.mean()),
             "v_max": float(np.sqrt((eng.state.vel**2).sum(1).max())),
         }
-        return rec, turgor, eng.work.cell_area.copy()
+        area = eng.work.cell_area.copy()
+        return rec, turgor, area, area * eng.work.cell_depth
 
     def _windows(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
         """Masks of the records in the last ``window`` and in the one before it, or None
@@ -193,11 +205,12 @@ class Inflate(Stage):
 
     def advance(self, eng: Engine) -> Record:
         eng.run(max(1, round(self.output_interval / eng.dt)))
-        rec, p_cell, area = self._record(eng)
+        rec, p_cell, area, volume = self._record(eng)
         self.records.append(rec)
         self.times.append(rec["time"])
         self.cell_pressures.append(p_cell)
         self.cell_areas.append(area)
+        self.cell_volumes.append(volume)
         times, p = np.array(self.times), np.array(self.cell_pressures)
         area = np.array(self.cell_areas)
         if self.converged(times, p, area):
@@ -227,16 +240,21 @@ class Inflate(Stage):
             turgid_lengths=self.turgid_lengths,
             records=self.records,
             max_time=self.max_time,
+            volumetric_modulus=volumetric_modulus(
+                np.array(self.cell_pressures), np.array(self.cell_volumes), self.cfg.turgor
+            ),
         )
 
     def state_dict(self) -> dict:
         d = super().state_dict()
         d["cell_pressures"] = np.array(self.cell_pressures)
         d["cell_areas"] = np.array(self.cell_areas)
+        d["cell_volumes"] = np.array(self.cell_volumes)
         return d
 
     def load_state_dict(self, d: dict) -> None:
         super().load_state_dict(d)
         self.cell_pressures = list(np.asarray(d["cell_pressures"]))
         self.cell_areas = list(np.asarray(d["cell_areas"]))
+        self.cell_volumes = list(np.asarray(d["cell_volumes"]))
         self.turgid_lengths = np.asarray(d["turgid_lengths"])
