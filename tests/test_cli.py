@@ -11,7 +11,7 @@ import pytest
 from turgor.cli import main
 
 BROKEN = [  # (file text, what the message must name)
-    ('protocol = "inflate"\n[fluid]\nviscosity = -1.0\n', "fluid.viscosity"),
+    ('protocol = "inflate"\n[fluid]\nviscosity = -2.0\n', "fluid.viscosity"),
     ("[cell]\nfluid_particles = 0\n", "cell.fluid_particles"),
     ('[cell]\nshape = "triangle"\n', "cell.shape"),
     ("[wall]\nB = nan\n", "wall.B"),

@@ -19,14 +19,15 @@ def test_defaults_are_table1():
     assert sc.cell.size == 100e-6 and sc.cell.wall_particles == 100
     assert sc.wall.youngs_modulus == 2400e6 and sc.wall.thickness == 126e-9
     assert (sc.wall.A, sc.wall.B, sc.wall.beta) == (15.0, 0.9, 0.5)
-    assert sc.fluid.compression_modulus == 10e6 and sc.fluid.viscosity == 1e-3
+    assert sc.fluid.compression_modulus == 10e6 and sc.fluid.resolved_viscosity() == 1e-3
     assert sc.inflation.turgor == 200e3
 
 
 @pytest.mark.parametrize(
     "raw,key",
     [
-        ({"fluid": {"viscosity": -1.0}}, "fluid.viscosity"),
+        ({"fluid": {"viscosity": -2.0}}, "fluid.viscosity"),
+        ({"fluid": {"viscosity": -0.5}}, "fluid.viscosity"),
         ({"cell": {"fluid_particles": 0}}, "cell.fluid_particles"),
         ({"cell": {"wall_particles": 12.5}}, "cell.wall_particles"),
         ({"cell": {"shape": "hexagon"}}, "cell.shape"),
@@ -56,9 +57,9 @@ def test_rejected_with_key_value_and_rule(raw, key):
 
 def test_message_names_value_and_range():
     with pytest.raises(
-        ConfigError, match=r"fluid\.viscosity = -1\.0: must be a finite number >= 0"
+        ConfigError, match=r"fluid\.viscosity = -0\.5: must be >= 0 \(Pa s\), or -1 for unset"
     ):
-        scenario_from_dict({"fluid": {"viscosity": -1.0}})
+        scenario_from_dict({"fluid": {"viscosity": -0.5}})
 
 
 def test_integers_are_accepted_for_floats_and_integral_floats_for_ints():
@@ -110,7 +111,52 @@ def test_strings_with_units_are_converted_to_si():
     assert sc.fluid.viscosity == 1e-3 and sc.fluid.density == 1000.0
     with pytest.raises(ConfigError, match=r"cell\.size = '5 m/s': must be a number or a quan"):
         scenario_from_dict({"cell": {"size": "5 m/s"}})
-    with pytest.raises(ConfigError, match=r"fluid\.viscosity = '-1 mPa s' \(= -0.001 Pa s\): must"):
+    with pytest.raises(ConfigError, match=r"fluid\.viscosity = -0\.001: must be >= 0"):
         scenario_from_dict({"fluid": {"viscosity": "-1 mPa s"}})
     with pytest.raises(ConfigError, match="cavity.duration"):
         scenario_from_dict({"cavity": {"duration": "3 s"}})
+
+
+def test_water_viscosity_follows_the_reference_data_within_the_laws_accuracy():
+    """Vogel's equation against liquid water's reference viscosities (IAPWS, 0.1 MPa:
+    1.7914, 1.3060, 1.0016, 0.6527, 0.3544 mPa s at 0, 10, 20, 40, 80 deg C), within the
+    2.5 % the fit is quoted to; about 1.0 mPa s at 20 deg C and 1.7 at 1 deg C."""
+    from turgor.physics.fluid import water_viscosity
+
+    for c, mu in (
+        (0, 1.7914e-3),
+        (10, 1.3060e-3),
+        (20, 1.0016e-3),
+        (40, 0.6527e-3),
+        (80, 0.3544e-3),
+    ):
+        assert water_viscosity(c) == pytest.approx(mu, rel=0.025), c
+    assert water_viscosity(20.0) == pytest.approx(1.0e-3, rel=0.005)
+    assert water_viscosity(1.0) == pytest.approx(1.7e-3, rel=0.005)
+
+
+def test_the_sap_viscosity_from_its_temperature_and_the_unset_markers():
+    """``fluid.temperature`` gives the viscosity (times ``fluid.viscosity_factor``);
+    neither set, mu0; both set, or the factor without a temperature, refused naming the
+    keys; the written scenario loads back as it is; neither key shapes the turgid state."""
+    from turgor.config import dump_scenario, load_scenario
+    from turgor.physics.fluid import water_viscosity
+    from turgor.turgid import shaping_keys
+
+    cold = load_scenario("tissue-impact", ["fluid.temperature=1", "fluid.viscosity_factor=2"])
+    assert cold.fluid.resolved_viscosity() == pytest.approx(2 * water_viscosity(1.0))
+    assert load_scenario("tissue-impact").fluid.resolved_viscosity() == 1e-3
+    assert load_scenario("tissue-impact", ["fluid.viscosity=0.1"]).fluid.resolved_viscosity() == 0.1
+    import tomllib
+
+    assert scenario_from_dict(tomllib.loads(dump_scenario(cold))) == cold
+    assert shaping_keys(cold) == shaping_keys(load_scenario("tissue-impact"))
+    for sets, names in (
+        (["fluid.temperature=1", "fluid.viscosity=1e-3"], ("fluid.viscosity", "fluid.temperature")),
+        (["fluid.viscosity_factor=2"], ("fluid.viscosity_factor", "fluid.temperature")),
+        (["fluid.temperature=-5"], ("fluid.temperature = -5", "0-100")),
+        (["fluid.temperature=120"], ("fluid.temperature",)),
+    ):
+        with pytest.raises(ConfigError) as exc:
+            load_scenario("tissue-impact", sets)
+        assert all(n in str(exc.value) for n in names), str(exc.value)

@@ -83,11 +83,38 @@ class WallConfig:
     )
 
 
+MU0 = 1e-3  # Pa s: the paper's sap viscosity mu0 (water at 20 deg C)
+UNSET_TEMPERATURE = -300.0  # deg C, below absolute zero: fluid.temperature unset
+UNSET = -1.0  # the unset marker of keys that another key can stand for
+
+
 @dataclass(frozen=True)
 class FluidConfig:
     density: float = spec(1000.0, "kg/m^3", "reference density rho0", gt=0)
     compression_modulus: float = spec(10e6, "Pa", "kappa = rho0 c^2 / 7, eq (4)", gt=0)
-    viscosity: float = spec(1e-3, "Pa s", "dynamic viscosity mu", ge=0)
+    viscosity: float = spec(
+        -1.0,
+        "Pa s",
+        "dynamic viscosity mu; -1: unset, then water's at fluid.temperature times "
+        "fluid.viscosity_factor if that is set, else 1e-3 (mu0, water at 20 deg C)",
+        ge=-1,
+    )
+    temperature: float = spec(
+        UNSET_TEMPERATURE,
+        "deg C",
+        "the sap's temperature, 0-100: its viscosity is liquid water's there (Vogel's "
+        "equation, docs/model.md 2) times fluid.viscosity_factor; -300: unset. Not with "
+        "fluid.viscosity",
+        ge=UNSET_TEMPERATURE,
+        le=100,
+    )
+    viscosity_factor: float = spec(
+        1.0,
+        "",
+        "multiplies water's viscosity at fluid.temperature (a sap more viscous than "
+        "water); only with fluid.temperature",
+        gt=0,
+    )
     smoothing_length: float = spec(
         5e-6, "m", "SPH smoothing length s (support 2s)", gt=0, plausible=(1e-8, 1e-3)
     )
@@ -100,6 +127,40 @@ class FluidConfig:
         "or with each particle's own",
         choices=("cell", "particle"),
     )
+
+    def __post_init__(self) -> None:
+        t, set_t = self.temperature, self.temperature != UNSET_TEMPERATURE
+        if self.viscosity < 0 and self.viscosity != UNSET:
+            raise ConfigError(
+                f"fluid.viscosity = {self.viscosity:g}: must be >= 0 (Pa s), or {UNSET:g} for unset"
+            )
+        if set_t and self.viscosity != UNSET:
+            raise ConfigError(
+                f"fluid.viscosity = {self.viscosity:g} and fluid.temperature = {t:g}: set one "
+                "(the temperature gives the viscosity); leave the other unset"
+            )
+        if set_t and t < 0:
+            raise ConfigError(
+                f"fluid.temperature = {t:g}: must be 0-100 deg C (liquid water's viscosity "
+                f"law), or {UNSET_TEMPERATURE:g} for unset"
+            )
+        if not set_t and self.viscosity_factor != 1.0:
+            raise ConfigError(
+                f"fluid.viscosity_factor = {self.viscosity_factor:g}: scales the viscosity "
+                "of fluid.temperature, which is unset; set fluid.temperature, or "
+                "fluid.viscosity itself"
+            )
+
+    def resolved_viscosity(self) -> float:
+        """mu in Pa s: ``viscosity`` if set, else water's at ``temperature`` times
+        ``viscosity_factor`` if that is set, else :data:`MU0`."""
+        from .physics.fluid import water_viscosity
+
+        if self.viscosity != UNSET:
+            return self.viscosity
+        if self.temperature != UNSET_TEMPERATURE:
+            return water_viscosity(self.temperature) * self.viscosity_factor
+        return MU0
 
 
 @dataclass(frozen=True)

@@ -182,7 +182,7 @@ def params_from_scenario(sc: Scenario, wall_mass: float, l0: float) -> Params:
         rho0=sc.fluid.density,
         kappa=sc.fluid.compression_modulus,
         p0=sc.fluid.initial_pressure,
-        mu=sc.fluid.viscosity,
+        mu=sc.fluid.resolved_viscosity(),
         s=sc.fluid.smoothing_length,
         lp=sc.fluid.conductivity,
         osmotic_potential=-sc.inflation.turgor,

@@ -146,8 +146,9 @@ def _start_summary(sc: Scenario, eng: Engine, turgid: Path | None) -> dict[str, 
         "dt": eng.dt,
         "dt_limits": eng.model.time_step_limits(),
     }
+    s["viscosity"] = eng.model.params.mu  # as resolved (fluid.viscosity or temperature)
     if sc.protocol == "cavity":
-        s.update(viscosity=eng.model.params.mu, reynolds=sc.cavity.reynolds)
+        s["reynolds"] = sc.cavity.reynolds
     else:
         s["target_turgor"] = sc.inflation.turgor
     if sc.protocol in ("compress", "impact"):

@@ -26,6 +26,8 @@ SHAPING_SECTIONS = ("cell", "tissue", "wall", "fluid", "contact", "lamella", "in
 NOT_SHAPING = {
     "inflation.cache",
     "fluid.viscosity",
+    "fluid.temperature",
+    "fluid.viscosity_factor",
     "wall.damping",
     "wall.damping_ratio",
     "engine.threads",

@@ -18,13 +18,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ..config import Scenario, apply_overrides, read_scenario_file, scenario_from_dict
+from ..config import MU0, Scenario, apply_overrides, read_scenario_file, scenario_from_dict
 from ..output.files import write_json
 from ..turgid import keys_that_differ
 from ..viz import plot_curves
 from .common import write_results
 
-MU0 = 1e-3  # Pa s, the paper's reference viscosity (water)
 FACTORS = (1, 10, 100, 1000)  # impact viscosities, x mu0 (Fig 6)
 STRUCTURES = ("dense", "sparse")
 WINDOW = (0.05, 0.25)  # strain range over which the claims are measured

@@ -32,6 +32,19 @@ def tait_specific_energy(rho: float, rho0: float, kappa: float, p0: float) -> fl
     return kappa * x2 * x2 * x2 / (6.0 * rho0) + (kappa - p0) / rho
 
 
+# Vogel's equation for liquid water, mu = A 10^(B / (T - C)): A 2.414e-5 Pa s, B 247.8 K,
+# C 140 K, within 2.5 % of the reference data from 0 to 370 deg C (the fit quoted with
+# the IAPWS values in engineering tables; 1.002 mPa s at 20 deg C, 1.698 at 1 deg C)
+WATER_VOGEL = (2.414e-5, 247.8, 140.0)
+
+
+def water_viscosity(celsius: float) -> float:
+    """Dynamic viscosity of liquid water (Pa s) at ``celsius`` deg C, Vogel's equation
+    ``mu = A 10^(B / (T - C))`` with ``T`` in K (:data:`WATER_VOGEL`; docs/model.md 2)."""
+    a, b, c = WATER_VOGEL
+    return a * 10.0 ** (b / (celsius + 273.15 - c))
+
+
 @njit(inline="always", cache=True)
 def sound_speed(kappa: float, rho0: float) -> float:
     """Speed of sound in m/s from ``kappa = rho0 c^2 / 7`` (eq 4)."""
