@@ -104,6 +104,17 @@ def test_wall_rupture_breaks_bonds_past_lambda_c_and_logs_each(tmp_path, turgid)
     assert abs(s["fluid_mass_change"]) < 1e-6
     assert (out / "damage_end.png").exists() and (out / "damage_onset.png").exists()
     assert (out / "force_damage.png").exists() and (out / "force_time.png").exists()
+    # the bruise: the ruptured cells, over strain in bruise.csv, at the end in the summary
+    bruise_rows = _rows(out / "bruise.csv")
+    assert len(bruise_rows) == len(series)
+    assert int(bruise_rows[-1]["bruised_cells"]) == s["bruised_cells"] == s["ruptured_cells"]
+    assert 0 < s["bruised_area_fraction"] <= 1 and s["bruise_depth"] > 0
+    assert s["absorbed_energy"] == pytest.approx(float(series[-1]["plate_work"]))
+    z0 = load_scenario("tissue-impact", SMALL).cell.depth
+    assert s["bruise_susceptibility"] == pytest.approx(
+        s["bruised_area"] * z0 / s["absorbed_energy"]
+    )
+    assert 0 < s["bruise_threshold_energy"] <= s["absorbed_energy"]
     # the stretch columns read intact bonds only: none is past lambda_c by more than one
     # step's travel (the law acts at each step's start; 5 m/s x 2.1 ns / 4.8 um = 2e-3),
     # while a separated bond's ends part by whole cell sizes

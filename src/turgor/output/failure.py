@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import damage
+from .. import bruise, damage
 from ..observe import ruptured_cells
 from ..protocols.press import Press
 from .files import AppendingCSV, write_csv
@@ -118,6 +118,10 @@ class DamageReport(Writer):
             # where each bond was in the turgid tissue, where the junctions were found
             "wall_bond_at": damage.bond_midpoints(m, pos),
             "lamella_bond_at": 0.5 * (pos[m.topology.lamella_a] + pos[m.topology.lamella_b]),
+            # the bruise is measured where the cells were (bruise.py)
+            "cell_area": eng.work.cell_area.copy(),
+            "cell_extent": bruise.cell_extents(m, pos),
+            "surface_y": float(eng.state.plate_y[1]),
         }
 
     def record(self, stage, rec, eng):
@@ -238,6 +242,7 @@ class DamageReport(Writer):
                 }
             )
         write_csv(self.folder / "damage_profile.csv", profile)
+        out_bruise = self._bruise(stage, m, first_wall, first_lamella)
         at_j = [r["first_break_at_junction"] for r in rows if r["first_break_kind"]]
         onset = min((b[1] for b in breaks), default=float("nan"))
         n_w = np.bincount(t.bond_cell, minlength=n)
@@ -273,8 +278,38 @@ class DamageReport(Writer):
             "wall_share_near_junction": lay["bond_share_at_junction"],
             "nrc_sigmoid": damage.sigmoid_fit(strain, nrc),
             "damage_maps": [f"damage_{w}.png" for w in self.drawn],
+            **out_bruise,
         }
         return out
+
+    def _bruise(self, stage: Press, m, first_wall: dict, first_lamella: dict) -> dict:
+        """``bruise.csv`` (the bruise at every record) and the bruise at the end, with the
+        energy that bruised the first cell, for summary.json (bruise.py)."""
+        lay, n = self.layout, m.n_cells
+        strain = np.array([r["strain"] for r in stage.records])
+        work = np.array([r["plate_work"] for r in stage.records])
+        at = np.array([first_wall.get(c, np.nan) for c in range(n)])
+        debonded = np.array([first_lamella.get(c, np.nan) for c in range(n)])
+        rows = bruise.bruise_series(
+            strain,
+            work,
+            at,
+            debonded,
+            lay["cell_area"],
+            lay["cell_extent"],
+            lay["surface_y"],
+            m.params.z0,
+        )
+        rows = [
+            {"time": rec["time"], "press_time": rec["press_time"], **row}
+            for row, rec in zip(rows, stage.records, strict=True)
+        ]
+        write_csv(self.folder / "bruise.csv", rows)
+        if not rows:
+            return {}
+        end = {k: v for k, v in rows[-1].items() if k not in ("strain", "time", "press_time")}
+        end["bruise_threshold_energy"] = bruise.threshold_energy(strain, work, at)
+        return end
 
     @staticmethod
     def _depth_of_first(first: dict, lay: dict, k: int) -> float:
