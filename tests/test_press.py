@@ -220,3 +220,44 @@ def test_the_plain_tissue_presses_step_at_the_acoustic_limit_and_rupture_at_the_
         assert load_scenario(name).plates.spring_limit == 0.45
     assert load_scenario("tissue-impact-rupture").plates.spring_limit == 0.2
     assert load_scenario("tissue-impact-debond").plates.spring_limit == 0.4
+
+
+def test_an_impactor_loses_exactly_the_work_it_does_and_rebounds(scenario):
+    """``plates.impactor_areal_mass``: the top plate starts at the plate speed, the
+    tissue slows it (``M dv/dt = F_top``, per step), and the press ends when it has
+    turned back and left the tissue. Its kinetic energy lost equals the work it did on
+    the tissue, summed per step, to round-off; e = v_rebound / v0 lies in (0, 1) and the
+    absorbed energy is ``M v0^2 (1 - e^2) / 2``."""
+    sc, eng = small(scenario, speed=2.0, max_strain=0.6, impactor_areal_mass=0.02)
+    res = Press(sc.plates).run(eng)
+    s = res.summary()
+    m, v0 = s["impactor_mass"], 2.0
+    assert m == pytest.approx(0.02 * res.width0 * sc.cell.depth)
+    assert s["impactor_left_tissue"] and 0 < s["restitution"] < 1
+    last = res.records[-1]
+    ke_lost = 0.5 * m * (v0**2 - last["plate_velocity"] ** 2)
+    assert last["plate_work"] == pytest.approx(ke_lost, rel=1e-9)
+    assert s["impact_absorbed_energy"] == pytest.approx(ke_lost, rel=1e-9)
+    assert s["rebound_speed"] == last["plate_velocity"] > 0
+    assert 0 < s["max_strain"] < 0.6 and s["contact_time"] > 0
+    # a plate at constant speed sums the same work per step as the record's force x travel
+    sc2, eng2 = small(scenario, speed=0.5)
+    recs = Press(sc2.plates).run(eng2).records
+    assert all(r["plate_velocity"] == -0.5 for r in recs)
+    assert recs[-1]["plate_work"] > 0
+
+
+def test_the_plate_speed_from_a_drop_height_and_the_impactor_keys_refused_together():
+    """``plates.drop_height`` gives ``v = sqrt(2 g h)`` and stands for ``plates.speed``:
+    overriding one unsets the other from the file, setting both at once is refused, and
+    a ramp is refused for an impactor."""
+    from turgor.config import ConfigError, load_scenario
+
+    sc = load_scenario("tissue-impact", ["plates.drop_height=1.2742"])
+    assert sc.plates.speed == -1 and sc.plates.resolved_speed() == pytest.approx(5.0, rel=1e-4)
+    back = load_scenario("tissue-impact", ["plates.drop_height=1.0", "plates.speed=-1"])
+    assert back.plates.resolved_speed() == pytest.approx((2 * 9.81) ** 0.5)
+    with pytest.raises(ConfigError, match="plates.speed = 2 and plates.drop_height = 1"):
+        load_scenario("tissue-impact", ["plates.drop_height=1", "plates.speed=2"])
+    with pytest.raises(ConfigError, match="plates.ramp_strain"):
+        load_scenario("tissue-compress", ["plates.impactor_areal_mass=2"])

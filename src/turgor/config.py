@@ -86,6 +86,7 @@ class WallConfig:
 MU0 = 1e-3  # Pa s: the paper's sap viscosity mu0 (water at 20 deg C)
 UNSET_TEMPERATURE = -300.0  # deg C, below absolute zero: fluid.temperature unset
 UNSET = -1.0  # the unset marker of keys that another key can stand for
+G = 9.81  # m/s^2, standard gravity: the speed a drop height gives
 
 
 @dataclass(frozen=True)
@@ -263,7 +264,27 @@ class InflationConfig:
 @dataclass(frozen=True)
 class PlatesConfig:
     speed: float = spec(
-        0.2, "m/s", "top plate speed (impact scenarios set 5; quasi-static: see docs)", gt=0
+        0.2,
+        "m/s",
+        "top plate speed (impact scenarios set 5; quasi-static: see docs); -1: unset, "
+        "then plates.drop_height gives it",
+        ge=-1,
+    )
+    drop_height: float = spec(
+        UNSET,
+        "m",
+        "the height a free fall reaches the plate's speed from, v = sqrt(2 g h) (g 9.81 "
+        "m/s^2); -1: unset. Not with plates.speed",
+        ge=-1,
+    )
+    impactor_areal_mass: float = spec(
+        0.0,
+        "kg/m^2",
+        "> 0: the top plate is an impactor of this mass per contact area (the slab's "
+        "width x cell.depth), starting at the plate speed, slowed by the tissue, free to "
+        "rebound; the run ends when it leaves the tissue (docs/model.md 7). 0: the plate "
+        "keeps its speed (the paper's protocol)",
+        ge=0,
     )
     max_strain: float = spec(0.25, "", "stop at this plate strain dX/X", gt=0, lt=1)
     stiffness: float = spec(5000.0, "N/m", "plate contact stiffness k_plate", gt=0)
@@ -285,6 +306,36 @@ class PlatesConfig:
         gt=0,
         le=0.5,
     )
+
+    def __post_init__(self) -> None:
+        v, h = self.speed, self.drop_height
+        if v != UNSET and not v > 0:
+            raise ConfigError(f"plates.speed = {v:g}: must be > 0 (m/s), or {UNSET:g} for unset")
+        if h != UNSET and h < 0:
+            raise ConfigError(
+                f"plates.drop_height = {h:g}: must be >= 0 (m), or {UNSET:g} for unset"
+            )
+        if v != UNSET and h != UNSET:
+            raise ConfigError(
+                f"plates.speed = {v:g} and plates.drop_height = {h:g}: set one (the drop "
+                "height gives the speed); leave the other unset"
+            )
+        if v == UNSET and not h > 0:
+            raise ConfigError(
+                f"plates.speed is unset and plates.drop_height = {h:g}: set one of them (> 0)"
+            )
+        if self.impactor_areal_mass > 0 and self.ramp_strain > 0:
+            raise ConfigError(
+                f"plates.ramp_strain = {self.ramp_strain:g} with plates.impactor_areal_mass = "
+                f"{self.impactor_areal_mass:g}: an impactor meets the tissue at its speed; "
+                "set plates.ramp_strain = 0"
+            )
+
+    def resolved_speed(self) -> float:
+        """The top plate's speed (m/s): ``speed``, or ``sqrt(2 g drop_height)``."""
+        if self.drop_height != UNSET:
+            return math.sqrt(2.0 * G * self.drop_height)
+        return self.speed
 
 
 @dataclass(frozen=True)
@@ -583,8 +634,11 @@ def scenario_from_dict(raw: dict[str, Any]) -> Scenario:
         )
     raw_plates = raw.get("plates", {})
     if isinstance(raw_plates, dict) and "speed" not in raw_plates:
-        # the protocol sets the default plate speed: impact 5 m/s, else the quasi-static
+        # the protocol sets the default plate speed: impact 5 m/s, else the quasi-static;
+        # a drop height stands for it
         speed = IMPACT_SPEED if top.get("protocol") == "impact" else PlatesConfig().speed
+        if raw_plates.get("drop_height", UNSET) != UNSET:
+            speed = UNSET
         raw = {**raw, "plates": {**raw_plates, "speed": speed}}
     sections = {n: _build_section(n, c, raw.get(n, {})) for n, c in _SECTION_TYPES.items()}
     return Scenario(**top, **sections)
@@ -615,19 +669,39 @@ def parse_override(text: str) -> tuple[list[str], Any]:
     return key.split("."), parsed
 
 
+# keys that stand for one another: setting one (an override, a sweep's value) unsets the
+# other as the scenario file had it, unless both are set at once (then refused)
+STANDS_FOR = {
+    "plates.speed": "plates.drop_height",
+    "plates.drop_height": "plates.speed",
+    "fluid.viscosity": "fluid.temperature",
+    "fluid.temperature": "fluid.viscosity",
+}
+UNSET_VALUE = {"fluid.temperature": UNSET_TEMPERATURE}  # the others' marker is UNSET
+
+
 def apply_overrides(raw: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
     """Return a copy of ``raw`` with each ``section.key=value`` override set."""
     out = apply_values(raw, {})  # a copy, even with no overrides
-    for text in overrides:
-        path, value = parse_override(text)
-        out = apply_values(out, {".".join(path): value}, where=f"--set {text!r}")
+    parsed = [(text, *parse_override(text)) for text in overrides]
+    given = {".".join(path) for _, path, _ in parsed}
+    for text, path, value in parsed:
+        out = apply_values(out, {".".join(path): value}, where=f"--set {text!r}", given=given)
     return out
 
 
-def apply_values(raw: dict[str, Any], values: dict[str, Any], where: str = "key") -> dict[str, Any]:
+def apply_values(
+    raw: dict[str, Any],
+    values: dict[str, Any],
+    where: str = "key",
+    given: set[str] | None = None,
+) -> dict[str, Any]:
     """Return a copy of ``raw`` with each ``"section.key": value`` (or top-level
-    ``"key": value``) set; ``where`` names the source in errors."""
+    ``"key": value``) set; ``where`` names the source in errors. A key of
+    :data:`STANDS_FOR` unsets its partner unless the partner is among ``values`` or
+    ``given`` (the other keys set with it)."""
     out = {k: (dict(v) if isinstance(v, dict) else v) for k, v in raw.items()}
+    given = set(values) | (given or set())
     for key, value in values.items():
         path = key.split(".")
         if len(path) == 1:
@@ -637,6 +711,9 @@ def apply_values(raw: dict[str, Any], values: dict[str, Any], where: str = "key"
             if not isinstance(sec, dict):
                 raise ConfigError(f"{where}: {path[0]} is not a section")
             sec[path[1]] = value
+            partner = STANDS_FOR.get(key)
+            if partner and partner not in given:
+                sec[partner.split(".")[1]] = UNSET_VALUE.get(partner, UNSET)
         else:
             raise ConfigError(f"{where}: keys are section.key, not {key!r}")
     return out

@@ -58,6 +58,7 @@ class Params(NamedTuple):
     drag: float = 0.0  # 1/s, velocity drag -drag m v (a settling aid of inflation only)
     one_pass: bool = False  # density rate in the force pass, with the extrapolated velocity
     spring_limit: float = 0.2  # c of the spring time-step limits c sqrt(m/k) (Model.time_step)
+    impactor_mass: float = 0.0  # kg: > 0, the top plate is a free impactor of that mass
     guard: bool = True  # stretched wall bonds repel fluid from their midpoints (model.md 4)
     crack_law: bool = True  # a ruptured wall bond cracks (True) or separates at once (False)
     toughness: float = 0.63e6  # Pa m^0.5, K_Ic of the wall

@@ -175,7 +175,7 @@ def check_plausible(sc: Scenario) -> None:
     c = sound_speed(sc.fluid.compression_modulus, sc.fluid.density)
     speeds = [("cavity.lid_speed", sc.cavity.lid_speed)] if sc.protocol == "cavity" else []
     if sc.protocol in ("compress", "impact"):
-        speeds.append(("plates.speed", sc.plates.speed))
+        speeds.append(("plates.speed", sc.plates.resolved_speed()))
     for k, v in speeds:
         if v > MAX_MACH * c:
             raise ConfigError(

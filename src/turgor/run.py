@@ -95,7 +95,7 @@ def inflation_stage(sc: Scenario) -> Inflate:
 
 def plan(sc: Scenario, eng: Engine, out: Path, reuse_turgid: bool) -> Plan:
     """The stages of the scenario with their writers, and the run-wide writers."""
-    title = f"{sc.name}: plate at {sc.plates.speed:g} m/s"
+    title = f"{sc.name}: plate at {sc.plates.resolved_speed():g} m/s"
     stages: list = []
     if sc.protocol == "cavity":
         stages.append(
@@ -111,7 +111,7 @@ def plan(sc: Scenario, eng: Engine, out: Path, reuse_turgid: bool) -> Plan:
                 SeriesWriter(out / "timeseries.csv"),
                 TextureWriter(out / "texture.csv"),
                 SnapshotWriter(out, sc.output.snapshot_strains, title),
-                PressReport(out, title, sc.cell.depth, sc.plates.speed),
+                PressReport(out, title, sc.cell.depth, sc.plates.resolved_speed()),
             ]
             if sc.failure.wall_rupture or sc.failure.lamella:
                 press_writers.append(DamageReport(out, title))
@@ -152,7 +152,7 @@ def _start_summary(sc: Scenario, eng: Engine, turgid: Path | None) -> dict[str, 
     else:
         s["target_turgor"] = sc.inflation.turgor
     if sc.protocol in ("compress", "impact"):
-        s["plate_speed"] = sc.plates.speed
+        s["plate_speed"] = sc.plates.resolved_speed()
     if turgid is not None:
         s.update(inflation="reused", turgid_source=str(turgid))
     s["units"] = units_of(s)

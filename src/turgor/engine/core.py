@@ -80,6 +80,9 @@ class Work(NamedTuple):
     drho_pairs: np.ndarray  # (N,) kg/(m^2 s), the pair sum of d rho*/dt (one-pass only)
     ddrain: np.ndarray  # (N,) kg/s, the mass each fluid particle loses through its cell's cracks
     cell_drain: np.ndarray  # (n_cells,) kg/s, each cell's sap outflow through its cracks
+    # (2,): the top plate's velocity (m/s; an impactor's, which the step updates) and the
+    # work it has done on the tissue (J, summed per step; docs/model.md 7)
+    plate_motion: np.ndarray
 
 
 class FailureReference(NamedTuple):
@@ -143,6 +146,7 @@ def make_work(n: int, n_cells: int) -> Work:
         z1(),
         z1(),
         zc(),
+        np.zeros(2),
     )
 
 
@@ -231,7 +235,11 @@ def advance(
     rebuilds, mean force on the top plate, on the bottom plate); ``w.turgor_mean`` gets
     each cell's turgor averaged over the steps (like the plate forces). Stops early, with
     status UNSTABLE, at the first step that leaves a non-finite or too-large velocity.
-    The top plate moves by ``p.plate_v dt`` per step. With a failure law on, each step
+    The top plate moves by ``p.plate_v dt`` per step, or, with ``p.impactor_mass`` > 0,
+    as an impactor of that mass (kg) from the velocity ``w.plate_motion[0]``, slowed by
+    the tissue's push: ``v += dt F_top / M``, then ``y += dt v``; ``w.plate_motion[1]``
+    sums the plate's work ``-dt F_top (v_old + v_new) / 2``, which is the impactor's
+    kinetic energy lost to round-off. With a failure law on, each step
     starts with the failure events at its positions (:func:`fail_bonds`, into ``log``);
     while a wall bond is cracked, the cells drain through their cracks
     (:func:`crack_outflow`, after the forces give each cell's turgor)."""
@@ -289,6 +297,15 @@ def advance(
             w.cell_drain[:] = 0.0
         sum_top += f_top
         sum_bottom += f_bottom
+        v_plate = p.plate_v
+        if p.plates:
+            v_mid = v_plate
+            if p.impactor_mass > 0.0:  # an impactor, slowed by the tissue's push (docs/model.md 7)
+                v_old = w.plate_motion[0]
+                v_plate = v_old + dt * f_top / p.impactor_mass
+                w.plate_motion[0] = v_plate
+                v_mid = 0.5 * (v_old + v_plate)
+            w.plate_motion[1] -= dt * v_mid * f_top  # its work: exactly its kinetic energy lost
         for c in range(n_cells):
             w.turgor_mean[c] += w.cell_turgor[c]
         cell_rho = no_means  # not read: skip the serial loop
@@ -335,7 +352,7 @@ def advance(
             w.vel_est,
         )
         if p.plates:
-            plate_y[1] += dt * p.plate_v
+            plate_y[1] += dt * v_plate
         if bad > 0:
             w.turgor_mean[:] = w.turgor_mean / (step + 1)
             return UNSTABLE, step + 1, nl, rebuilds, sum_top / (step + 1), sum_bottom / (step + 1)

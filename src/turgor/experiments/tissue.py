@@ -214,7 +214,7 @@ def rate_check(
     difference from 5 % strain. The runs at different viscosities also test 'quasi-static
     stress does not depend on viscosity'."""
     base = tissue_scenario("compress", sets)
-    v = base.plates.speed
+    v = base.plates.resolved_speed()
     results: dict = {"plate_speed_m_per_s": v, "slower_speed_m_per_s": v / slow_by}
     curves = {}
     for f in factors:

@@ -60,6 +60,7 @@ class PressResult:
     notes: list[str] = field(default_factory=list)
     fluid_mass_change: float = 0.0  # relative change of the total fluid mass
     dt_limits: dict = field(default_factory=dict)  # s, the press's time-step limits
+    impact: dict = field(default_factory=dict)  # an impactor's measures (impact_summary)
 
     def summary(self) -> dict:
         recs = self.records
@@ -68,7 +69,7 @@ class PressResult:
             "press_steps": self.steps,
             "press_dt": self.time / self.steps if self.steps else 0.0,
             "press_dt_limits": self.dt_limits,
-            "max_strain": float(recs[-1]["strain"]),
+            "max_strain": float(max(r["strain"] for r in recs)),
             "initial_gap": self.gap0,
             "initial_width": self.width0,
             "peak_force_top": float(max(r["force_top"] for r in recs)),
@@ -80,6 +81,7 @@ class PressResult:
             "final_max_turgid_stretch": recs[-1]["max_turgid_stretch"],
             "fluid_mass_change": self.fluid_mass_change,
             **{k: recs[-1][k] for k in SAP_KEYS},
+            **self.impact,
             "notes": self.notes,
         }
 
@@ -151,6 +153,43 @@ def rate_notes(speed: float, ramp_strain: float) -> list[str]:
     ]
 
 
+def impact_summary(recs: list[dict], mass: float, v0: float, left: bool) -> dict:
+    """An impactor's measures (docs/outputs.md): its ``impactor_mass`` (kg),
+    ``impact_energy`` ``M v0^2 / 2`` (J), ``contact_time`` (s, from the first record
+    with a force on the top plate to the last), ``rebound_speed`` (m/s, upward at the
+    end; 0 if it had not turned back), ``restitution`` ``e = v_rebound / v0`` and
+    ``impact_absorbed_energy`` ``M v0^2 (1 - e^2) / 2`` (J). ``left``: it left the tissue
+    (else the run ended at plates.max_strain and the rebound is not known)."""
+    t = np.array([r["press_time"] for r in recs])
+    f = np.array([r["force_top"] for r in recs])
+    on = np.nonzero(f > 0.0)[0]
+    v_end = recs[-1]["plate_velocity"]
+    rebound = max(v_end, 0.0) if left else float("nan")
+    e = rebound / v0
+    return {
+        "impactor_mass": mass,
+        "impact_energy": 0.5 * mass * v0**2,
+        "contact_time": float(t[on[-1]] - t[on[0]]) if len(on) else 0.0,
+        "rebound_speed": rebound,
+        "restitution": e,
+        "impact_absorbed_energy": 0.5 * mass * v0**2 * (1.0 - e**2),
+        "impactor_left_tissue": left,
+    }
+
+
+def impactor_note(recs: list[dict], cfg: PlatesConfig) -> str:
+    """Why an impact ended inside the tissue: the slab took less than the impactor's
+    energy by ``plates.max_strain``."""
+    last = recs[-1]
+    return (
+        f"the impactor was still moving down at {-last['plate_velocity']:.3g} m/s when the "
+        f"press reached plates.max_strain = {cfg.max_strain:g}: the slab took "
+        f"{last['plate_work'] * 1e6:.3g} uJ by then, less than the impactor brought; the "
+        "impact is not over, so the rebound and the restitution are unknown (lower "
+        "plates.impactor_areal_mass or the speed, or raise plates.max_strain)"
+    )
+
+
 def limit_point_notes(strain: np.ndarray, past: np.ndarray, limit: float) -> list[str]:
     """A note if any cell's mean wall stretch passed ``limit``, the wall law's limit-point
     stretch: a free cell stretched that far cannot hold its turgor (eq 15's tension rises
@@ -190,6 +229,10 @@ class Press(Stage):
         "fluid_mass_end",
         "breaks",
         "ledger0",
+        "v_plate",
+        "impactor_mass",
+        "touched",
+        "left_tissue",
     )
 
     def __init__(
@@ -211,7 +254,11 @@ class Press(Stage):
         self.breaks: list[tuple] = []
         self.gap0 = self.width0 = self.area0 = 0.0
         self.steps = 1
-        self.work = 0.0  # J, done by the top plate so far
+        self.work = 0.0  # J, done by the top plate so far (summed per step by the engine)
+        self.v_plate = 0.0  # m/s, the top plate's velocity (negative: down)
+        self.impactor_mass = 0.0  # kg; 0: the plate keeps its speed
+        self.touched = False  # an impactor has met the tissue
+        self.left_tissue = False  # ... and left it again, moving up
         self.t0 = 0.0
         self.step0 = 0
         self.notes: list[str] = []
@@ -228,10 +275,14 @@ class Press(Stage):
         self.area0 = self.width0 * eng.model.params.z0
         eng.state.plate_y[:] = (y_bot, y_top)
         c_before, dt_before = eng.model.params.spring_limit, eng.model.time_step()
+        v0 = cfg.resolved_speed()
+        self.v_plate = -v0
+        self.impactor_mass = cfg.impactor_areal_mass * self.area0  # kg, over the contact area
         eng.model = eng.model.with_params(
             plates=True,
             plate_k=cfg.stiffness,
-            plate_v=-cfg.speed,
+            plate_v=-v0,
+            impactor_mass=self.impactor_mass,
             rupture=self.failure.wall_rupture,
             debond=self.failure.lamella,
             spring_limit=cfg.spring_limit,
@@ -242,16 +293,17 @@ class Press(Stage):
         led = sap_ledger(eng.model, eng.state)
         self.ledger0 = {k: led[k] for k in ("fluid", "osmotic", "drained")}
         if cfg.spring_limit == c_before:
-            eng.dt = min(eng.dt, eng.model.time_step(v_max=cfg.speed))
+            eng.dt = min(eng.dt, eng.model.time_step(v_max=v0))
         else:  # the limits at the press's c, times the safety factor the engine runs at
             safety = min(eng.dt, dt_before) / dt_before
-            eng.dt = safety * eng.model.time_step(v_max=cfg.speed)
-        self.steps = max(1, round(cfg.record_strain * self.gap0 / (cfg.speed * eng.dt)))
+            eng.dt = safety * eng.model.time_step(v_max=v0)
+        # records every record_strain of travel at the plate's starting speed
+        self.steps = max(1, round(cfg.record_strain * self.gap0 / (v0 * eng.dt)))
         self.t0, self.step0 = eng.state.time, eng.state.step
 
     def speed_at(self, t: float) -> float:
         """Top-plate speed (m/s, >= 0) at ``t`` s after the press began (module)."""
-        v, e_r = self.cfg.speed, self.cfg.ramp_strain
+        v, e_r = self.cfg.resolved_speed(), self.cfg.ramp_strain
         if e_r <= 0.0:
             return v
         ramp = 2.0 * e_r * self.gap0 / v
@@ -260,16 +312,18 @@ class Press(Stage):
     def advance(self, eng: Engine) -> Record:
         t = eng.model.topology
         fluid = t.particle_kind == FLUID
-        gap_before = eng.state.plate_y[1] - eng.state.plate_y[0]
         if self.cfg.ramp_strain > 0.0:
             mid = eng.state.time - self.t0 + 0.5 * self.steps * eng.dt
             eng.model = eng.model.with_params(plate_v=-self.speed_at(mid))
+        eng.work.plate_motion[:] = (self.v_plate, self.work)
         eng.run(self.steps)
+        self.v_plate, self.work = (float(x) for x in eng.work.plate_motion)
+        if self.impactor_mass == 0.0:
+            self.v_plate = eng.model.params.plate_v
         for _step, time, kind, bond, x, y, gap_then in eng.take_breaks():
             strain_then = (self.gap0 - gap_then) / self.gap0
             self.breaks.append((time, strain_then, kind, bond, x, y))  # the state's clock
         gap = eng.state.plate_y[1] - eng.state.plate_y[0]
-        self.work += eng.plate_force_top * (gap_before - gap)
         strain = (self.gap0 - gap) / self.gap0
         lam, _ = bond_stretch_tension(eng.state.pos, t, eng.model.params)
         intact = intact_bonds(eng.state)
@@ -298,6 +352,7 @@ class Press(Stage):
             "mean_eos_pressure": float(p_cell.mean()),
             "kinetic_energy": ke,
             "plate_work": self.work,
+            "plate_velocity": self.v_plate,
             "ke_ratio": ke / self.work if self.work > 0 else float("nan"),
             "max_stretch": float(lam[intact].max()) if intact.any() else float("nan"),
             "max_turgid_stretch": float(turgid[intact].max()) if intact.any() else float("nan"),
@@ -309,7 +364,11 @@ class Press(Stage):
         }
         rec.update(self.sap_accounting(eng))
         self.records.append(rec)
-        if strain >= self.cfg.max_strain:
+        if self.impactor_mass > 0.0:
+            self.touched = self.touched or eng.plate_force_top > 0.0
+            # it has met the tissue, turned back and lost contact: the impact is over
+            self.left_tissue = self.touched and self.v_plate > 0.0 and eng.plate_force_top == 0.0
+        if strain >= self.cfg.max_strain or self.left_tissue:
             self.done = True
         return rec
 
@@ -355,7 +414,7 @@ class Press(Stage):
     def progress(self) -> tuple[float, float]:
         """(simulated time pressed, the time the press takes), s: the steps are
         proportional to it, the strain is not while the plate speeds up."""
-        v, x = self.cfg.speed, self.gap0
+        v, x = self.cfg.resolved_speed(), self.gap0
         total = self.cfg.max_strain * x / v + self.cfg.ramp_strain * x / v  # ramp: +T/2
         return (self.records[-1]["press_time"] if self.records else 0.0, total)
 
@@ -367,9 +426,11 @@ class Press(Stage):
         self.notes += fluid_speed_notes(strain, v_fluid, c)
         past = np.array([r["cells_past_limit"] for r in self.records])
         self.notes += limit_point_notes(strain, past, self.limit_stretch)
-        self.notes += rate_notes(self.cfg.speed, self.cfg.ramp_strain)
+        self.notes += rate_notes(self.cfg.resolved_speed(), self.cfg.ramp_strain)
+        if self.impactor_mass > 0.0 and not self.left_tissue:
+            self.notes.append(impactor_note(self.records, self.cfg))
         self.fluid_mass_end = float(eng.state.mass[eng.model.topology.particle_kind == FLUID].sum())
-        self.dt_limits = eng.model.time_step_limits(v_max=self.cfg.speed)
+        self.dt_limits = eng.model.time_step_limits(v_max=self.cfg.resolved_speed())
         return self.result()
 
     def result(self) -> PressResult:
@@ -385,4 +446,9 @@ class Press(Stage):
             fluid_mass_change=self.fluid_mass_end / self.fluid_mass0 - 1.0
             if self.fluid_mass0 > 0
             else 0.0,
+            impact=impact_summary(
+                self.records, self.impactor_mass, self.cfg.resolved_speed(), self.left_tissue
+            )
+            if self.impactor_mass > 0.0
+            else {},
         )
