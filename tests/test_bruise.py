@@ -30,22 +30,56 @@ def test_the_bruise_of_known_cells():
 
 
 def test_the_series_counts_cells_bruised_by_each_strain_and_debonded_apart():
-    """Over strain: a cell counts once its wall failed; a debonded cell whose wall holds
+    """Over the records (by time, as an impactor's strain falls again on its rebound): a
+    cell counts once its wall failed; a debonded cell whose wall holds
     is counted beside the bruise; the susceptibility is bruised area x z0 over the work;
     the threshold energy is the work at the first bruise's strain."""
-    strain = np.array([0.0, 0.01, 0.02, 0.03])
+    times = np.array([0.0, 1.0, 2.0, 3.0]) * 1e-6  # s
+    strain = np.array([0.0, 0.01, 0.02, 0.01])  # an impactor rebounds: strain falls again
     work = np.array([0.0, 1e-7, 3e-7, 6e-7])  # J
     at = np.full(12, np.nan)
-    at[9], at[10] = 0.015, 0.025
+    at[9], at[10] = 1.5e-6, 2.5e-6
     debonded = np.full(12, np.nan)
-    debonded[[9, 5]] = 0.005  # cell 9 is bruised later; cell 5 only debonds
+    debonded[[9, 5]] = 0.5e-6  # cell 9 is bruised later; cell 5 only debonds
     z0 = 100e-6
-    rows = bruise.bruise_series(strain, work, at, debonded, AREA, EXTENT, SURFACE, z0)
+    rows = bruise.bruise_series(times, strain, work, at, debonded, AREA, EXTENT, SURFACE, z0)
     assert [r["bruised_cells"] for r in rows] == [0, 0, 1, 2]
     assert [r["debonded_only_cells"] for r in rows] == [0, 2, 1, 1]
     assert np.isnan(rows[0]["bruise_susceptibility"]) and rows[1]["bruise_susceptibility"] == 0
     assert rows[3]["bruise_susceptibility"] == pytest.approx(2 * SIZE**2 * z0 / 6e-7)
     assert rows[3]["bruise_depth"] == pytest.approx(SIZE)
     assert rows[3]["absorbed_energy"] == 6e-7
-    assert bruise.threshold_energy(strain, work, at) == pytest.approx(2e-7)
-    assert np.isnan(bruise.threshold_energy(strain, work, np.full(12, np.nan)))
+    assert bruise.threshold_energy(times, work, at) == pytest.approx(2e-7)
+    assert np.isnan(bruise.threshold_energy(times, work, np.full(12, np.nan)))
+
+
+def test_the_figure_sets_run_on_the_reduced_tissue(tmp_path):
+    """``bruise-susceptibility`` and ``bruise-temperature`` on the 2 x 3 tissue: every
+    series with its runs, the impactor's absorbed energy its kinetic energy lost, the
+    sap's viscosity from its temperature, and the spread beside each difference."""
+    import json
+
+    from turgor.experiments import bruise as sets
+    from turgor.paper import QUICK_TISSUE
+    from turgor.physics.fluid import water_viscosity
+
+    out = tmp_path / "bs"
+    sets.susceptibility_set(
+        out, QUICK_TISSUE, speeds=(2.0, 5.0), factors=(1,), structures=("dense",), workers=1
+    )
+    r = json.loads((out / "results.json").read_text())
+    assert r["failed_runs"] == 0 and (out / "bruise_susceptibility.png").exists()
+    imp, const = r["series"]["dense_1mu0_impactor"], r["series"]["dense_1mu0_constant_speed"]
+    assert len(imp["runs"]) == len(const["runs"]) == 2
+    for run in imp["runs"]:
+        assert run["impactor_left_tissue"] and 0 < run["restitution"] < 1
+        assert run["absorbed_energy"] == pytest.approx(run["impact_absorbed_energy"], rel=1e-9)
+    assert const["susceptibility"] > 0 and const["bruise_grows_with_energy"] is not None
+    out_t = tmp_path / "bt"
+    sets.temperature_set(out_t, [*QUICK_TISSUE, "plates.max_strain=0.1"], repeats=1, workers=1)
+    t = json.loads((out_t / "results.json").read_text())
+    cold = t["by_temperature"]["1C"]
+    assert cold["runs"] == 2 and cold["viscosity"] == pytest.approx(water_viscosity(1.0))
+    assert set(t["difference"]) >= {"bruised_area", "bruise_depth"}
+    for d in t["difference"].values():
+        assert d["spread"] >= 0 and isinstance(d["resolved"], bool)

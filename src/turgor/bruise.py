@@ -71,6 +71,7 @@ def susceptibility(bruised_area: float, z0: float, energy: float) -> float:
 
 
 def bruise_series(
+    times: np.ndarray,
     strain: np.ndarray,
     work: np.ndarray,
     bruised_at: np.ndarray,
@@ -80,24 +81,25 @@ def bruise_series(
     surface_y: float,
     z0: float,
 ) -> list[dict]:
-    """The bruise at each record of a press: ``strain``, the plate's ``work`` (J) so far,
-    each cell's strain of its first wall failure (``bruised_at``) and of its first
-    lamella failure (``debonded_at``; NaN: none). One row per record, for bruise.csv."""
+    """The bruise at each record of a press: its ``times`` (s), ``strain``, the plate's
+    ``work`` (J) so far, and each cell's time of its first wall failure (``bruised_at``)
+    and of its first lamella failure (``debonded_at``; NaN: none). By time, not strain:
+    an impactor's strain falls again as it rebounds. One row per record, for bruise.csv."""
     rows = []
-    for e, w in zip(strain, work, strict=True):
-        bruised = bruised_at <= e  # NaN compares False: not bruised
+    for t, e, w in zip(times, strain, work, strict=True):
+        bruised = bruised_at <= t  # NaN compares False: not bruised
         row = {"strain": float(e), **bruise(bruised, area, extent, surface_y)}
-        row["debonded_only_cells"] = int(((debonded_at <= e) & ~bruised).sum())
+        row["debonded_only_cells"] = int(((debonded_at <= t) & ~bruised).sum())
         row["absorbed_energy"] = float(w)
         row["bruise_susceptibility"] = susceptibility(row["bruised_area"], z0, float(w))
         rows.append(row)
     return rows
 
 
-def threshold_energy(strain: np.ndarray, work: np.ndarray, bruised_at: np.ndarray) -> float:
-    """The plate's work (J) when the first cell bruised: linear in strain between the
-    records around its strain (NaN if none bruised)."""
+def threshold_energy(times: np.ndarray, work: np.ndarray, bruised_at: np.ndarray) -> float:
+    """The plate's work (J) when the first cell bruised: linear in time between the
+    records around that time (NaN if none bruised)."""
     known = bruised_at[np.isfinite(bruised_at)]
     if not len(known):
         return float("nan")
-    return float(np.interp(known.min(), strain, work))
+    return float(np.interp(known.min(), times, work))

@@ -153,7 +153,13 @@ def _cmd_cache(args: argparse.Namespace) -> int:
 
 
 def _cmd_figure(args: argparse.Namespace) -> int:
-    from .experiments.registry import FIGURES, PRESS_SPEED_FIGURES, RATE_CHECK, TISSUE_FIGURES
+    from .experiments.registry import (
+        FIGURES,
+        PRESS_SPEED_FIGURES,
+        RATE_CHECK,
+        SWEEP_FIGURES,
+        TISSUE_FIGURES,
+    )
 
     if args.name == "list" or args.name not in FIGURES:
         for name, (_, desc) in FIGURES.items():
@@ -166,7 +172,7 @@ def _cmd_figure(args: argparse.Namespace) -> int:
     kwargs = {}
     options = (  # option, its value, the figures that take it, why others do not
         ("--turgid", args.turgid, TISSUE_FIGURES, "inflates its own cells"),
-        ("--set", args.set, TISSUE_FIGURES, "takes no overrides"),
+        ("--set", args.set, TISSUE_FIGURES | SWEEP_FIGURES, "takes no overrides"),
         ("--press-speed", args.press_speed, PRESS_SPEED_FIGURES, "has no quasi-static press"),
         ("--viscosities", args.viscosities, RATE_CHECK, "compares no press speeds"),
         ("--slow-by", args.slow_by, RATE_CHECK, "compares no press speeds"),

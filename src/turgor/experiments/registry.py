@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-from . import cut, failure, single_cell, tissue, wall_stretch
+from . import bruise, cut, failure, single_cell, tissue, wall_stretch
 
 FIGURES: dict[str, tuple[Callable[[Path], dict], str]] = {
     "fig2a": (wall_stretch.run, "wall strip in uniaxial stretch for several A, B vs eq (15)"),
@@ -30,6 +30,16 @@ FIGURES: dict[str, tuple[Callable[[Path], dict], str]] = {
         "one wall bond ruptured in the turgid tissue, no load",
     ),
     "cut-test": (cut.cut_test, "turgid tissue at rest: a bond cut, a cell drained, a knife"),
+    "bruise-susceptibility": (
+        bruise.susceptibility_set,
+        "bruise against absorbed energy: impactor and constant-speed impacts at 1-5 m/s, "
+        "dense and sparse, mu0 and 100 mu0 (on dask)",
+    ),
+    "bruise-temperature": (
+        bruise.temperature_set,
+        "dense tissue hit at 5 m/s with the sap at 1 and 20 deg C, with perturbed repeats "
+        "for the spread (on dask)",
+    ),
 }
 TISSUE_FIGURES = {
     "fig3-4",
@@ -45,4 +55,5 @@ TISSUE_FIGURES = {
     "cut-test",
 }  # these accept --turgid files
 RATE_CHECK = {"tissue-rate-check"}  # these accept --viscosities and --slow-by
+SWEEP_FIGURES = {"bruise-susceptibility", "bruise-temperature"}  # on dask; these take --set
 PRESS_SPEED_FIGURES = {"fig9", "fig10"}  # these accept --press-speed (their quasi-static run)

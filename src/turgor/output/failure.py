@@ -242,7 +242,15 @@ class DamageReport(Writer):
                 }
             )
         write_csv(self.folder / "damage_profile.csv", profile)
-        out_bruise = self._bruise(stage, m, first_wall, first_lamella)
+        # each cell's first wall failure and first lamella failure, by time
+        wall_t: dict[int, float] = {}
+        lam_t: dict[int, float] = {}
+        for b in lam_breaks:
+            for c in (t.particle_cell[t.lamella_a[b[3]]], t.particle_cell[t.lamella_b[b[3]]]):
+                lam_t.setdefault(int(c), b[0])
+        for b in wall_breaks:
+            wall_t.setdefault(int(t.bond_cell[b[3]]), b[0])
+        out_bruise = self._bruise(stage, m, wall_t, lam_t)
         at_j = [r["first_break_at_junction"] for r in rows if r["first_break_kind"]]
         onset = min((b[1] for b in breaks), default=float("nan"))
         n_w = np.bincount(t.bond_cell, minlength=n)
@@ -282,15 +290,19 @@ class DamageReport(Writer):
         }
         return out
 
-    def _bruise(self, stage: Press, m, first_wall: dict, first_lamella: dict) -> dict:
+    def _bruise(self, stage: Press, m, wall_time: dict, lamella_time: dict) -> dict:
         """``bruise.csv`` (the bruise at every record) and the bruise at the end, with the
-        energy that bruised the first cell, for summary.json (bruise.py)."""
+        energy that bruised the first cell, for summary.json (bruise.py). ``wall_time``,
+        ``lamella_time``: cell -> the time (s, the state's clock) of its first wall and
+        first lamella failure."""
         lay, n = self.layout, m.n_cells
+        times = np.array([r["time"] for r in stage.records])
         strain = np.array([r["strain"] for r in stage.records])
         work = np.array([r["plate_work"] for r in stage.records])
-        at = np.array([first_wall.get(c, np.nan) for c in range(n)])
-        debonded = np.array([first_lamella.get(c, np.nan) for c in range(n)])
+        at = np.array([wall_time.get(c, np.nan) for c in range(n)])
+        debonded = np.array([lamella_time.get(c, np.nan) for c in range(n)])
         rows = bruise.bruise_series(
+            times,
             strain,
             work,
             at,
@@ -308,7 +320,7 @@ class DamageReport(Writer):
         if not rows:
             return {}
         end = {k: v for k, v in rows[-1].items() if k not in ("strain", "time", "press_time")}
-        end["bruise_threshold_energy"] = bruise.threshold_energy(strain, work, at)
+        end["bruise_threshold_energy"] = bruise.threshold_energy(times, work, at)
         return end
 
     @staticmethod

@@ -1,0 +1,240 @@
+"""Bruise against impact energy: the figure sets ``bruise-susceptibility`` and
+``bruise-temperature`` (docs/validation.md). Both run on the sweep machinery (dask,
+one run per case, the turgid tissues from the cache), from the rupture scenario.
+
+``bruise-susceptibility``: the 60-cell tissues (dense and sparse, mu0 and 100 mu0) hit
+by an impactor (``plates.impactor_areal_mass``, docs/model.md 7) at 1, 2, 3.5 and 5 m/s,
+and by a plate at the same constant speeds beside it: bruised area and depth against
+absorbed energy, and per series (structure, viscosity, protocol) the bruise
+susceptibility, whether the bruise grows with the energy and the bruise threshold.
+
+``bruise-temperature``: the dense tissue hit at 5 m/s with the sap at 1 and 20 deg C
+(``fluid.temperature``: only the viscosity follows it), each temperature repeated with
+the start perturbed by round-off (``engine.perturbation``) to measure the run-to-run
+spread first; the difference is resolved only where it exceeds that spread.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from ..config import MU0
+from ..output.files import write_json
+
+SPEEDS = (1.0, 2.0, 3.5, 5.0)  # m/s
+# kg/m^2: the dense tissue with rupture takes 0.3-0.6 uJ from a 5 m/s plate by 25 %
+# strain at mu0 and 2.5 uJ at 100 mu0 (the sparse 1.7-2.2 uJ by 20 %; docs/paper runs of
+# 2026-12-20), and this impactor brings M v0^2 / 2 = 0.375 uJ at 5 m/s (W 1 mm, z0
+# 100 um), so its impacts end inside the slab
+AREAL_MASS = 0.3
+IMPACTOR_MAX_STRAIN = 0.5  # an impactor may go deeper than the plate's 25 % before it turns
+BASE = "tissue-impact-rupture"
+STRUCTURES = ("dense", "sparse")
+FACTORS = (1, 100)
+TEMPERATURES = (1.0, 20.0)  # deg C: the paper's section 3.3
+REPEATS = 3  # perturbed repeats per temperature, for the spread
+PERTURBATION = 1e-14  # m
+
+
+def _sweep(out: Path, cases: list[dict], sets: Sequence[str], workers: int | None):
+    """Run ``cases`` (``section.key: value`` each) on the base scenario with ``sets``."""
+    from ..config import parse_override
+    from ..sweeps import sweep
+
+    fixed = {}
+    for text in sets:
+        path, value = parse_override(text)
+        fixed[".".join(path)] = value
+    spec = {"base": BASE, "set": fixed, "cases": cases}
+    return sweep(spec, out / "sweep", workers=workers, progress=True)
+
+
+def _series_measures(rows: list[dict], z0: float) -> dict:
+    """The bruise of one series of runs (by absorbed energy): per run the energy,
+    area, depth, susceptibility; the series' susceptibility (least-squares slope of
+    bruised volume on absorbed energy, through the origin, m^3/J), whether the bruised
+    area grows with the energy at every step, and the bruise threshold (the least
+    plate work at which a cell bruised; the least absorbed energy of a bruised run)."""
+    rows = sorted(rows, key=lambda r: r["absorbed_energy"])
+    e = np.array([r["absorbed_energy"] for r in rows])
+    area = np.array([r["bruised_area"] for r in rows])
+    slope = float(e @ (area * z0) / (e @ e)) if (e @ e) > 0 else float("nan")
+    thresholds = [r["bruise_threshold_energy"] for r in rows]
+    known = [t for t in thresholds if t is not None and t == t]
+    bruised = [r["absorbed_energy"] for r in rows if r["bruised_cells"] > 0]
+    return {
+        "runs": rows,
+        "susceptibility": slope,
+        "bruise_grows_with_energy": bool(np.all(np.diff(area) >= 0)) if len(area) > 1 else None,
+        "threshold_energy": min(known) if known else None,
+        "least_bruising_energy": min(bruised) if bruised else None,
+    }
+
+
+KEEP = (
+    "plates.speed",
+    "status",
+    "absorbed_energy",
+    "impact_energy",
+    "impact_absorbed_energy",
+    "restitution",
+    "contact_time",
+    "bruised_cells",
+    "bruised_area",
+    "bruised_area_fraction",
+    "bruise_depth",
+    "bruise_width",
+    "debonded_only_cells",
+    "bruise_susceptibility",
+    "bruise_threshold_energy",
+    "impactor_left_tissue",
+    "max_strain",
+    "peak_force_top",
+)
+
+
+def _clean(row: dict) -> dict:
+    out = {}
+    for k in KEEP:
+        v = row.get(k)
+        if isinstance(v, np.generic):
+            v = v.item()
+        out[k] = None if isinstance(v, float) and v != v else v
+    return out
+
+
+def susceptibility_set(
+    out: Path,
+    sets: Sequence[str] = (),
+    speeds: Sequence[float] = SPEEDS,
+    factors: Sequence[int] = FACTORS,
+    structures: Sequence[str] = STRUCTURES,
+    areal_mass: float = AREAL_MASS,
+    workers: int | None = None,
+) -> dict:
+    """The impactor series and the constant-speed impacts beside it (module); writes
+    ``results.json`` and ``bruise_susceptibility.png`` into ``out``."""
+    from ..config import load_scenario
+
+    cases = []
+    for st in structures:
+        for f in factors:
+            for v in speeds:
+                common = {"tissue.structure": st, "fluid.viscosity": f * MU0, "plates.speed": v}
+                cases.append(
+                    {
+                        **common,
+                        "plates.impactor_areal_mass": areal_mass,
+                        "plates.max_strain": IMPACTOR_MAX_STRAIN,
+                    }
+                )
+                cases.append({**common, "plates.impactor_areal_mass": 0.0})
+    table = _sweep(out, cases, sets, workers)
+    z0 = load_scenario(BASE, list(sets)).cell.depth
+    results: dict = {"areal_mass_kg_per_m2": areal_mass, "speeds_m_per_s": list(speeds)}
+    series = {}
+    for st in structures:
+        for f in factors:
+            for mode, impactor in (("impactor", True), ("constant_speed", False)):
+                pick = (
+                    (table["tissue.structure"] == st)
+                    & np.isclose(table["fluid.viscosity"], f * MU0)
+                    & ((table["plates.impactor_areal_mass"] > 0) == impactor)
+                    & (table["status"] == "completed")
+                )
+                rows = [_clean(r) for r in table[pick].to_dict("records")]
+                series[f"{st}_{f}mu0_{mode}"] = _series_measures(rows, z0) if rows else None
+    results["series"] = series
+    results["failed_runs"] = int((table["status"] != "completed").sum())
+    _plot(series, out / "bruise_susceptibility.png")
+    write_json(out / "results.json", results)
+    return {k: v for k, v in results.items() if k != "series"} | {
+        name: s and {"susceptibility": s["susceptibility"], "grows": s["bruise_grows_with_energy"]}
+        for name, s in series.items()
+    }
+
+
+def _plot(series: dict, path: Path) -> None:
+    """Bruised area (mm^2 of the slab's cross-section) and depth (um) against absorbed
+    energy (uJ), one line per series."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (ax_a, ax_d) = plt.subplots(1, 2, figsize=(10, 4))
+    for name, s in series.items():
+        if not s:
+            continue
+        e = [r["absorbed_energy"] * 1e6 for r in s["runs"]]
+        style = "-o" if name.endswith("impactor") else "--s"
+        ax_a.plot(e, [r["bruised_area"] * 1e6 for r in s["runs"]], style, label=name)
+        ax_d.plot(e, [r["bruise_depth"] * 1e6 for r in s["runs"]], style, label=name)
+    ax_a.set(xlabel="absorbed energy (uJ)", ylabel="bruised area (mm^2)")
+    ax_d.set(xlabel="absorbed energy (uJ)", ylabel="bruise depth (um)")
+    ax_a.legend(fontsize=7)
+    fig.suptitle("bruise against absorbed energy (slab 100 um deep)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def temperature_set(
+    out: Path,
+    sets: Sequence[str] = (),
+    temperatures: Sequence[float] = TEMPERATURES,
+    repeats: int = REPEATS,
+    workers: int | None = None,
+) -> dict:
+    """The dense tissue hit at 5 m/s with the sap at each of ``temperatures`` (deg C),
+    each run ``1 + repeats`` times (the repeats perturbed by round-off, seeds 1..):
+    per temperature the bruise's mean and spread (the largest distance of a perturbed
+    run from the unperturbed one), and whether the temperatures differ by more than the
+    spread (``resolved``). Writes ``results.json``."""
+    cases = []
+    for t in temperatures:
+        for k in range(repeats + 1):
+            case = {"fluid.temperature": float(t), "tissue.structure": "dense"}
+            if k:
+                case |= {"engine.perturbation": PERTURBATION, "seed": k}
+            cases.append(case)
+    table = _sweep(out, cases, sets, workers)
+    keys = ("bruised_area", "bruise_depth", "absorbed_energy", "peak_force_bottom")
+    per: dict = {}
+    for t in temperatures:
+        rows = table[np.isclose(table["fluid.temperature"], t)]
+        plain = (
+            rows["engine.perturbation"].fillna(0) == 0 if "engine.perturbation" in rows else True
+        )
+        base = rows[plain] if plain is not True else rows
+        entry: dict = {"runs": int(len(rows))}
+        if "viscosity" in rows:
+            entry["viscosity"] = float(base["viscosity"].iloc[0])
+        for k in keys:
+            if k not in rows:
+                continue
+            v0 = float(base[k].iloc[0])
+            entry[k] = v0
+            entry[k + "_spread"] = float(np.max(np.abs(rows[k].to_numpy(float) - v0)))
+        per[f"{t:g}C"] = entry
+    results: dict = {
+        "temperatures_C": list(temperatures),
+        "repeats": repeats,
+        "by_temperature": per,
+    }
+    if len(temperatures) == 2:
+        a, b = (per[f"{t:g}C"] for t in temperatures)
+        results["difference"] = {
+            k: {
+                "value": a[k] - b[k],
+                "spread": max(a[k + "_spread"], b[k + "_spread"]),
+                "resolved": abs(a[k] - b[k]) > a[k + "_spread"] + b[k + "_spread"],
+            }
+            for k in keys
+            if k in a and k in b
+        }
+    write_json(out / "results.json", results)
+    return {"difference": results.get("difference")}
