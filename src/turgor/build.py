@@ -80,20 +80,38 @@ def cell_layout(sc: Scenario) -> tuple[np.ndarray, np.ndarray, float]:
     return wall, fluid, area
 
 
+def particle_masses(sc: Scenario) -> tuple[float, float]:
+    """(fluid, wall) particle mass, kg, of the scenario's cell (docs/model.md 1): its
+    fluid holds the cell's volume at rho0, its wall ``wall_mass_fraction`` of the
+    cell's mass. Irregular tissues keep both (and both spacings), so a cell's mass
+    follows its size."""
+    wall0, fluid0, area = cell_layout(sc)
+    m_f = sc.fluid.density * area * sc.cell.depth / len(fluid0)
+    frac = sc.cell.wall_mass_fraction
+    return m_f, frac / (1.0 - frac) * len(fluid0) * m_f / len(wall0)
+
+
 def build_cells(sc: Scenario, centres: np.ndarray) -> tuple[Model, State]:
     """Identical cells of the scenario centred at ``centres`` (n_cells, 2), m."""
-    wall0, fluid0, area = cell_layout(sc)
-    n_w, n_f = len(wall0), len(fluid0)
-    m_f = sc.fluid.density * area * sc.cell.depth / n_f
-    frac = sc.cell.wall_mass_fraction
-    m_w = frac / (1.0 - frac) * n_f * m_f / n_w
+    wall0, fluid0, _ = cell_layout(sc)
+    centres = np.asarray(centres, dtype=float)
+    return assemble_cells(sc, [wall0 + c for c in centres], [fluid0 + c for c in centres])
 
+
+def assemble_cells(
+    sc: Scenario, walls: list[np.ndarray], fluids: list[np.ndarray]
+) -> tuple[Model, State]:
+    """Cells whose wall rings (anticlockwise, m) are ``walls`` and whose fluid particles
+    are ``fluids``, one of each per cell, with the masses of :func:`particle_masses`."""
+    m_f, m_w = particle_masses(sc)
     pos, kind, cell, prev, nxt, bprev, bnext = [], [], [], [], [], [], []
-    bond_a, bond_b, bond_cell = [], [], []
+    bond_a, bond_b, bond_cell, n_fluid = [], [], [], []
     offset = 0
-    for c, centre in enumerate(np.asarray(centres, dtype=float)):
+    for c, (wall0, fluid0) in enumerate(zip(walls, fluids, strict=True)):
+        n_w, n_f = len(wall0), len(fluid0)
+        n_fluid.append(n_f)
         wall_idx = offset + np.arange(n_w)
-        pos += [wall0 + centre, fluid0 + centre]
+        pos += [wall0, fluid0]
         kind += [np.full(n_w, WALL), np.full(n_f, FLUID)]
         cell += [np.full(n_w + n_f, c)]
         ring_next = np.roll(wall_idx, -1)
@@ -115,7 +133,7 @@ def build_cells(sc: Scenario, centres: np.ndarray) -> tuple[Model, State]:
     bond_a = np.asarray(bond_a, dtype=np.int32)
     bond_b = np.asarray(bond_b, dtype=np.int32)
     bond_l0 = np.linalg.norm(pos[bond_a] - pos[bond_b], axis=1)
-    n_cells = len(centres)
+    n_cells = len(walls)
     perim0 = np.bincount(np.asarray(bond_cell), weights=bond_l0, minlength=n_cells)
     topo = Topology(
         particle_kind=kind_arr,
@@ -129,7 +147,7 @@ def build_cells(sc: Scenario, centres: np.ndarray) -> tuple[Model, State]:
         bond_l0=bond_l0,
         bond_cell=np.asarray(bond_cell, dtype=np.int32),
         cell_perimeter0=perim0,
-        cell_n_fluid=np.full(n_cells, float(n_f)),
+        cell_n_fluid=np.asarray(n_fluid, dtype=float),
         **no_lamella(len(pos)),
     )
     params = params_from_scenario(sc, m_w, float(bond_l0.min()))

@@ -185,6 +185,25 @@ class ContactConfig:
 class TissueConfig:
     rows: int = spec(6, "", "rows of cells in the brick pattern", ge=1, plausible=(1, 200))
     columns: int = spec(10, "", "cells per row", ge=1, plausible=(1, 200))
+    layout: str = spec(
+        "brick",
+        "",
+        "brick: square cells in rows, alternate rows shifted by half a cell (the paper's); "
+        "voronoi: rows x columns polygonal cells of unequal size filling the region the "
+        "brick tissue fills (a Laguerre diagram, docs/model.md 5)",
+        choices=("brick", "voronoi"),
+    )
+    size_cv: float = spec(
+        0.25,
+        "",
+        "voronoi: coefficient of variation of the cell areas (an illustrative value; "
+        "measure yours on a micrograph)",
+        ge=0,
+        le=0.6,
+    )
+    lloyd_steps: int = spec(
+        20, "", "voronoi: relaxation steps (seeds to their centroids): rounder cells", ge=0
+    )
     structure: str = spec(
         "dense",
         "",

@@ -336,6 +336,52 @@ def void_fraction(model: Model, state: State) -> float:
     return 1.0 - covered / hull_area
 
 
+OUTLINE_PIXEL = 1e-6  # m: the raster the irregular tissue's outline is measured on
+
+
+def outline_void_fraction(model: Model, state: State, close: float) -> float:
+    """Share of an irregular tissue's outline that no cell covers: the cells' wall
+    polygons rasterised at :data:`OUTLINE_PIXEL`, their union closed (a dilation then an
+    erosion by a disc of radius ``close``, m: gaps narrower than ``2 close`` are inside)
+    and its holes filled, so that the voids between cells count and the bays along the
+    tissue's edge do not. NaN for fewer than 3 cells."""
+    from matplotlib.path import Path
+    from scipy import ndimage
+
+    polys = ring_polygons(model, state.pos)
+    if len(polys) < 3:
+        return float("nan")
+    lo = np.min([p.min(0) for p in polys], axis=0) - 2 * close
+    hi = np.max([p.max(0) for p in polys], axis=0) + 2 * close
+    nx, ny = (np.ceil((hi - lo) / OUTLINE_PIXEL)).astype(int) + 1
+    xs = lo[0] + (np.arange(nx) + 0.5) * OUTLINE_PIXEL
+    ys = lo[1] + (np.arange(ny) + 0.5) * OUTLINE_PIXEL
+    cells = np.zeros((nx, ny), dtype=bool)
+    for poly in polys:
+        i0, j0 = np.searchsorted(xs, poly.min(0)[0]), np.searchsorted(ys, poly.min(0)[1])
+        i1, j1 = np.searchsorted(xs, poly.max(0)[0]), np.searchsorted(ys, poly.max(0)[1])
+        gx, gy = np.meshgrid(xs[i0:i1], ys[j0:j1], indexing="ij")
+        inside = Path(poly).contains_points(np.column_stack([gx.ravel(), gy.ravel()]))
+        cells[i0:i1, j0:j1] |= inside.reshape(gx.shape)
+    # closing by a disc, through distance transforms: dilate (within r of a cell), then
+    # erode (farther than r from outside the dilation)
+    r = close / OUTLINE_PIXEL
+    grown = ndimage.distance_transform_edt(~cells) <= r
+    closed = ndimage.distance_transform_edt(grown) > r
+    outline = ndimage.binary_fill_holes(closed | cells)
+    return 1.0 - cells.sum() / outline.sum()
+
+
+def tissue_void_fraction(model: Model, state: State, layout: str, size: float) -> float:
+    """The void fraction of a tissue of ``layout`` (``tissue.layout``): the brick
+    tissue's inside the hull of its centroids (:func:`void_fraction`), an irregular
+    one's inside its outline closed over gaps narrower than a cell of ``size`` (m)
+    (:func:`outline_void_fraction`)."""
+    if layout == "brick":
+        return void_fraction(model, state)
+    return outline_void_fraction(model, state, size / 2)
+
+
 def lamella_forces(model: Model, state: State) -> np.ndarray:
     """Tension of every middle-lamella bond, N (positive pulls the cells together;
     ``k (|d| - d0)``); broken bonds give 0."""

@@ -155,6 +155,9 @@ def _start_summary(sc: Scenario, eng: Engine, turgid: Path | None) -> dict[str, 
         s["plate_speed"] = sc.plates.resolved_speed()
     if turgid is not None:
         s.update(inflation="reused", turgid_source=str(turgid))
+    elif sc.system == "tissue":  # the cells as built: their sizes' spread
+        area = eng.work.cell_area
+        s["cell_area_cv"] = float(area.std() / area.mean())
     s["units"] = units_of(s)
     return s
 

@@ -13,11 +13,15 @@ each face bonded, so the corners round up freely and voids open.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
-from .build import build_cells
-from .config import Scenario
+from .build import assemble_cells, build_cells
+from .config import ConfigError, Scenario
+from .geometry import polygon_area
 from .model import WALL, Model
+from .parenchyma import Diagram, laguerre, lattice_inside, resample, shrink
 
 
 def brick_centres(sc: Scenario) -> np.ndarray:
@@ -85,24 +89,172 @@ def pair_faces(
     return pairs
 
 
+MIN_FLUID = 20  # fluid particles a cell needs for its SPH sums to mean anything
+MIN_WALL = 12  # wall particles a cell's ring needs to be a cell
+
+
+def spacings(sc: Scenario) -> tuple[float, float]:
+    """(wall, fluid) particle spacing of the scenario's default cell, m: its perimeter
+    over ``cell.wall_particles``, and its fluid lattice's pitch."""
+    from .build import cell_layout
+
+    wall, fluid, _ = cell_layout(sc)
+    l_wall = float(np.hypot(*(wall[1] - wall[0])))
+    n = max(1, round(np.sqrt(sc.cell.fluid_particles)))
+    inner = sc.cell.size - 2.0 * sc.contact.r0_wall_fluid
+    return l_wall, inner / (n - 1) if n > 1 else inner
+
+
+@dataclass
+class Layout:
+    """An irregular tissue as built (before any step): per cell its outline (the
+    diagram's cell, m), its wall ring and fluid points, and its neighbours."""
+
+    outlines: list[np.ndarray]
+    walls: list[np.ndarray]
+    fluids: list[np.ndarray]
+    neighbours: list[set[int]]
+    diagram: Diagram
+
+    def table(self) -> dict[str, np.ndarray]:
+        """cells_built.csv: ``cell``, ``outline_area`` (m^2, the diagram's cell before the
+        gap opens), ``area`` and ``perimeter`` (of the wall ring as built, m^2, m),
+        ``wall_particles``, ``fluid_particles``, ``neighbours`` (cells it shares a face
+        with)."""
+        ring_perim = [float(np.hypot(*(np.roll(w, -1, 0) - w).T).sum()) for w in self.walls]
+        return {
+            "cell": np.arange(len(self.walls)),
+            "outline_area": np.array([polygon_area(o) for o in self.outlines]),
+            "area": np.array([polygon_area(w) for w in self.walls]),
+            "perimeter": np.array(ring_perim),
+            "wall_particles": np.array([len(w) for w in self.walls]),
+            "fluid_particles": np.array([len(f) for f in self.fluids]),
+            "neighbours": np.array([len(n) for n in self.neighbours]),
+        }
+
+
+def voronoi_layout(sc: Scenario) -> Layout:
+    """``rows x columns`` cells of a Laguerre diagram (:func:`turgor.parenchyma.laguerre`)
+    filling the region the brick tissue of that size fills (``columns`` x ``rows`` pitches
+    of ``cell.size + gap``), each shrunk by half the gap, its wall resampled at the
+    default cell's wall spacing and its fluid on the default cell's lattice pitch. A
+    cell too small for that resolution raises ConfigError naming it."""
+    tc = sc.tissue
+    gap = tc.resolved_gap()
+    pitch = sc.cell.size + gap
+    box = (0.0, tc.columns * pitch, 0.0, tc.rows * pitch)
+    diagram = laguerre(tc.rows * tc.columns, box, tc.size_cv, tc.lloyd_steps, sc.seed)
+    l_wall, dx = spacings(sc)
+    outlines, walls, fluids = [], [], []
+    for c, (outline, _) in enumerate(diagram.cells):
+        built = shrink(outline, gap / 2) if len(outline) >= 3 else outline
+        wall = resample(built, l_wall) if len(built) >= 3 else np.zeros((0, 2))
+        fluid = lattice_inside(built, dx, sc.contact.r0_wall_fluid) if len(built) >= 3 else wall
+        if len(wall) < MIN_WALL or len(fluid) < MIN_FLUID:
+            raise ConfigError(
+                f"tissue.size_cv = {tc.size_cv:g}: cell {c} is too small for the wall's "
+                f"resolution ({polygon_area(outline) * 1e12 if len(outline) >= 3 else 0:.0f} "
+                f"um^2: {len(wall)} wall and {len(fluid)} fluid particles, at least "
+                f"{MIN_WALL} and {MIN_FLUID} needed); lower tissue.size_cv, or raise "
+                "cell.size or the resolution (cell.wall_particles, cell.fluid_particles)"
+            )
+        outlines.append(outline)
+        walls.append(wall)
+        fluids.append(fluid)
+    return Layout(outlines, walls, fluids, diagram.neighbours(min_length=l_wall), diagram)
+
+
+def pair_edges(
+    pos: np.ndarray,
+    walls: list[np.ndarray],
+    diagram: Diagram,
+    neighbours: list[set[int]],
+    gap: float,
+    fraction: float,
+    spacing: float,
+) -> list[tuple[int, int]]:
+    """Lamella pairs ``(i, j)`` of an irregular tissue: for every two cells that share a
+    face of the diagram, their wall particles that face it (within half the gap and a
+    quarter spacing of its line) over its central ``fraction``, matched one to one by
+    the coordinate along the face (nearest first, at most half a spacing apart)."""
+    used = np.zeros(len(pos), dtype=bool)
+    pairs: list[tuple[int, int]] = []
+    for a in range(len(walls)):
+        for b in sorted(n for n in neighbours[a] if n > a):
+            edge = diagram.shared_edge(a, b)
+            if edge is None:
+                continue
+            p0, p1 = edge
+            u = (p1 - p0) / np.hypot(*(p1 - p0))
+            normal = np.array([-u[1], u[0]])
+            length = float(np.hypot(*(p1 - p0)))
+            mid = 0.5 * length
+
+            def facing(idx, p0=p0, u=u, normal=normal, mid=mid, length=length):
+                rel = pos[idx] - p0
+                along, off = rel @ u, rel @ normal
+                keep = (np.abs(off) <= gap / 2 + spacing / 4) & (
+                    np.abs(along - mid) <= fraction * length / 2 + 1e-12
+                )
+                return idx[keep], along[keep]
+
+            fa, sa = facing(walls[a])
+            fb, sb = facing(walls[b])
+            cand = sorted(
+                (abs(x - y), int(i), int(j))
+                for i, x in zip(fa, sa, strict=True)
+                for j, y in zip(fb, sb, strict=True)
+                if abs(x - y) <= spacing / 2 + 1e-12
+            )
+            for _, i, j in cand:
+                if not used[i] and not used[j]:
+                    used[i] = used[j] = True
+                    pairs.append((i, j))
+    return pairs
+
+
 def build_tissue(sc: Scenario) -> tuple[Model, object]:
-    """The scenario's tissue: cells of ``sc.cell`` (square) in the brick pattern of
-    ``sc.tissue``, with lamella bonds. Returns (model, state)."""
+    """The scenario's tissue, with lamella bonds: cells of ``sc.cell`` (square) in the
+    brick pattern of ``sc.tissue``, or the irregular cells of :func:`voronoi_layout`.
+    Returns (model, state)."""
+    if sc.tissue.layout == "voronoi":
+        layout = voronoi_layout(sc)
+        model, state = assemble_cells(sc, layout.walls, layout.fluids)
+        walls = _walls(model)
+        pairs = pair_edges(
+            state.pos,
+            walls,
+            layout.diagram,
+            layout.neighbours,
+            sc.tissue.resolved_gap(),
+            sc.tissue.resolved_bonded_fraction(),
+            spacings(sc)[0],
+        )
+        return _with_lamella(model, state, pairs)
     centres = brick_centres(sc)
     model, state = build_cells(sc, centres)
-    t = model.topology
-    walls = [
-        np.flatnonzero((t.particle_cell == c) & (t.particle_kind == WALL))
-        for c in range(len(centres))
-    ]
     pairs = pair_faces(
         state.pos,
-        walls,
+        _walls(model),
         centres,
         sc.cell.size,
         sc.tissue.resolved_gap(),
         sc.tissue.resolved_bonded_fraction(),
     )
+    return _with_lamella(model, state, pairs)
+
+
+def _walls(model: Model) -> list[np.ndarray]:
+    t = model.topology
+    return [
+        np.flatnonzero((t.particle_cell == c) & (t.particle_kind == WALL))
+        for c in range(model.n_cells)
+    ]
+
+
+def _with_lamella(model: Model, state, pairs: list[tuple[int, int]]) -> tuple[Model, object]:
+    """``model`` and ``state`` with the lamella bonds ``pairs`` (rest length as built)."""
+    t = model.topology
     a = np.array([p[0] for p in pairs], dtype=np.int32)
     b = np.array([p[1] for p in pairs], dtype=np.int32)
     d0 = np.linalg.norm(state.pos[a] - state.pos[b], axis=1) if len(pairs) else np.zeros(0)

@@ -40,6 +40,9 @@ ADDED_LATER = {
     "engine.integrator": "two-pass",
     "contact.midpoint_guard": False,
     "engine.perturbation": 0.0,
+    "tissue.layout": "brick",
+    "tissue.size_cv": 0.25,
+    "tissue.lloyd_steps": 20,
 }
 
 

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from ..config import Scenario
+from ..geometry import polygon_area
 from ..model import FLUID
 from ..observe import (
     cell_rows,
@@ -15,7 +16,8 @@ from ..observe import (
     intact_bonds,
     lamella_forces,
     laplace_error,
-    void_fraction,
+    ring_polygons,
+    tissue_void_fraction,
 )
 from ..turgid import save_turgid, store_in_cache
 from .files import write_csv
@@ -68,12 +70,34 @@ def tissue_figures(eng, f_eq: np.ndarray, folder: Path, sc: Scenario) -> dict:
         title=f"{sc.name}: turgid tissue, t = {eng.state.time * 1e6:.1f} us",
     )
     return {
-        "void_fraction": void_fraction(eng.model, eng.state),
+        "void_fraction": tissue_void_fraction(eng.model, eng.state, sc.tissue.layout, sc.cell.size),
         "lamella_bonds": len(f_eq),
         "f_eq_median": float(np.median(f_eq)) if len(f_eq) else float("nan"),
         "f_eq_min": float(f_eq.min()) if len(f_eq) else float("nan"),
         "f_eq_max": float(f_eq.max()) if len(f_eq) else float("nan"),
         "f_eq_fraction_above_f_c": float(np.mean(f_eq > F_C)) if len(f_eq) else float("nan"),
+    }
+
+
+def built_cells(model, state) -> dict[str, np.ndarray]:
+    """cells_built.csv, one row per cell of a tissue as built: ``cell``, ``area`` (m^2,
+    its wall polygon's), ``perimeter`` (m, its wall bonds' rest lengths),
+    ``wall_particles``, ``fluid_particles``, ``neighbours`` (cells it shares a lamella
+    bond with)."""
+    t, n = model.topology, model.n_cells
+    area = np.array([polygon_area(p) for p in ring_polygons(model, state.pos)])
+    ca, cb = t.particle_cell[t.lamella_a], t.particle_cell[t.lamella_b]
+    near = [set() for _ in range(n)]
+    for a, b in zip(ca, cb, strict=True):
+        near[a].add(int(b))
+        near[b].add(int(a))
+    return {
+        "cell": np.arange(n),
+        "area": area,
+        "perimeter": np.bincount(t.bond_cell, weights=t.bond_l0, minlength=n),
+        "wall_particles": np.bincount(t.bond_cell, minlength=n),
+        "fluid_particles": t.cell_n_fluid.astype(int),
+        "neighbours": np.array([len(s) for s in near]),
     }
 
 
@@ -89,6 +113,7 @@ class InflationReport(Writer):
 
         # only as built: a resumed inflation begins the stage again, further on
         if eng.model.n_cells > 1 and eng.state.step == stage.step_start:
+            write_csv(self.folder / "cells_built.csv", built_cells(eng.model, eng.state))
             plot_snapshot(
                 eng.model,
                 eng.state,
@@ -203,7 +228,9 @@ class CellReport(Writer):
             "final_max_stretch": float(np.nanmax(lam)) if np.isfinite(lam).any() else float("nan"),
         }
         if eng.model.n_cells > 1:
-            out["final_void_fraction"] = void_fraction(eng.model, eng.state)
+            out["final_void_fraction"] = tissue_void_fraction(
+                eng.model, eng.state, self.sc.tissue.layout, self.sc.cell.size
+            )
         if self.sc.protocol == "inflate" and eng.model.n_cells == 1:
             out["laplace_relative_error"] = float(laplace_error(cells, n_w, "turgor").mean())
             out["laplace_relative_error_eos_pressure"] = float(

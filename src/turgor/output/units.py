@@ -53,6 +53,7 @@ UNITS: dict[str, str | dict[str, str]] = {
     "laplace_relative_error": ONE,
     "laplace_relative_error_eos_pressure": ONE,
     "void_fraction": ONE,
+    "cell_area_cv": ONE,
     "final_void_fraction": ONE,
     "lamella_bonds": COUNT,
     "f_eq_median": N,
