@@ -120,3 +120,22 @@ def test_a_small_voronoi_tissue_inflates_to_turgor(tmp_path):
     rows = list(csv.DictReader((tmp_path / "v" / "cells_built.csv").open()))
     assert len(rows) == 6 and all(int(r["neighbours"]) >= 1 for r in rows)
     assert json.loads((tmp_path / "v" / "summary.json").read_text())["units"]["cell_area_cv"] == ""
+
+
+def test_junctions_from_the_adjacency_graph_are_the_brick_tissues_own():
+    """On the brick tissues the adjacency graph's triangles give the same 90 junctions
+    as the centroids' Delaunay triangles (so brick results do not change); on an
+    irregular one they are what the damage measures use."""
+    from turgor.damage import adjacent_triples, junction_points
+    from turgor.tissue import build_tissue
+
+    for structure in ("dense", "sparse"):
+        model, state = build_tissue(
+            load_scenario("tissue-inflate", [f"tissue.structure={structure}"])
+        )
+        a = junction_points(model, state.pos)
+        b = junction_points(model, state.pos, by_adjacency=True)
+        assert len(a) == len(b) == 90
+        assert np.allclose(np.sort(a, axis=0), np.sort(b, axis=0))
+    model, _ = build_tissue(load_scenario("tissue-inflate", ["tissue.layout=voronoi"]))
+    assert len(adjacent_triples(model)) > 60

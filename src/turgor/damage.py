@@ -51,10 +51,29 @@ def cell_rows(y: np.ndarray, size: float) -> np.ndarray:
     return rows
 
 
-def junction_points(model: Model, pos: np.ndarray) -> np.ndarray:
+def adjacent_triples(model: Model) -> list[tuple[int, int, int]]:
+    """Triples of cells that share lamella bonds pairwise (the cell adjacency graph's
+    triangles), in index order."""
+    t = model.topology
+    near: list[set[int]] = [set() for _ in range(model.n_cells)]
+    for a, b in zip(t.particle_cell[t.lamella_a], t.particle_cell[t.lamella_b], strict=True):
+        near[a].add(int(b))
+        near[b].add(int(a))
+    return [
+        (i, j, k)
+        for i in range(model.n_cells)
+        for j in sorted(n for n in near[i] if n > i)
+        for k in sorted(n for n in near[j] if n > j)
+        if k in near[i]
+    ]
+
+
+def junction_points(model: Model, pos: np.ndarray, by_adjacency: bool = False) -> np.ndarray:
     """Points where three cells meet, m, (n, 2). Each triple of mutually neighbouring
-    cells (a Delaunay triangle of the centroids with no edge over 1.6 cell sizes) gives
-    one: starting from the triangle's centroid, the point is moved ten times to the mean
+    cells gives one: a Delaunay triangle of the centroids with no edge over 1.6 cell
+    sizes (the brick tissue), or with ``by_adjacency`` a triangle of the cell adjacency
+    graph (:func:`adjacent_triples`; irregular tissues, whose neighbours can lie farther
+    apart). Starting from the triple's centroid, the point is moved ten times to the mean
     of the three cells' wall particles nearest to it, which settles where the three walls
     come together (in a void, at its middle)."""
     from scipy.spatial import Delaunay
@@ -65,17 +84,22 @@ def junction_points(model: Model, pos: np.ndarray) -> np.ndarray:
     cen = cell_centroids(model, pos)
     size = mean_cell_size(model, pos)
     walls = [pos[(t.particle_kind == WALL) & (t.particle_cell == c)] for c in range(model.n_cells)]
-    try:
-        tri = Delaunay(cen)
-    except Exception:  # collinear centroids (a single row): no three cells meet
-        return np.zeros((0, 2))
+    if by_adjacency:
+        triples = [np.array(s) for s in adjacent_triples(model)]
+    else:
+        try:
+            tri = Delaunay(cen)
+        except Exception:  # collinear centroids (a single row): no three cells meet
+            return np.zeros((0, 2))
+        triples = []
+        for simplex in tri.simplices:
+            corners = cen[simplex]
+            edges = np.linalg.norm(corners - np.roll(corners, 1, axis=0), axis=1)
+            if edges.max() <= 1.6 * size:
+                triples.append(simplex)
     points = []
-    for simplex in tri.simplices:
-        corners = cen[simplex]
-        edges = np.linalg.norm(corners - np.roll(corners, 1, axis=0), axis=1)
-        if edges.max() > 1.6 * size:
-            continue
-        q = corners.mean(axis=0)
+    for simplex in triples:
+        q = cen[simplex].mean(axis=0)
         for _ in range(10):
             nearest = [
                 w[np.argmin(((w - q) ** 2).sum(axis=1))] for w in (walls[c] for c in simplex)

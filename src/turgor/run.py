@@ -114,7 +114,7 @@ def plan(sc: Scenario, eng: Engine, out: Path, reuse_turgid: bool) -> Plan:
                 PressReport(out, title, sc.cell.depth, sc.plates.resolved_speed()),
             ]
             if sc.failure.wall_rupture or sc.failure.lamella:
-                press_writers.append(DamageReport(out, title))
+                press_writers.append(DamageReport(out, title, sc.tissue.layout != "brick"))
             press = Press(sc.plates, sc.failure, limit_stretch=limit_stretch(sc))
             stages.append((press, press_writers))
     writers: list = []

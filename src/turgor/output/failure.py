@@ -93,9 +93,10 @@ class DamageReport(Writer):
 
     MAPS = ("onset", "quarter", "end")
 
-    def __init__(self, folder: Path, title: str):
+    def __init__(self, folder: Path, title: str, irregular: bool = False):
         self.folder = folder
         self.title = title
+        self.irregular = irregular  # junctions from the adjacency graph, not the centroids'
         self.layout: dict | None = None
         self.drawn: list[str] = []
 
@@ -105,7 +106,7 @@ class DamageReport(Writer):
         m, pos = eng.model, eng.state.pos
         cen = damage.cell_centroids(m, pos)
         size = damage.mean_cell_size(m, pos)
-        junctions = damage.junction_points(m, pos)
+        junctions = damage.junction_points(m, pos, by_adjacency=self.irregular)
         near = damage.distance_to_nearest(junctions, damage.bond_midpoints(m, pos))
         self.layout = {
             "centroid": cen,
