@@ -190,8 +190,22 @@ class TissueConfig:
         "",
         "brick: square cells in rows, alternate rows shifted by half a cell (the paper's); "
         "voronoi: rows x columns polygonal cells of unequal size filling the region the "
-        "brick tissue fills (a Laguerre diagram, docs/model.md 5)",
-        choices=("brick", "voronoi"),
+        "brick tissue fills (a Laguerre diagram, docs/model.md 5); image: the cells of "
+        "the label image tissue.image",
+        choices=("brick", "voronoi", "image"),
+    )
+    image: str = spec(
+        "",
+        "",
+        "image: a segmented label image (PNG or TIFF; one integer per cell, 0 = space), a "
+        "file or one installed with turgor (turgor/images/)",
+    )
+    pixel_size: float = spec(1e-6, "m", "image: the label image's pixel", gt=0)
+    border_cells: str = spec(
+        "drop",
+        "",
+        "image: cells whose label touches the image's edge (cut by it) are dropped or kept",
+        choices=("drop", "keep"),
     )
     size_cv: float = spec(
         0.25,
@@ -224,6 +238,17 @@ class TissueConfig:
     jitter: float = spec(
         0.2e-6, "m", "cell centres moved by up to this in x and y (seeded by seed)", ge=0
     )
+
+    def __post_init__(self) -> None:
+        if self.layout == "image" and not self.image:
+            raise ConfigError(
+                'tissue.layout = "image" needs tissue.image: the label image to build from'
+            )
+        if self.image and self.layout != "image":
+            raise ConfigError(
+                f"tissue.image = {self.image!r} with tissue.layout = {self.layout!r}: set "
+                'tissue.layout = "image" to build from it, or leave tissue.image empty'
+            )
 
     def resolved_gap(self) -> float:
         if self.gap >= 0:

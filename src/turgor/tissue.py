@@ -215,8 +215,23 @@ def pair_edges(
 
 def build_tissue(sc: Scenario) -> tuple[Model, object]:
     """The scenario's tissue, with lamella bonds: cells of ``sc.cell`` (square) in the
-    brick pattern of ``sc.tissue``, or the irregular cells of :func:`voronoi_layout`.
-    Returns (model, state)."""
+    brick pattern of ``sc.tissue``, the irregular cells of :func:`voronoi_layout`, or
+    those of a label image (:mod:`turgor.micrograph`). Returns (model, state)."""
+    if sc.tissue.layout == "image":
+        from .micrograph import image_layout, pair_touching
+
+        l_wall, dx = spacings(sc)
+        img = image_layout(sc, l_wall, dx)
+        model, state = assemble_cells(sc, img.walls, img.fluids)
+        pairs = pair_touching(
+            state.pos,
+            _walls(model),
+            img.neighbours,
+            sc.tissue.resolved_gap(),
+            sc.tissue.resolved_bonded_fraction(),
+            l_wall,
+        )
+        return _with_lamella(model, state, pairs)
     if sc.tissue.layout == "voronoi":
         layout = voronoi_layout(sc)
         model, state = assemble_cells(sc, layout.walls, layout.fluids)

@@ -43,6 +43,9 @@ ADDED_LATER = {
     "tissue.layout": "brick",
     "tissue.size_cv": 0.25,
     "tissue.lloyd_steps": 20,
+    "tissue.image": "",
+    "tissue.pixel_size": 1e-6,
+    "tissue.border_cells": "drop",
 }
 
 
@@ -54,6 +57,10 @@ def shaping_keys(sc: Scenario) -> dict[str, object]:
         for k, v in d[sec].items():
             if f"{sec}.{k}" not in NOT_SHAPING:
                 out[f"{sec}.{k}"] = list(v) if isinstance(v, tuple) else v
+    if sc.tissue.image:  # the image's contents shape the tissue, not where it lies
+        from .micrograph import image_digest
+
+        out["tissue.image"] = image_digest(sc.tissue.image)
     return out
 
 

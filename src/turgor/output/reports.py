@@ -79,11 +79,12 @@ def tissue_figures(eng, f_eq: np.ndarray, folder: Path, sc: Scenario) -> dict:
     }
 
 
-def built_cells(model, state) -> dict[str, np.ndarray]:
-    """cells_built.csv, one row per cell of a tissue as built: ``cell``, ``area`` (m^2,
-    its wall polygon's), ``perimeter`` (m, its wall bonds' rest lengths),
-    ``wall_particles``, ``fluid_particles``, ``neighbours`` (cells it shares a lamella
-    bond with)."""
+def built_cells(model, state, sc: Scenario) -> dict[str, np.ndarray]:
+    """cells_built.csv, one row per cell of a tissue as built: ``cell``, for an image
+    tissue its ``label``, ``label_area`` (m^2, the label's pixels) and ``outline_area``
+    (m^2, its smoothed outline's, before the gap opens); ``area`` (m^2, its wall
+    polygon's), ``perimeter`` (m, its wall bonds' rest lengths), ``wall_particles``,
+    ``fluid_particles``, ``neighbours`` (cells it shares a lamella bond with)."""
     t, n = model.topology, model.n_cells
     area = np.array([polygon_area(p) for p in ring_polygons(model, state.pos)])
     ca, cb = t.particle_cell[t.lamella_a], t.particle_cell[t.lamella_b]
@@ -91,8 +92,20 @@ def built_cells(model, state) -> dict[str, np.ndarray]:
     for a, b in zip(ca, cb, strict=True):
         near[a].add(int(b))
         near[b].add(int(a))
+    image = {}
+    if sc.tissue.layout == "image":
+        from ..micrograph import image_layout
+        from ..tissue import spacings
+
+        img = image_layout(sc, *spacings(sc))
+        image = {
+            "label": np.array(img.labels),
+            "label_area": img.label_areas,
+            "outline_area": img.outline_areas,
+        }
     return {
         "cell": np.arange(n),
+        **image,
         "area": area,
         "perimeter": np.bincount(t.bond_cell, weights=t.bond_l0, minlength=n),
         "wall_particles": np.bincount(t.bond_cell, minlength=n),
@@ -113,7 +126,7 @@ class InflationReport(Writer):
 
         # only as built: a resumed inflation begins the stage again, further on
         if eng.model.n_cells > 1 and eng.state.step == stage.step_start:
-            write_csv(self.folder / "cells_built.csv", built_cells(eng.model, eng.state))
+            write_csv(self.folder / "cells_built.csv", built_cells(eng.model, eng.state, self.sc))
             plot_snapshot(
                 eng.model,
                 eng.state,
