@@ -53,8 +53,8 @@ def test_a_grid_is_every_combination_in_file_order(tmp_path):
     ("body", "named"),
     [
         (
-            '[[cases]]\n"fluid.viscosity" = 1e-3\n[[cases]]\n"fluid.viscosity" = -1.0\n',
-            "case 1 (fluid.viscosity=-1.0): fluid.viscosity = -1.0",
+            '[[cases]]\n"fluid.viscosity" = 1e-3\n[[cases]]\n"fluid.viscosity" = -2.0\n',
+            "case 1 (fluid.viscosity=-2.0): fluid.viscosity = -2.0",
         ),
         ('[grid]\n"fluid.nonsense" = [1, 2]\n', "fluid.nonsense"),
         ('[grid]\n"fluid.viscosity" = []\n', "non-empty list"),
