@@ -757,3 +757,20 @@ def test_units_map_of_a_press_and_an_inflation(straight_run, tmp_path):
     for s in (press, infl):
         assert without_unit(s) == [] and set(s["units"]) <= set(s)
     assert "plate_speed" not in infl["units"] and press["units"]["plate_speed"] == "m/s"
+
+
+def test_a_run_is_keyed_by_its_resolved_viscosity_and_plate_speed():
+    """mu0 left unset and written out, or 5 m/s given as a speed and as the drop height
+    that gives it, key the same run; another viscosity another run."""
+    from turgor.config import load_scenario
+    from turgor.lifecycle import run_key
+
+    plain = load_scenario("tissue-impact")
+    assert run_key(plain) == run_key(load_scenario("tissue-impact", ["fluid.viscosity=1e-3"]))
+    h = 25.0 / (2 * 9.81)
+    dropped = load_scenario("tissue-impact", [f"plates.drop_height={h!r}"])
+    assert dropped.plates.resolved_speed() == pytest.approx(5.0, rel=1e-12)
+    assert run_key(dropped) == run_key(
+        load_scenario("tissue-impact", [f"plates.speed={dropped.plates.resolved_speed()!r}"])
+    )
+    assert run_key(plain) != run_key(load_scenario("tissue-impact", ["fluid.viscosity=1e-2"]))

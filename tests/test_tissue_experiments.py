@@ -102,7 +102,9 @@ def test_figure_options_are_refused_where_they_do_not_apply(tmp_path, capsys):
     assert main(["figure", "fig2a", "--out", str(tmp_path), "--turgid", "x.npz"]) == 2
     assert "--turgid" in capsys.readouterr().err
     assert main(["figure", "fig2a", "--out", str(tmp_path), "--set", "wall.B=0"]) == 2
-    assert "takes no overrides; only cut-test" in capsys.readouterr().err
+    assert "takes no overrides; only bruise-susceptibility, bruise-temperature, cut-test" in (
+        capsys.readouterr().err
+    )
     assert main(["figure", "fig6", "--out", str(tmp_path), "--set", "tissue.rowz=3"]) == 2
     err = capsys.readouterr().err
     assert "rowz" in err

@@ -273,13 +273,20 @@ class Run:
 
 def run_key(sc: Scenario, turgid: Path | None = None) -> str:
     """A run's identity as 16 hex digits: SHA-256 over the resolved scenario (less the
-    keys that shape no result, :data:`NOT_RESULT_SHAPING`), the code hash and the bytes
+    keys that shape no result, :data:`NOT_RESULT_SHAPING`; the viscosity and the plate
+    speed by their resolved values, whichever key gave them), the code hash and the bytes
     of the turgid file it starts from. The folders of ``turgor paper``'s runs and of a
     sweep's cases are named by it: the same run is the same folder, another value or
     other code another one."""
     import json
 
     flat = {k: v for k, v in flat_scenario(sc).items() if k not in NOT_RESULT_SHAPING}
+    # keys that stand for one another count by what they give: the viscosity and the
+    # plate speed as resolved (mu0 left unset and mu0 written out are the same run)
+    for k in ("fluid.temperature", "fluid.viscosity_factor", "plates.drop_height"):
+        flat.pop(k, None)
+    flat["fluid.viscosity"] = sc.fluid.resolved_viscosity()
+    flat["plates.speed"] = sc.plates.resolved_speed()
     h = hashlib.sha256(json.dumps(flat, sort_keys=True).encode())
     h.update(code_hash().encode())
     if turgid is not None:
