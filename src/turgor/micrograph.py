@@ -170,14 +170,9 @@ def _resample(ring: np.ndarray, spacing: float) -> np.ndarray:
 def _lattice(ring: np.ndarray, spacing: float, margin: float) -> np.ndarray:
     """The fluid lattice of ``spacing`` (m) inside ``ring``, ``margin`` from it, centred
     on the ring's centroid."""
-    from .geometry import polygon_centroid
+    from .parenchyma import lattice_over
 
-    c = polygon_centroid(ring)
-    lo, hi = ring.min(0), ring.max(0)
-    kx = np.arange(np.floor((lo[0] - c[0]) / spacing), np.ceil((hi[0] - c[0]) / spacing) + 1)
-    ky = np.arange(np.floor((lo[1] - c[1]) / spacing), np.ceil((hi[1] - c[1]) / spacing) + 1)
-    xx, yy = np.meshgrid(c[0] + kx * spacing, c[1] + ky * spacing, indexing="ij")
-    grid = np.column_stack([xx.ravel(), yy.ravel()])
+    grid = lattice_over(ring, spacing)
     return grid[_inside(grid, ring, margin)]
 
 

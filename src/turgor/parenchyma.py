@@ -221,18 +221,24 @@ def resample(pts: np.ndarray, spacing: float) -> np.ndarray:
     return pts[k] + f[:, None] * seg[k]
 
 
+def lattice_over(pts: np.ndarray, spacing: float) -> np.ndarray:
+    """The square lattice of ``spacing`` (m) through the centroid of the polygon ``pts``
+    that covers its bounding box."""
+    c = polygon_centroid(pts)
+    lo, hi = pts.min(0), pts.max(0)
+    kx = np.arange(math.floor((lo[0] - c[0]) / spacing), math.ceil((hi[0] - c[0]) / spacing) + 1)
+    ky = np.arange(math.floor((lo[1] - c[1]) / spacing), math.ceil((hi[1] - c[1]) / spacing) + 1)
+    xx, yy = np.meshgrid(c[0] + kx * spacing, c[1] + ky * spacing, indexing="ij")
+    return np.column_stack([xx.ravel(), yy.ravel()])
+
+
 def lattice_inside(pts: np.ndarray, spacing: float, margin: float) -> np.ndarray:
     """A square lattice of ``spacing`` (m) over the convex polygon ``pts``, the points at
     least ``margin`` inside every edge (centred on the polygon's centroid)."""
     inner = shrink(pts, margin)
     if len(inner) < 3:
         return np.zeros((0, 2))
-    c = polygon_centroid(inner)
-    lo, hi = inner.min(0), inner.max(0)
-    kx = np.arange(math.floor((lo[0] - c[0]) / spacing), math.ceil((hi[0] - c[0]) / spacing) + 1)
-    ky = np.arange(math.floor((lo[1] - c[1]) / spacing), math.ceil((hi[1] - c[1]) / spacing) + 1)
-    xx, yy = np.meshgrid(c[0] + kx * spacing, c[1] + ky * spacing, indexing="ij")
-    grid = np.column_stack([xx.ravel(), yy.ravel()])
+    grid = lattice_over(inner, spacing)
     seg = np.roll(inner, -1, axis=0) - inner
     # inside a convex anticlockwise polygon: left of (or on) every edge
     cross = seg[None, :, 0] * (grid[:, None, 1] - inner[None, :, 1]) - seg[None, :, 1] * (
