@@ -51,14 +51,20 @@ def cell_rows(y: np.ndarray, size: float) -> np.ndarray:
     return rows
 
 
-def adjacent_triples(model: Model) -> list[tuple[int, int, int]]:
-    """Triples of cells that share lamella bonds pairwise (the cell adjacency graph's
-    triangles), in index order."""
+def cell_neighbours(model: Model) -> list[set[int]]:
+    """Per cell, the cells it shares a lamella bond with (the cell adjacency graph)."""
     t = model.topology
     near: list[set[int]] = [set() for _ in range(model.n_cells)]
     for a, b in zip(t.particle_cell[t.lamella_a], t.particle_cell[t.lamella_b], strict=True):
         near[a].add(int(b))
         near[b].add(int(a))
+    return near
+
+
+def adjacent_triples(model: Model) -> list[tuple[int, int, int]]:
+    """Triples of cells that share lamella bonds pairwise (the cell adjacency graph's
+    triangles), in index order."""
+    near = cell_neighbours(model)
     return [
         (i, j, k)
         for i in range(model.n_cells)

@@ -21,6 +21,7 @@ import numpy as np
 
 from .config import ConfigError, Scenario
 from .geometry import polygon_area
+from .parenchyma import lattice_over, resample
 
 SMOOTHING = 1.5  # pixels: the Gaussian over the contour that removes the pixel staircase
 
@@ -143,7 +144,7 @@ def image_layout(sc: Scenario, wall_spacing: float, fluid_spacing: float) -> Ima
         outline = _contour(mask, pixel, height)
         opened = distance_transform_edt(mask) * pixel > gap / 2  # half the gap opened
         ring_fine = _contour(opened, pixel, height) if opened.any() else np.zeros((0, 2))
-        wall = _resample(ring_fine, wall_spacing) if len(ring_fine) >= 8 else ring_fine
+        wall = resample(ring_fine, wall_spacing) if len(ring_fine) >= 8 else ring_fine
         fluid = _lattice(wall, fluid_spacing, sc.contact.r0_wall_fluid) if len(wall) >= 3 else wall
         area = float(mask.sum()) * pixel * pixel
         if len(wall) < 12 or len(fluid) < 20:
@@ -161,17 +162,9 @@ def image_layout(sc: Scenario, wall_spacing: float, fluid_spacing: float) -> Ima
     return ImageTissue(ids, np.array(label_areas), np.array(outline_areas), walls, fluids, near)
 
 
-def _resample(ring: np.ndarray, spacing: float) -> np.ndarray:
-    from .parenchyma import resample
-
-    return resample(ring, spacing)
-
-
 def _lattice(ring: np.ndarray, spacing: float, margin: float) -> np.ndarray:
     """The fluid lattice of ``spacing`` (m) inside ``ring``, ``margin`` from it, centred
     on the ring's centroid."""
-    from .parenchyma import lattice_over
-
     grid = lattice_over(ring, spacing)
     return grid[_inside(grid, ring, margin)]
 

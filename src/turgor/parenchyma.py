@@ -170,7 +170,7 @@ def laguerre(
                 ]
             )
         elif np.all(np.abs(area - target) <= tolerance * target):
-            break
+            return Diagram(cells, seeds, weights)  # these cells are of these weights
         # raising w_i by dw moves its edge with j out by dw / (2 |p_i - p_j|), so
         # dA_i/dw_i = sum over its edges of L_ij / (2 |p_i - p_j|): a damped Newton step
         slope = np.array([_area_slope(i, c, seeds) for i, c in enumerate(cells)])

@@ -107,30 +107,13 @@ def spacings(sc: Scenario) -> tuple[float, float]:
 
 @dataclass
 class Layout:
-    """An irregular tissue as built (before any step): per cell its outline (the
-    diagram's cell, m), its wall ring and fluid points, and its neighbours."""
+    """An irregular tissue as built (before any step): per cell its wall ring and fluid
+    points and its neighbours, and the diagram whose cells are their outlines."""
 
-    outlines: list[np.ndarray]
     walls: list[np.ndarray]
     fluids: list[np.ndarray]
     neighbours: list[set[int]]
     diagram: Diagram
-
-    def table(self) -> dict[str, np.ndarray]:
-        """cells_built.csv: ``cell``, ``outline_area`` (m^2, the diagram's cell before the
-        gap opens), ``area`` and ``perimeter`` (of the wall ring as built, m^2, m),
-        ``wall_particles``, ``fluid_particles``, ``neighbours`` (cells it shares a face
-        with)."""
-        ring_perim = [float(np.hypot(*(np.roll(w, -1, 0) - w).T).sum()) for w in self.walls]
-        return {
-            "cell": np.arange(len(self.walls)),
-            "outline_area": np.array([polygon_area(o) for o in self.outlines]),
-            "area": np.array([polygon_area(w) for w in self.walls]),
-            "perimeter": np.array(ring_perim),
-            "wall_particles": np.array([len(w) for w in self.walls]),
-            "fluid_particles": np.array([len(f) for f in self.fluids]),
-            "neighbours": np.array([len(n) for n in self.neighbours]),
-        }
 
 
 def voronoi_layout(sc: Scenario) -> Layout:
@@ -145,7 +128,7 @@ def voronoi_layout(sc: Scenario) -> Layout:
     box = (0.0, tc.columns * pitch, 0.0, tc.rows * pitch)
     diagram = laguerre(tc.rows * tc.columns, box, tc.size_cv, tc.lloyd_steps, sc.seed)
     l_wall, dx = spacings(sc)
-    outlines, walls, fluids = [], [], []
+    walls, fluids = [], []
     for c, (outline, _) in enumerate(diagram.cells):
         built = shrink(outline, gap / 2) if len(outline) >= 3 else outline
         wall = resample(built, l_wall) if len(built) >= 3 else np.zeros((0, 2))
@@ -158,10 +141,9 @@ def voronoi_layout(sc: Scenario) -> Layout:
                 f"{MIN_WALL} and {MIN_FLUID} needed); lower tissue.size_cv, or raise "
                 "cell.size or the resolution (cell.wall_particles, cell.fluid_particles)"
             )
-        outlines.append(outline)
         walls.append(wall)
         fluids.append(fluid)
-    return Layout(outlines, walls, fluids, diagram.neighbours(min_length=l_wall), diagram)
+    return Layout(walls, fluids, diagram.neighbours(min_length=l_wall), diagram)
 
 
 def pair_edges(

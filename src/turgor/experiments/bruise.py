@@ -206,10 +206,9 @@ def temperature_set(
     per: dict = {}
     for t in temperatures:
         rows = table[np.isclose(table["fluid.temperature"], t)]
-        plain = (
-            rows["engine.perturbation"].fillna(0) == 0 if "engine.perturbation" in rows else True
-        )
-        base = rows[plain] if plain is not True else rows
+        base = rows
+        if "engine.perturbation" in rows:  # the unperturbed run of this temperature
+            base = rows[rows["engine.perturbation"].fillna(0) == 0]
         entry: dict = {"runs": int(len(rows))}
         if "viscosity" in rows:
             entry["viscosity"] = float(base["viscosity"].iloc[0])

@@ -177,6 +177,8 @@ class DamageReport(Writer):
         first: dict[int, tuple] = {}
         first_wall: dict[int, float] = {}  # cell -> strain of its wall's first rupture
         first_lamella: dict[int, float] = {}  # cell -> strain of its first lamella break
+        wall_time: dict[int, float] = {}  # cell -> time (s) of its wall's first rupture
+        lamella_time: dict[int, float] = {}  # cell -> time (s) of its first lamella break
         breaks = stage.breaks
         wall_breaks = first_wall_events(breaks)
         lam_breaks = [b for b in breaks if b[2] == "lamella"]
@@ -197,6 +199,7 @@ class DamageReport(Writer):
             for c in cells:
                 first.setdefault(c, (time, e, kind, x0, y0))
                 (first_wall if wall else first_lamella).setdefault(c, e)
+                (wall_time if wall else lamella_time).setdefault(c, time)
         ruptured = ruptured_cells(m, eng.state)
         sap = stage.cell_sap(eng)
         initial = np.maximum(sap["initial"], 1e-300)
@@ -243,15 +246,7 @@ class DamageReport(Writer):
                 }
             )
         write_csv(self.folder / "damage_profile.csv", profile)
-        # each cell's first wall failure and first lamella failure, by time
-        wall_t: dict[int, float] = {}
-        lam_t: dict[int, float] = {}
-        for b in lam_breaks:
-            for c in (t.particle_cell[t.lamella_a[b[3]]], t.particle_cell[t.lamella_b[b[3]]]):
-                lam_t.setdefault(int(c), b[0])
-        for b in wall_breaks:
-            wall_t.setdefault(int(t.bond_cell[b[3]]), b[0])
-        out_bruise = self._bruise(stage, m, wall_t, lam_t)
+        out_bruise = self._bruise(stage, m, wall_time, lamella_time)
         at_j = [r["first_break_at_junction"] for r in rows if r["first_break_kind"]]
         onset = min((b[1] for b in breaks), default=float("nan"))
         n_w = np.bincount(t.bond_cell, minlength=n)

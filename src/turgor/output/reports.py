@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from ..config import Scenario
+from ..damage import cell_neighbours
 from ..geometry import polygon_area
 from ..model import FLUID
 from ..observe import (
@@ -87,11 +88,7 @@ def built_cells(model, state, sc: Scenario) -> dict[str, np.ndarray]:
     ``fluid_particles``, ``neighbours`` (cells it shares a lamella bond with)."""
     t, n = model.topology, model.n_cells
     area = np.array([polygon_area(p) for p in ring_polygons(model, state.pos)])
-    ca, cb = t.particle_cell[t.lamella_a], t.particle_cell[t.lamella_b]
-    near = [set() for _ in range(n)]
-    for a, b in zip(ca, cb, strict=True):
-        near[a].add(int(b))
-        near[b].add(int(a))
+    near = cell_neighbours(model)
     image = {}
     if sc.tissue.layout == "image":
         from ..micrograph import image_layout

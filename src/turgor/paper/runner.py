@@ -13,7 +13,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from ..config import ConfigError
-from ..experiments.registry import PRESS_SPEED_FIGURES
+from ..experiments.registry import PRESS_SPEED_FIGURES, TISSUE_FIGURES
 from ..output.files import folder_lock, write_json
 from .claims import Figure, select
 from .report import _took, write_report
@@ -42,16 +42,8 @@ OPTIONS: dict[str, tuple[dict, dict]] = {
     "fig12": ({}, {"sets": QUICK_TISSUE}),
     "rupture-sensitivity": ({}, {"sets": QUICK_TISSUE}),
 }
-# start from fig3-4's tissues
-TISSUE_SETS = {
-    "fig5b",
-    "fig6",
-    "tissue-rate-check",
-    "fig9",
-    "fig10",
-    "fig12",
-    "rupture-sensitivity",
-}
+# start from fig3-4's tissues: the paper's sets that take turgid files
+TISSUE_SETS = (TISSUE_FIGURES & OPTIONS.keys()) - {"fig3-4"}
 TISSUE_RUN_SETS = TISSUE_SETS | {"fig3-4"}  # sets of tissue runs: stored, and take --set
 
 

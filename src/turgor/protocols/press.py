@@ -156,15 +156,15 @@ def rate_notes(speed: float, ramp_strain: float) -> list[str]:
 def impact_summary(recs: list[dict], mass: float, v0: float, left: bool) -> dict:
     """An impactor's measures (docs/outputs.md): its ``impactor_mass`` (kg),
     ``impact_energy`` ``M v0^2 / 2`` (J), ``contact_time`` (s, from the first record
-    with a force on the top plate to the last), ``rebound_speed`` (m/s, upward at the
-    end; 0 if it had not turned back), ``restitution`` ``e = v_rebound / v0`` and
+    with a force on the top plate to the last), ``rebound_speed`` (m/s, upward, when it
+    left the tissue; NaN if not), ``restitution`` ``e = v_rebound / v0`` and
     ``impact_absorbed_energy`` ``M v0^2 (1 - e^2) / 2`` (J). ``left``: it left the tissue
     (else the run ended at plates.max_strain and the rebound is not known)."""
     t = np.array([r["press_time"] for r in recs])
     f = np.array([r["force_top"] for r in recs])
     on = np.nonzero(f > 0.0)[0]
     v_end = recs[-1]["plate_velocity"]
-    rebound = max(v_end, 0.0) if left else float("nan")
+    rebound = v_end if left else float("nan")  # it left moving up: v_end > 0
     e = rebound / v0
     return {
         "impactor_mass": mass,
@@ -206,7 +206,9 @@ def limit_point_notes(strain: np.ndarray, past: np.ndarray, limit: float) -> lis
 
 
 class Press(Stage):
-    """Move the top plate down at ``cfg.speed`` to ``cfg.max_strain``, with the failure
+    """Move the top plate down at its speed to ``cfg.max_strain`` (or, with
+    ``cfg.impactor_areal_mass``, let it fly as an impactor until it has left the tissue;
+    ``impact_summary``), with the failure
     laws of ``failure`` on (each a switch). The failure events are kept in
     :attr:`breaks`, one tuple each: (time s from the press start, strain, kind 'crack',
     'separation' or 'lamella', bond, midpoint x, y m). Each record carries the sap
