@@ -111,20 +111,43 @@ def test_energy_bounded_without_dissipation(scenario):
     ~ (omega dt)^2 / 8 (~0.5 % at omega dt = 0.2) of the energy in the fastest modes and
     does not grow. Measured: 0.16 % of the peak kinetic energy (docs/validation.md);
     the bound is 0.5 %, and the late error must not exceed the early one."""
-    model, state = small_cell(scenario)
-    state.rho_star *= 1.003  # P = 0.21 MPa at start
-    eng = Engine(model, state)
-    _, e0 = total_energy(eng)
-    ke_max, err = 0.0, []
-    for _ in range(40):
-        eng.run(100)
-        ke, e = total_energy(eng)
-        ke_max = max(ke_max, ke)
-        err.append(e - e0)
+    err, ke_max = _quiet_ringing(scenario, "two-pass", 1)
     err = np.abs(err)
     assert ke_max > 0
     assert err.max() < 0.005 * ke_max
     assert err[-10:].max() < 1.5 * err[:10].max()  # no secular growth
+
+
+def _quiet_ringing(scenario, integrator, dt_fraction):
+    """The test above's ringing cell over 5.2 us at dt / dt_fraction: (energy error
+    E - E0 at each of 40 records in J, peak kinetic energy in J)."""
+    model, state = small_cell(scenario, engine={"integrator": integrator})
+    state.rho_star *= 1.003  # P = 0.21 MPa at start
+    eng = Engine(model, state, dt=model.time_step() / dt_fraction)
+    _, e0 = total_energy(eng)
+    ke_max, err = 0.0, []
+    for _ in range(40):
+        eng.run(100 * dt_fraction)
+        ke, e = total_energy(eng)
+        ke_max = max(ke_max, ke)
+        err.append(e - e0)
+    return np.array(err), ke_max
+
+
+def test_one_pass_dissipates_energy_at_third_order(scenario):
+    """The one-pass scheme is not symplectic: its density rate takes a velocity that
+    leads the true half-step one by O(dt^3), so the pressure leads the compression and
+    damps the fast modes, a loss per unit time of order omega^4 dt^3. The quiet ringing
+    cell loses energy steadily (never gains more than the two-pass bound), the loss at
+    the end falls about 8x when dt halves, and at the default dt it is far above the
+    two-pass error (measured: 18.8 %, 2.6 % and 0.34 % of the peak kinetic energy at dt,
+    dt/2 and dt/4, against 0.16 % two-pass; docs/performance.md)."""
+    err1, ke1 = _quiet_ringing(scenario, "one-pass", 1)
+    err2, ke2 = _quiet_ringing(scenario, "one-pass", 2)
+    assert err1.max() < 0.005 * ke1 and err2.max() < 0.005 * ke2  # a loss, not a gain
+    assert np.all(np.diff(err1) < 0)  # lost steadily, record by record
+    assert -err1[-1] > 0.05 * ke1  # a real dissipation at the default dt
+    assert 5.0 < err1[-1] / err2[-1] < 11.0  # third order: 8x per halving
 
 
 def test_unstable_run_stops_with_diagnosis(scenario):

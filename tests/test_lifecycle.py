@@ -633,10 +633,14 @@ def test_movie_is_drawn_beside_the_run(tmp_path):
         assert im.n_frames == summary["movie_frames"] >= 5
 
 
-def test_a_press_reuses_the_cached_turgid_state_and_refuses_a_corrupt_one(tmp_path):
+@pytest.mark.parametrize("integrator", ["two-pass", "one-pass"])
+def test_a_press_reuses_the_cached_turgid_state_and_refuses_a_corrupt_one(tmp_path, integrator):
+    """A press from the cached turgid state is the press that follows its inflation, to
+    the bit, under either scheme (the one-pass extrapolation restarts at the press)."""
     from turgor.turgid import cache_path
 
     sets = [*SMALL, "plates.max_strain=0.02", "plates.speed=1.0", "seed=7"]
+    sets.append(f"engine.integrator={integrator}")
     sc = load_scenario("cell-compress", sets)
     first = run_scenario(sc, tmp_path / "a", progress=False)
     assert first["inflation"] == "converged" and cache_path(sc).exists()
@@ -644,6 +648,9 @@ def test_a_press_reuses_the_cached_turgid_state_and_refuses_a_corrupt_one(tmp_pa
     assert second["inflation"] == "reused" and second["turgid_source"] == str(cache_path(sc))
     assert "reused from the cache" in second["turgid_cache"]
     assert not (tmp_path / "b" / "inflation.csv").exists()
+    assert first["volumetric_modulus"] > 0  # measured by the inflation, carried by the file
+    for k in ("volumetric_modulus", "cell_volumetric_modulus"):
+        assert second[k] == first[k]
     a = (tmp_path / "a" / "timeseries.csv").read_bytes()
     assert (tmp_path / "b" / "timeseries.csv").read_bytes() == a  # same press, bitwise
     cache_path(sc).write_bytes(b"not an npz")

@@ -54,9 +54,10 @@ from .output.writers import (
 )
 from .plausibility import check_plausible, limit_stretch
 from .protocols import Cavity, Inflate, Press
+from .protocols.inflate import modulus_summary
 from .provenance import provenance
 from .tissue import build_tissue
-from .turgid import cache_path, load_turgid
+from .turgid import cache_path, load_turgid, saved_modulus
 
 
 def build(sc: Scenario) -> Engine:
@@ -246,6 +247,7 @@ def _run_locked(sc, out, mode, progress, turgid, log_stream, t0) -> dict[str, An
     summary = _start_summary(sc, eng, turgid)
     if turgid_lengths is not None:
         summary.update(turgid_figures(eng, turgid_lengths))
+        summary.update(modulus_summary(saved_modulus(turgid)))  # from its inflation
     write_json(out / "summary.json", summary)
     log = RunLog(out / "run.log", sc.name, interactive=progress, stream=log_stream)
     if cache_note:

@@ -114,10 +114,16 @@ def store_in_cache(src: Path, sc: Scenario) -> Path | None:
 
 
 def save_turgid(
-    path: Path, eng, turgid_lengths: np.ndarray, sc: Scenario, lamella_f_eq=None
+    path: Path,
+    eng,
+    turgid_lengths: np.ndarray,
+    sc: Scenario,
+    lamella_f_eq=None,
+    volumetric_modulus=None,
 ) -> None:
-    """Save the turgid state, each wall bond's turgid length (m) and each lamella bond's
-    force at turgor ``F_eq`` (N), with the keys that shaped it."""
+    """Save the turgid state, each wall bond's turgid length (m), each lamella bond's
+    force at turgor ``F_eq`` (N) and each cell's volumetric modulus from the inflation
+    (Pa, NaN where unmeasured), with the keys that shaped it."""
     s = eng.state
     tmp = path.with_name(path.name + ".tmp.npz")
     np.savez_compressed(
@@ -133,12 +139,22 @@ def save_turgid(
         sap_drained=s.sap_drained,
         turgid_lengths=turgid_lengths,
         lamella_f_eq=np.zeros(0) if lamella_f_eq is None else lamella_f_eq,
+        volumetric_modulus=np.zeros(0) if volumetric_modulus is None else volumetric_modulus,
         cell_turgor=eng.work.turgor_mean,
         time=s.time,
         step=s.step,
         shaped_by=json.dumps(shaping_keys(sc), sort_keys=True),
     )
     tmp.replace(path)
+
+
+def saved_modulus(path: Path) -> np.ndarray:
+    """Each cell's volumetric modulus (Pa) as measured when the turgid file was made;
+    empty for files made before it was stored (2026-12-21) or without an inflation."""
+    with np.load(path, allow_pickle=False) as data:
+        if "volumetric_modulus" not in data:
+            return np.zeros(0)
+        return np.asarray(data["volumetric_modulus"])
 
 
 def recorded_keys(shaped_by: dict) -> dict:

@@ -139,7 +139,7 @@ class InflationReport(Writer):
         plot_inflation(result.records, self.sc.inflation.turgor, self.folder / "inflation.png")
         f_eq = lamella_forces(eng.model, eng.state)
         path = self.folder / "turgid_state.npz"
-        save_turgid(path, eng, result.turgid_lengths, self.sc, f_eq)
+        save_turgid(path, eng, result.turgid_lengths, self.sc, f_eq, result.volumetric_modulus)
         out = turgid_figures(eng, result.turgid_lengths)
         if self.sc.inflation.cache and result.status == "converged":
             cached = store_in_cache(path, self.sc)

@@ -40,19 +40,26 @@ class InflationResult:
     volumetric_modulus: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     def summary(self) -> dict:
-        eps = self.volumetric_modulus
-        known = eps[np.isfinite(eps)]
-        stat = (lambda f: float(f(known))) if len(known) else (lambda f: None)
         return {
             "inflation": self.status,
             "inflation_time": self.time,
             "inflation_steps": self.steps,
             "inflation_max_time": self.max_time,
-            "volumetric_modulus": stat(np.median),
-            "volumetric_modulus_min": stat(np.min),
-            "volumetric_modulus_max": stat(np.max),
-            "cell_volumetric_modulus": [float(e) if np.isfinite(e) else None for e in eps],
+            **modulus_summary(self.volumetric_modulus),
         }
+
+
+def modulus_summary(eps: np.ndarray) -> dict:
+    """Summary entries of the cells' volumetric moduli ``eps`` (Pa, NaN where a cell's
+    could not be measured): median, least, largest (None if none was) and each cell's."""
+    known = eps[np.isfinite(eps)]
+    stat = (lambda f: float(f(known))) if len(known) else (lambda f: None)
+    return {
+        "volumetric_modulus": stat(np.median),
+        "volumetric_modulus_min": stat(np.min),
+        "volumetric_modulus_max": stat(np.max),
+        "cell_volumetric_modulus": [float(e) if np.isfinite(e) else None for e in eps],
+    }
 
 
 class PastLimitPoint(SimulationUnstable):

@@ -299,6 +299,11 @@ class Press(Stage):
         else:  # the limits at the press's c, times the safety factor the engine runs at
             safety = min(eng.dt, dt_before) / dt_before
             eng.dt = safety * eng.model.time_step(v_max=v0)
+        if eng.model.params.one_pass:
+            # the one-pass extrapolation starts afresh at the press's forces and step, the
+            # same whether the inflation ran just before or the turgid state was loaded
+            eng.refresh()
+            eng.estimate_velocity()
         # records every record_strain of travel at the plate's starting speed
         self.steps = max(1, round(cfg.record_strain * self.gap0 / (v0 * eng.dt)))
         self.t0, self.step0 = eng.state.time, eng.state.step
