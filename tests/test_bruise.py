@@ -75,6 +75,11 @@ def test_the_figure_sets_run_on_the_reduced_tissue(tmp_path):
         assert run["impactor_left_tissue"] and 0 < run["restitution"] < 1
         assert run["absorbed_energy"] == pytest.approx(run["impact_absorbed_energy"], rel=1e-9)
     assert const["susceptibility"] > 0 and const["bruise_grows_with_energy"] is not None
+    md = (out / "tables.md").read_text()  # the docs' tables, from the same numbers
+    assert "**dense_1mu0_impactor**" in md and "**dense_1mu0_constant_speed**" in md
+    for run in imp["runs"]:
+        assert f"| {run['plates.speed']:g} | {run['impact_energy'] * 1e9:.3g} |" in md
+    assert f"| dense_1mu0_constant_speed | {const['susceptibility']:.3g} |" in md
     out_t = tmp_path / "bt"
     sets.temperature_set(out_t, [*QUICK_TISSUE, "plates.max_strain=0.1"], repeats=1, workers=1)
     t = json.loads((out_t / "results.json").read_text())
@@ -83,3 +88,6 @@ def test_the_figure_sets_run_on_the_reduced_tissue(tmp_path):
     assert set(t["difference"]) >= {"bruised_area", "bruise_depth"}
     for d in t["difference"].values():
         assert d["spread"] >= 0 and isinstance(d["resolved"], bool)
+    md_t = (out_t / "tables.md").read_text()
+    area = f"{cold['bruised_area'] * 1e6:.3g} +- {cold['bruised_area_spread'] * 1e6:.2g}"
+    assert "| bruised area (mm^2) | " + area in md_t

@@ -151,6 +151,7 @@ def susceptibility_set(
     results["failed_runs"] = int((table["status"] != "completed").sum())
     _plot(series, out / "bruise_susceptibility.png")
     write_json(out / "results.json", results)
+    (out / "tables.md").write_text(susceptibility_tables(results))
     return {k: v for k, v in results.items() if k != "series"} | {
         name: s and {"susceptibility": s["susceptibility"], "grows": s["bruise_grows_with_energy"]}
         for name, s in series.items()
@@ -236,4 +237,82 @@ def temperature_set(
             if k in a and k in b
         }
     write_json(out / "results.json", results)
+    (out / "tables.md").write_text(temperature_table(results))
     return {"difference": results.get("difference")}
+
+
+def _num(v, scale: float = 1.0, fmt: str = ".3g") -> str:
+    """``v * scale`` formatted, or "-" where there is no number."""
+    return "-" if v is None or v != v else format(v * scale, fmt)
+
+
+def susceptibility_tables(results: dict) -> str:
+    """``tables.md`` of ``bruise-susceptibility``: per series (structure, viscosity,
+    protocol) its runs by speed, then the series' measures, in the units the docs use
+    (nJ, um, m^3/J)."""
+    head = (
+        "| speed (m/s) | impact energy (nJ) | absorbed (nJ) | e | deepest strain | "
+        "bruised cells (share) | depth (um) | width (um) | susceptibility (m^3/J) | "
+        "first bruise at (nJ) |\n|---|---|---|---|---|---|---|---|---|---|"
+    )
+    parts, summary = [], []
+    for name, s in results["series"].items():
+        if not s:
+            continue
+        rows = [head]
+        for r in sorted(s["runs"], key=lambda r: r["plates.speed"]):
+            share = _num(r["bruised_area_fraction"], 100, ".0f")
+            rows.append(
+                f"| {r['plates.speed']:g} | {_num(r['impact_energy'], 1e9)} | "
+                f"{_num(r['absorbed_energy'], 1e9)} | {_num(r['restitution'], 1, '.2f')} | "
+                f"{_num(r['max_strain'], 100, '.1f')} % | {r['bruised_cells']} ({share} %) | "
+                f"{_num(r['bruise_depth'], 1e6, '.0f')} | {_num(r['bruise_width'], 1e6, '.0f')} | "
+                f"{_num(r['bruise_susceptibility'])} | "
+                f"{_num(r['bruise_threshold_energy'], 1e9)} |"
+            )
+        parts.append(f"**{name}**\n\n" + "\n".join(rows))
+        grows = {True: "yes", False: "no", None: "-"}[s["bruise_grows_with_energy"]]
+        summary.append(
+            f"| {name} | {_num(s['susceptibility'])} | {grows} | "
+            f"{_num(s['threshold_energy'], 1e9)} | {_num(s['least_bruising_energy'], 1e9)} |"
+        )
+    table = (
+        "| series | susceptibility (m^3/J, slope through 0) | bruise grows with energy | "
+        "least plate work at a first bruise (nJ) | least absorbed energy of a bruised run "
+        "(nJ) |\n|---|---|---|---|---|\n" + "\n".join(summary)
+    )
+    failed = results.get("failed_runs", 0)
+    return "\n\n".join([table, *parts]) + f"\n\nRuns that did not complete: {failed}.\n"
+
+
+def temperature_table(results: dict) -> str:
+    """``tables.md`` of ``bruise-temperature``: per temperature the unperturbed run's
+    numbers and their spread over the perturbed repeats, then the difference and
+    whether it is resolved (larger than the two spreads together)."""
+    keys = (
+        ("bruised_area", "bruised area (mm^2)", 1e6),
+        ("bruise_depth", "bruise depth (um)", 1e6),
+        ("absorbed_energy", "absorbed energy (nJ)", 1e9),
+        ("peak_force_bottom", "peak force, bottom (mN)", 1e3),
+    )
+    temps = [f"{t:g}C" for t in results["temperatures_C"]]
+    per = results["by_temperature"]
+    head = "| | " + " | ".join(temps) + " | difference | resolved |"
+    rows = [head, "|---" * (len(temps) + 3) + "|"]
+    visc = " | ".join(_num(per[t].get("viscosity"), 1e3, ".3f") for t in temps)
+    rows.append(f"| sap viscosity (mPa s) | {visc} | | |")
+    diff = results.get("difference") or {}
+    for k, label, scale in keys:
+        cells = " | ".join(
+            f"{_num(per[t].get(k), scale)} +- {_num(per[t].get(k + '_spread'), scale, '.2g')}"
+            for t in temps
+        )
+        d = diff.get(k)
+        dv = _num(d["value"], scale) if d else "-"
+        res = ("yes" if d["resolved"] else "no") if d else "-"
+        rows.append(f"| {label} | {cells} | {dv} | {res} |")
+    n = per[temps[0]]["runs"] if temps else 0
+    return "\n".join(rows) + (
+        f"\n\n+- is the spread: the largest distance of {n - 1} perturbed repeats from the "
+        "unperturbed run. Resolved: the difference exceeds the two spreads together.\n"
+    )
