@@ -8,10 +8,15 @@ and by a plate at the same constant speeds beside it: bruised area and depth aga
 absorbed energy, and per series (structure, viscosity, protocol) the bruise
 susceptibility, whether the bruise grows with the energy and the bruise threshold.
 
-``bruise-temperature``: the dense tissue hit at 5 m/s with the sap at 1 and 20 deg C
-(``fluid.temperature``: only the viscosity follows it), each temperature repeated with
-the start perturbed by round-off (``engine.perturbation``) to measure the run-to-run
-spread first; the difference is resolved only where it exceeds that spread.
+``bruise-temperature``: the dense tissue hit by the same impactor at 2 m/s with the sap
+at 1 and 20 deg C (``fluid.temperature``: only the viscosity follows it), each
+temperature repeated with the start perturbed by round-off (``engine.perturbation``) to
+measure the run-to-run spread first; the difference is resolved only where it exceeds
+that spread. A drop, not a plate at constant speed: a constant 5 m/s to 25 % bruises all
+60 cells at either temperature (docs/validation.md), so the bruise could not differ;
+the 2 m/s drop bruises about half of them. ``--set`` overrides it (for the constant-speed
+impact: ``plates.impactor_areal_mass=0``, ``plates.max_strain=0.25``,
+``plates.speed=5``).
 """
 
 from __future__ import annotations
@@ -35,6 +40,12 @@ BASE = "tissue-impact-rupture"
 STRUCTURES = ("dense", "sparse")
 FACTORS = (1, 100)
 TEMPERATURES = (1.0, 20.0)  # deg C: the paper's section 3.3
+TEMPERATURE_SPEED = 2.0  # m/s: the impactor of the temperature set, which bruises half the slab
+TEMPERATURE_DROP = (
+    f"plates.impactor_areal_mass={AREAL_MASS}",
+    f"plates.max_strain={IMPACTOR_MAX_STRAIN}",
+    f"plates.speed={TEMPERATURE_SPEED:g}",
+)
 REPEATS = 3  # perturbed repeats per temperature, for the spread
 PERTURBATION = 1e-14  # m
 
@@ -190,8 +201,9 @@ def temperature_set(
     repeats: int = REPEATS,
     workers: int | None = None,
 ) -> dict:
-    """The dense tissue hit at 5 m/s with the sap at each of ``temperatures`` (deg C),
-    each run ``1 + repeats`` times (the repeats perturbed by round-off, seeds 1..):
+    """The dense tissue hit by the impactor of :data:`TEMPERATURE_DROP` (before ``sets``,
+    which override it) with the sap at each of ``temperatures`` (deg C), each run
+    ``1 + repeats`` times (the repeats perturbed by round-off, seeds 1..):
     per temperature the bruise's mean and spread (the largest distance of a perturbed
     run from the unperturbed one), and whether the temperatures differ by more than the
     spread (``resolved``). Writes ``results.json``."""
@@ -202,6 +214,7 @@ def temperature_set(
             if k:
                 case |= {"engine.perturbation": PERTURBATION, "seed": k}
             cases.append(case)
+    sets = [*TEMPERATURE_DROP, *sets]
     table = _sweep(out, cases, sets, workers)
     keys = ("bruised_area", "bruise_depth", "absorbed_energy", "peak_force_bottom")
     per: dict = {}
@@ -222,6 +235,7 @@ def temperature_set(
         per[f"{t:g}C"] = entry
     results: dict = {
         "temperatures_C": list(temperatures),
+        "sets": sets,
         "repeats": repeats,
         "by_temperature": per,
     }

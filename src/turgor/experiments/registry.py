@@ -37,8 +37,8 @@ FIGURES: dict[str, tuple[Callable[[Path], dict], str]] = {
     ),
     "bruise-temperature": (
         bruise.temperature_set,
-        "dense tissue hit at 5 m/s with the sap at 1 and 20 deg C, with perturbed repeats "
-        "for the spread (on dask)",
+        "dense tissue hit by a 2 m/s impactor with the sap at 1 and 20 deg C, with "
+        "perturbed repeats for the spread (on dask)",
     ),
 }
 TISSUE_FIGURES = {
