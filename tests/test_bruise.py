@@ -59,6 +59,8 @@ def test_the_figure_sets_run_on_the_reduced_tissue(tmp_path):
     sap's viscosity from its temperature, and the spread beside each difference."""
     import json
 
+    import pandas as pd
+
     from turgor.experiments import bruise as sets
     from turgor.paper import QUICK_TISSUE
     from turgor.physics.fluid import water_viscosity
@@ -88,6 +90,11 @@ def test_the_figure_sets_run_on_the_reduced_tissue(tmp_path):
     assert set(t["difference"]) >= {"bruised_area", "bruise_depth"}
     for d in t["difference"].values():
         assert d["spread"] >= 0 and isinstance(d["resolved"], bool)
+    again = sets.temperature_results(  # the same from the sweep's CSV, as read back later
+        pd.read_csv(out_t / "sweep" / "results.csv"), (1.0, 20.0), 1, t["sets"]
+    )
+    for temp, entry in t["by_temperature"].items():
+        assert again["by_temperature"][temp] == pytest.approx(entry)
     md_t = (out_t / "tables.md").read_text()
     area = f"{cold['bruised_area'] * 1e6:.3g} +- {cold['bruised_area_spread'] * 1e6:.2g}"
     assert "| bruised area (mm^2) | " + area in md_t

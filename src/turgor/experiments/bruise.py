@@ -216,7 +216,29 @@ def temperature_set(
             cases.append(case)
     sets = [*TEMPERATURE_DROP, *sets]
     table = _sweep(out, cases, sets, workers)
-    keys = ("bruised_area", "bruise_depth", "absorbed_energy", "peak_force_bottom")
+    results = temperature_results(table, temperatures, repeats, sets)
+    write_json(out / "results.json", results)
+    (out / "tables.md").write_text(temperature_table(results))
+    return {"difference": results.get("difference")}
+
+
+TEMPERATURE_KEYS = (
+    "bruised_cells",
+    "bruised_area",
+    "bruise_depth",
+    "absorbed_energy",
+    "restitution",
+    "peak_force_bottom",
+)
+
+
+def temperature_results(
+    table, temperatures: Sequence[float], repeats: int, sets: Sequence[str]
+) -> dict:
+    """``results.json`` of ``bruise-temperature`` from its sweep's table (one row per
+    run, as ``sweep/results.csv`` holds it): per temperature the plain run's value of
+    each of :data:`TEMPERATURE_KEYS` and its ``_spread`` (the largest distance of a
+    perturbed run from it), and for two temperatures their ``difference``."""
     per: dict = {}
     for t in temperatures:
         rows = table[np.isclose(table["fluid.temperature"], t)]
@@ -226,8 +248,8 @@ def temperature_set(
         entry: dict = {"runs": int(len(rows))}
         if "viscosity" in rows:
             entry["viscosity"] = float(base["viscosity"].iloc[0])
-        for k in keys:
-            if k not in rows:
+        for k in TEMPERATURE_KEYS:
+            if k not in rows or rows[k].isna().all():  # restitution: impactors only
                 continue
             v0 = float(base[k].iloc[0])
             entry[k] = v0
@@ -235,7 +257,7 @@ def temperature_set(
         per[f"{t:g}C"] = entry
     results: dict = {
         "temperatures_C": list(temperatures),
-        "sets": sets,
+        "sets": list(sets),
         "repeats": repeats,
         "by_temperature": per,
     }
@@ -247,12 +269,10 @@ def temperature_set(
                 "spread": max(a[k + "_spread"], b[k + "_spread"]),
                 "resolved": abs(a[k] - b[k]) > a[k + "_spread"] + b[k + "_spread"],
             }
-            for k in keys
+            for k in TEMPERATURE_KEYS
             if k in a and k in b
         }
-    write_json(out / "results.json", results)
-    (out / "tables.md").write_text(temperature_table(results))
-    return {"difference": results.get("difference")}
+    return results
 
 
 def _num(v, scale: float = 1.0, fmt: str = ".3g") -> str:
@@ -304,9 +324,11 @@ def temperature_table(results: dict) -> str:
     numbers and their spread over the perturbed repeats, then the difference and
     whether it is resolved (larger than the two spreads together)."""
     keys = (
+        ("bruised_cells", "bruised cells", 1.0),
         ("bruised_area", "bruised area (mm^2)", 1e6),
         ("bruise_depth", "bruise depth (um)", 1e6),
         ("absorbed_energy", "absorbed energy (nJ)", 1e9),
+        ("restitution", "restitution e", 1.0),
         ("peak_force_bottom", "peak force, bottom (mN)", 1e3),
     )
     temps = [f"{t:g}C" for t in results["temperatures_C"]]
@@ -317,6 +339,8 @@ def temperature_table(results: dict) -> str:
     rows.append(f"| sap viscosity (mPa s) | {visc} | | |")
     diff = results.get("difference") or {}
     for k, label, scale in keys:
+        if not any(k in per[t] for t in temps):
+            continue
         cells = " | ".join(
             f"{_num(per[t].get(k), scale)} +- {_num(per[t].get(k + '_spread'), scale, '.2g')}"
             for t in temps
