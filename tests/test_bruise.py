@@ -80,8 +80,8 @@ def test_the_figure_sets_run_on_the_reduced_tissue(tmp_path):
     md = (out / "tables.md").read_text()  # the docs' tables, from the same numbers
     assert "**dense_1mu0_impactor**" in md and "**dense_1mu0_constant_speed**" in md
     for run in imp["runs"]:
-        assert f"| {run['plates.speed']:g} | {run['impact_energy'] * 1e9:.3g} |" in md
-    assert f"| dense_1mu0_constant_speed | {const['susceptibility']:.3g} |" in md
+        assert f"| {run['plates.speed']:g} | {sets._num(run['impact_energy'], 1e9)} |" in md
+    assert f"| dense_1mu0_constant_speed | {sets._num(const['susceptibility'])} |" in md
     out_t = tmp_path / "bt"
     sets.temperature_set(out_t, [*QUICK_TISSUE, "plates.max_strain=0.1"], repeats=1, workers=1)
     t = json.loads((out_t / "results.json").read_text())
@@ -96,5 +96,6 @@ def test_the_figure_sets_run_on_the_reduced_tissue(tmp_path):
     for temp, entry in t["by_temperature"].items():
         assert again["by_temperature"][temp] == pytest.approx(entry)
     md_t = (out_t / "tables.md").read_text()
-    area = f"{cold['bruised_area'] * 1e6:.3g} +- {cold['bruised_area_spread'] * 1e6:.2g}"
+    area = f"{sets._num(cold['bruised_area'], 1e6)} +- "
+    area += sets._num(cold["bruised_area_spread"], 1e6, ".2g")
     assert "| bruised area (mm^2) | " + area in md_t

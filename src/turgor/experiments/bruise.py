@@ -276,8 +276,14 @@ def temperature_results(
 
 
 def _num(v, scale: float = 1.0, fmt: str = ".3g") -> str:
-    """``v * scale`` formatted, or "-" where there is no number."""
-    return "-" if v is None or v != v else format(v * scale, fmt)
+    """``v * scale`` formatted, or "-" where there is no number; significant digits
+    (``g``) without an exponent from 0.001 to a million (2263, not 2.26e+03)."""
+    if v is None or v != v:
+        return "-"
+    x = v * scale
+    if fmt.endswith("g") and 1e-3 <= abs(x) < 1e6:
+        return format(float(format(x, fmt)), "f").rstrip("0").rstrip(".")
+    return format(x, fmt)
 
 
 def susceptibility_tables(results: dict) -> str:
