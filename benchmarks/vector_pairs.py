@@ -70,6 +70,15 @@ def verlet_half(x, y, s, start_bin, order, nbx, nby, cut):
     return cnt, idx[:k].copy()
 
 
+@njit(inline="always")
+def pair_force(x, y, pr, m, s, i, j):
+    """The pair (i, j)'s term of the pressure sum on ``i`` (the module's formula)."""
+    dx, dy = x[i] - x[j], y[i] - y[j]
+    r = math.sqrt(dx * dx + dy * dy)
+    c = -m * (pr[i] + pr[j]) * dwdr(r, s) / r
+    return c * dx, c * dy
+
+
 @njit
 def force_half(x, y, pr, m, s, cnt, idx, fx, fy):
     fx[:] = 0.0
@@ -78,13 +87,11 @@ def force_half(x, y, pr, m, s, cnt, idx, fx, fy):
         ax, ay = 0.0, 0.0
         for k in range(cnt[i], cnt[i + 1]):
             j = idx[k]
-            dx, dy = x[i] - x[j], y[i] - y[j]
-            r = math.sqrt(dx * dx + dy * dy)
-            c = -m * (pr[i] + pr[j]) * dwdr(r, s) / r
-            ax += c * dx
-            ay += c * dy
-            fx[j] -= c * dx
-            fy[j] -= c * dy
+            gx, gy = pair_force(x, y, pr, m, s, i, j)
+            ax += gx
+            ay += gy
+            fx[j] -= gx
+            fy[j] -= gy
         fx[i] += ax
         fy[i] += ay
 
@@ -115,12 +122,9 @@ def force_full(x, y, pr, m, s, start, idx, fx, fy):
     for i in range(x.shape[0]):
         ax, ay = 0.0, 0.0
         for k in range(start[i], start[i + 1]):
-            j = idx[k]
-            dx, dy = x[i] - x[j], y[i] - y[j]
-            r = math.sqrt(dx * dx + dy * dy)
-            c = -m * (pr[i] + pr[j]) * dwdr(r, s) / r
-            ax += c * dx
-            ay += c * dy
+            gx, gy = pair_force(x, y, pr, m, s, i, idx[k])
+            ax += gx
+            ay += gy
         fx[i] = ax
         fy[i] = ay
 
