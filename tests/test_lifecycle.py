@@ -390,6 +390,26 @@ def test_turgid_reuse_ignores_threads_and_names_the_keys_that_differ(
     assert "wall.B" in err and "cell.depth" in err and not (tmp_path / "b").exists()
 
 
+def test_a_turgid_file_from_before_the_modulus_was_stored_reports_none(tmp_path):
+    """Turgid files written before 2026-12-21 hold no volumetric modulus: a run from one
+    reports null moduli and an empty per-cell list, not numbers from elsewhere."""
+    from turgor.protocols.inflate import modulus_summary
+    from turgor.turgid import saved_modulus
+
+    old, new = tmp_path / "old.npz", tmp_path / "new.npz"
+    np.savez(old, shaped_by="{}")
+    np.savez(new, shaped_by="{}", volumetric_modulus=np.array([2e5, np.nan, 4e5]))
+    assert modulus_summary(saved_modulus(old)) == {
+        "volumetric_modulus": None,
+        "volumetric_modulus_min": None,
+        "volumetric_modulus_max": None,
+        "cell_volumetric_modulus": [],
+    }
+    got = modulus_summary(saved_modulus(new))  # a cell without a measurement is null
+    assert got["volumetric_modulus"] == 3e5 and got["volumetric_modulus_max"] == 4e5
+    assert got["cell_volumetric_modulus"] == [2e5, None, 4e5]
+
+
 def test_a_turgid_file_from_before_the_integrator_key_counts_as_two_pass(tmp_path):
     """Files made before ``engine.integrator`` existed were inflated two-pass: they load
     for a two-pass run and are refused for a one-pass one, naming the key and 'two-pass'."""
