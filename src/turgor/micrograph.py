@@ -12,6 +12,7 @@ neighbours, and the lamella bonds pair their facing wall particles.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 from dataclasses import dataclass
 from importlib import resources
@@ -116,7 +117,17 @@ class ImageTissue:
 
 def image_layout(sc: Scenario, wall_spacing: float, fluid_spacing: float) -> ImageTissue:
     """The cells of ``tissue.image`` (module); a label too small for the wall's
-    resolution raises ConfigError naming it."""
+    resolution raises ConfigError naming it. Kept per process for the image's contents
+    and the keys, so a run's build and its cells_built.csv trace the labels once (the
+    result is shared: read it, do not change it)."""
+    return _image_layout(sc, wall_spacing, fluid_spacing, image_digest(sc.tissue.image))
+
+
+@functools.lru_cache(maxsize=2)
+def _image_layout(
+    sc: Scenario, wall_spacing: float, fluid_spacing: float, digest: str
+) -> ImageTissue:
+    """:func:`image_layout`, computed (``digest``: the image's contents, the cache's key)."""
     from scipy.ndimage import distance_transform_edt
 
     tc = sc.tissue
