@@ -283,6 +283,23 @@ def test_a_file_or_a_folder_of_other_files_is_refused(tmp_path, capsys, command)
     assert [p.name for p in mine.iterdir()] == ["notes.txt"]
 
 
+def test_a_stopped_sweep_figure_set_may_be_its_out_again(tmp_path, capsys):
+    """A sweep figure set killed before its results keeps only sweep/runs/<case>; the
+    same ``--out`` is taken again (the sweep reads its finished runs back), not refused
+    as a folder of other files. A bad --set then stops it, naming the key."""
+    from turgor.experiments.bruise import SWEEP_FOLDER
+
+    out = tmp_path / "set"
+    case = out / SWEEP_FOLDER / "runs" / "structure=dense-0123"
+    case.mkdir(parents=True)
+    (case / "summary.json").write_text('{"status": "running"}')
+    code = main(["figure", "bruise-susceptibility", "--out", str(out), "--set", "plates.nope=1"])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert "not a turgor" not in err and "nope" in err
+    assert [p.name for p in out.iterdir()] == [SWEEP_FOLDER]
+
+
 def test_validate_checks_its_docs_file_before_running(tmp_path, capsys):
     """``turgor validate --docs`` with a file that is missing, or lacks the block of a
     section it would run, stops at once (exit 2, the file and the block named), before

@@ -157,6 +157,7 @@ def _cmd_figure(args: argparse.Namespace) -> int:
         FIGURES,
         PRESS_SPEED_FIGURES,
         RATE_CHECK,
+        SET_MARKERS,
         SWEEP_FIGURES,
         TISSUE_FIGURES,
     )
@@ -216,7 +217,7 @@ def _cmd_figure(args: argparse.Namespace) -> int:
             return 2
         kwargs["slow_by"] = args.slow_by
     try:
-        with folder_lock(Path(args.out), kind="figure set", markers=("results.json",)):
+        with folder_lock(Path(args.out), kind="figure set", markers=SET_MARKERS):
             results = fn(Path(args.out), **kwargs)
     except ConfigError as exc:  # bad input, or the folder is in use
         print(f"turgor: error: {exc}", file=sys.stderr)

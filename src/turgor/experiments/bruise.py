@@ -37,6 +37,7 @@ SPEEDS = (1.0, 2.0, 3.5, 5.0)  # m/s
 AREAL_MASS = 0.3
 IMPACTOR_MAX_STRAIN = 0.5  # an impactor may go deeper than the plate's 25 % before it turns
 BASE = "tissue-impact-rupture"
+SWEEP_FOLDER = "sweep"  # the set's dask sweep, inside its --out (its runs in sweep/runs)
 STRUCTURES = ("dense", "sparse")
 FACTORS = (1, 100)
 TEMPERATURES = (1.0, 20.0)  # deg C: the paper's section 3.3
@@ -60,7 +61,7 @@ def _sweep(out: Path, cases: list[dict], sets: Sequence[str], workers: int | Non
         path, value = parse_override(text)
         fixed[".".join(path)] = value
     spec = {"base": BASE, "set": fixed, "cases": cases}
-    return sweep(spec, out / "sweep", workers=workers, progress=True)
+    return sweep(spec, out / SWEEP_FOLDER, workers=workers, progress=True)
 
 
 def _series_measures(rows: list[dict], z0: float) -> dict:

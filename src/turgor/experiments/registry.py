@@ -56,4 +56,8 @@ TISSUE_FIGURES = {
 }  # these accept --turgid files
 RATE_CHECK = {"tissue-rate-check"}  # these accept --viscosities and --slow-by
 SWEEP_FIGURES = {"bruise-susceptibility", "bruise-temperature"}  # on dask; these take --set
+SET_MARKERS = ("results.json", f"{bruise.SWEEP_FOLDER}/runs")
+"""What marks a folder as a figure set's (so ``--out`` may be it again): its results, or
+the runs of a sweep set that was stopped before writing them. A set's own runs directly
+inside are recognised as well (:func:`turgor.output.files.check_out_folder`)."""
 PRESS_SPEED_FIGURES = {"fig9", "fig10"}  # these accept --press-speed (their quasi-static run)
