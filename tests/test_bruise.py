@@ -99,3 +99,18 @@ def test_the_figure_sets_run_on_the_reduced_tissue(tmp_path):
     area = f"{sets._num(cold['bruised_area'], 1e6)} +- "
     area += sets._num(cold["bruised_area_spread"], 1e6, ".2g")
     assert "| bruised area (mm^2) | " + area in md_t
+
+
+def test_table_numbers_keep_significant_digits_without_an_exponent_in_range():
+    """The docs' tables: three significant digits, written out from 0.001 to a
+    million (2263 nJ, not 2.26e+03), as format's "g" writes them outside that (an
+    exponent below 1e-4 and from a million), "-" where there is no number."""
+    from turgor.experiments.bruise import _num
+
+    assert _num(2263.4) == "2260"
+    assert _num(2.2634e-6, 1e9) == "2260"
+    assert _num(0.2054, 1, ".2f") == "0.21"
+    assert _num(1.0) == "1" and _num(0.00261) == "0.00261"
+    assert _num(2.61e-4) == "0.000261"
+    assert _num(7.73e-5) == "7.73e-05" and _num(3.1e7) == "3.1e+07"
+    assert _num(None) == "-" and _num(float("nan")) == "-"
