@@ -61,6 +61,7 @@ def test_the_figure_sets_run_on_the_reduced_tissue(tmp_path):
 
     import pandas as pd
 
+    from turgor.config import load_scenario
     from turgor.experiments import bruise as sets
     from turgor.paper import QUICK_TISSUE
     from turgor.physics.fluid import water_viscosity
@@ -82,6 +83,22 @@ def test_the_figure_sets_run_on_the_reduced_tissue(tmp_path):
     for run in imp["runs"]:
         assert f"| {run['plates.speed']:g} | {sets._num(run['impact_energy'], 1e9)} |" in md
     assert f"| dense_1mu0_constant_speed | {sets._num(const['susceptibility'])} |" in md
+    table = pd.read_csv(out / "sweep" / "results.csv")  # read back, as a later session would
+    z0 = load_scenario(sets.BASE, list(QUICK_TISSUE)).cell.depth
+    again = sets.susceptibility_results(table, z0, speeds=(2.0, 5.0), factors=(1,))
+    assert again["failed_runs"] == 0
+    for name in ("dense_1mu0_impactor", "dense_1mu0_constant_speed"):
+        s, a = r["series"][name], again["series"][name]
+        assert a["susceptibility"] == pytest.approx(s["susceptibility"], rel=1e-12)
+        assert [x["bruised_cells"] for x in a["runs"]] == [x["bruised_cells"] for x in s["runs"]]
+    assert again["series"]["sparse_1mu0_impactor"] is None  # a structure it did not run
+    part = sets.susceptibility_results(  # a set stopped before its constant-speed runs
+        table[table["plates.impactor_areal_mass"] > 0], z0, speeds=(2.0, 5.0), factors=(1,)
+    )
+    assert part["series"]["dense_1mu0_constant_speed"] is None
+    assert part["series"]["dense_1mu0_impactor"]["susceptibility"] == pytest.approx(
+        imp["susceptibility"], rel=1e-12
+    )
     out_t = tmp_path / "bt"
     sets.temperature_set(out_t, [*QUICK_TISSUE, "plates.max_strain=0.1"], repeats=1, workers=1)
     t = json.loads((out_t / "results.json").read_text())

@@ -146,7 +146,31 @@ def susceptibility_set(
                 cases.append({**common, "plates.impactor_areal_mass": 0.0})
     table = _sweep(out, cases, sets, workers)
     z0 = load_scenario(BASE, list(sets)).cell.depth
-    results: dict = {"areal_mass_kg_per_m2": areal_mass, "speeds_m_per_s": list(speeds)}
+    results = susceptibility_results(table, z0, areal_mass, speeds, structures, factors)
+    series = results["series"]
+    _plot(series, out / "bruise_susceptibility.png")
+    write_json(out / "results.json", results)
+    (out / "tables.md").write_text(susceptibility_tables(results))
+    return {k: v for k, v in results.items() if k != "series"} | {
+        name: s and {"susceptibility": s["susceptibility"], "grows": s["bruise_grows_with_energy"]}
+        for name, s in series.items()
+    }
+
+
+def susceptibility_results(
+    table,
+    z0: float,
+    areal_mass: float = AREAL_MASS,
+    speeds: Sequence[float] = SPEEDS,
+    structures: Sequence[str] = STRUCTURES,
+    factors: Sequence[int] = FACTORS,
+) -> dict:
+    """``results.json`` of ``bruise-susceptibility`` from its sweep's table (one row per
+    run, as ``sweep/results.csv`` holds it; ``z0`` the slab's depth, m): per series
+    (structure, viscosity, protocol: ``impactor`` where ``plates.impactor_areal_mass``
+    > 0, else ``constant_speed``) the measures of its completed runs, None for a series
+    with none (a table of a set stopped part way is tabulated as far as it got), and the
+    count of runs that did not complete."""
     series = {}
     for st in structures:
         for f in factors:
@@ -159,14 +183,11 @@ def susceptibility_set(
                 )
                 rows = [_clean(r) for r in table[pick].to_dict("records")]
                 series[f"{st}_{f}mu0_{mode}"] = _series_measures(rows, z0) if rows else None
-    results["series"] = series
-    results["failed_runs"] = int((table["status"] != "completed").sum())
-    _plot(series, out / "bruise_susceptibility.png")
-    write_json(out / "results.json", results)
-    (out / "tables.md").write_text(susceptibility_tables(results))
-    return {k: v for k, v in results.items() if k != "series"} | {
-        name: s and {"susceptibility": s["susceptibility"], "grows": s["bruise_grows_with_energy"]}
-        for name, s in series.items()
+    return {
+        "areal_mass_kg_per_m2": areal_mass,
+        "speeds_m_per_s": list(speeds),
+        "series": series,
+        "failed_runs": int((table["status"] != "completed").sum()),
     }
 
 
