@@ -23,11 +23,15 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..config import MU0
 from ..output.files import write_json
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 SPEEDS = (1.0, 2.0, 3.5, 5.0)  # m/s
 # kg/m^2: the dense tissue with rupture takes 0.3-0.6 uJ from a 5 m/s plate by 25 %
@@ -158,7 +162,7 @@ def susceptibility_set(
 
 
 def susceptibility_results(
-    table,
+    table: pd.DataFrame,
     z0: float,
     areal_mass: float = AREAL_MASS,
     speeds: Sequence[float] = SPEEDS,
@@ -255,7 +259,7 @@ TEMPERATURE_KEYS = (
 
 
 def temperature_results(
-    table, temperatures: Sequence[float], repeats: int, sets: Sequence[str]
+    table: pd.DataFrame, temperatures: Sequence[float], repeats: int, sets: Sequence[str]
 ) -> dict:
     """``results.json`` of ``bruise-temperature`` from its sweep's table (one row per
     run, as ``sweep/results.csv`` holds it): per temperature the plain run's value of
