@@ -57,9 +57,35 @@ def test_rejected_with_key_value_and_rule(raw, key):
 
 def test_message_names_value_and_range():
     with pytest.raises(
-        ConfigError, match=r"fluid\.viscosity = -0\.5: must be >= 0 \(Pa s\), or -1 for unset"
+        ConfigError,
+        match=r"fluid\.viscosity = -0\.5: must be a finite number >= 0 \(Pa s\), or -1 for unset",
     ):
         scenario_from_dict({"fluid": {"viscosity": -0.5}})
+
+
+@pytest.mark.parametrize(
+    "key, value, marker",
+    [
+        ("fluid.viscosity", -2.0, "-1"),
+        ("fluid.temperature", -5.0, "-300"),
+        ("plates.speed", -3.0, "-1"),
+        ("plates.drop_height", -0.5, "-1"),
+        ("tissue.gap", -0.5, "-1"),
+        ("tissue.bonded_fraction", -0.2, "-1"),
+        ("wall.damping_ratio", -2.0, "-1"),
+        ("inflation.damping_ratio", -0.5, "-1"),
+    ],
+)
+def test_a_refused_value_of_a_key_with_an_unset_marker_names_the_marker(key, value, marker):
+    """The message says which value leaves the key unset (not a bare ">= -1")."""
+    section, name = key.split(".")
+    with pytest.raises(ConfigError, match=rf"{key} = {value}: .*, or {marker} for unset$"):
+        scenario_from_dict({section: {name: value}})
+    partner = {"plates.speed": {"drop_height": 0.1}, "plates.drop_height": {"speed": 1.0}}
+    raw = {"plates": partner.get(key, {})}
+    raw.setdefault(section, {})[name] = float(marker)
+    unset = scenario_from_dict(raw)
+    assert getattr(getattr(unset, section), name) == float(marker)
 
 
 def test_integers_are_accepted_for_floats_and_integral_floats_for_ints():
@@ -111,7 +137,9 @@ def test_strings_with_units_are_converted_to_si():
     assert sc.fluid.viscosity == 1e-3 and sc.fluid.density == 1000.0
     with pytest.raises(ConfigError, match=r"cell\.size = '5 m/s': must be a number or a quan"):
         scenario_from_dict({"cell": {"size": "5 m/s"}})
-    with pytest.raises(ConfigError, match=r"fluid\.viscosity = -0\.001: must be >= 0"):
+    with pytest.raises(
+        ConfigError, match=r"fluid\.viscosity = '-1 mPa s' \(= -0\.001 Pa s\): must be a finite"
+    ):
         scenario_from_dict({"fluid": {"viscosity": "-1 mPa s"}})
     with pytest.raises(ConfigError, match="cavity.duration"):
         scenario_from_dict({"cavity": {"duration": "3 s"}})
@@ -154,7 +182,7 @@ def test_the_sap_viscosity_from_its_temperature_and_the_unset_markers():
     for sets, names in (
         (["fluid.temperature=1", "fluid.viscosity=1e-3"], ("fluid.viscosity", "fluid.temperature")),
         (["fluid.viscosity_factor=2"], ("fluid.viscosity_factor", "fluid.temperature")),
-        (["fluid.temperature=-5"], ("fluid.temperature = -5", "0-100")),
+        (["fluid.temperature=-5"], ("fluid.temperature = -5", "<= 100", "-300 for unset")),
         (["fluid.temperature=120"], ("fluid.temperature",)),
     ):
         with pytest.raises(ConfigError) as exc:

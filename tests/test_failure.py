@@ -12,6 +12,7 @@ from conftest import TINY_TISSUE as SMALL
 from turgor import damage
 from turgor.config import load_scenario
 from turgor.physics.failure import lamella_debonds, open_cell_pressure, wall_bond_ruptures
+from turgor.protocols.press import LAMELLA_MEASURES, WALL_MEASURES
 from turgor.run import run_scenario
 from turgor.tissue import build_tissue
 
@@ -75,8 +76,26 @@ def test_failure_laws_change_nothing_until_a_bond_breaks(tmp_path, turgid):
         name="on",
     )
     assert s_on["ruptured_cells"] == 0 and s_on["failed_bond_fraction"] == 0.0
-    assert _rows(off / "timeseries.csv") == _rows(on / "timeseries.csv")
-    assert (off / "cells_timeseries.csv").read_bytes() == (on / "cells_timeseries.csv").read_bytes()
+    assert s_on["opened_cells"] == 0 and s_on["intact_cells"] == s_on["n_cells"]
+    # the laws' own measures: 0 where they are on, nan (null) where off, never 0
+    laws = (*WALL_MEASURES, *LAMELLA_MEASURES)
+    ts_off, ts_on = _rows(off / "timeseries.csv"), _rows(on / "timeseries.csv")
+    assert all(r[k] == "nan" for r in ts_off for k in laws)
+    assert all(float(r[k]) == 0.0 for r in ts_on for k in laws if k != "intact_cells")
+    assert [{k: v for k, v in r.items() if k not in laws} for r in ts_off] == [
+        {k: v for k, v in r.items() if k not in laws} for r in ts_on
+    ]
+    cells_off, cells_on = _rows(off / "cells_timeseries.csv"), _rows(on / "cells_timeseries.csv")
+    wall = ("state", "ruptured", "opened", "drained_sap_fraction", "escaped_fluid_fraction")
+    wall += ("cracked_wall_bonds", "separated_wall_bonds")
+    press_off = [r for r in cells_off if r["stage"] == "press"]
+    assert press_off and all(r[k] == "" for r in press_off for k in wall)
+    assert all(r["state"] == "intact" for r in cells_on if r["stage"] == "press")
+    assert [{k: v for k, v in r.items() if k not in wall} for r in cells_off] == [
+        {k: v for k, v in r.items() if k not in wall} for r in cells_on
+    ]
+    off_summary = json.loads((off / "summary.json").read_text())
+    assert off_summary["drained_sap_fraction"] is None and off_summary["opened_cells"] is None
     assert _rows(off / "breaks.csv") == [] and _rows(on / "breaks.csv") == []
 
 
@@ -175,7 +194,11 @@ def test_lamella_debonding_counts_nfb_and_the_fluid_stays_in(tmp_path, turgid):
     assert all(r["cell_a"] != r["cell_b"] for r in rows)
     n_lam = json.loads((out / "summary.json").read_text())["n_lamella"]
     assert s["failed_bond_fraction"] == pytest.approx(len(rows) / n_lam)
-    assert s["ruptured_cells"] == 0 and s["leaked_fluid_particles"] == 0
+    # wall rupture is off: its measures are null (not 0), and nothing leaked
+    written = json.loads((out / "summary.json").read_text())
+    assert written["ruptured_cells"] is None and written["opened_cells"] is None
+    assert written["bruised_cells"] is None and written["escaped_fluid_fraction"] is None
+    assert s["leaked_fluid_particles"] == 0
     nfb = [float(r["failed_bond_fraction"]) for r in _rows(out / "timeseries.csv")]
     assert nfb == sorted(nfb) and nfb[-1] == pytest.approx(s["failed_bond_fraction"])
 
@@ -356,3 +379,20 @@ def test_cell_files_mark_ruptured_and_opened_cells(tmp_path, turgid):
         assert "row_from_impact" in d and d["debonded_at_strain"] == "nan"  # no lamella law
     first = min(float(d["ruptured_at_strain"]) for d in dmg if d["ruptured"] == "True")
     assert first == pytest.approx(s["damage_onset_strain"])
+    # cells.csv carries the same first-failure strains, and each cell's state, whose
+    # counts are the summary's (and the damage map's title, from the same function)
+    for c, d in zip(cells, dmg, strict=True):
+        assert c["ruptured_at_strain"] == d["ruptured_at_strain"]
+        assert c["debonded_at_strain"] == "nan"  # the lamella law is off: no strain, no 0
+    for state in ("intact", "cracked", "drained", "opened"):
+        assert sum(c["state"] == state for c in cells) == s[f"{state}_cells"]
+    assert s["opened_cells"] == len(opened) and s["opened_cells"] > 0
+    assert [r["state"] for r in last] == [c["state"] for c in cells]
+    # the per-cell series has the press clock beside the state's
+    press = [r for r in _rows(out / "cells_timeseries.csv") if r["stage"] == "press"]
+    assert float(press[0]["press_time"]) > 0 and all(
+        float(r["time"]) > float(r["press_time"]) for r in press
+    )
+    series = _rows(out / "timeseries.csv")
+    assert int(series[-1]["opened_cells"]) == s["opened_cells"]
+    assert series[-1]["failed_bond_fraction"] == "nan"  # debonding off

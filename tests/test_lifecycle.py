@@ -201,7 +201,9 @@ def test_out_folder_rules(tmp_path, straight_run, capsys):
     before = (done / "summary.json").read_text()
     assert main([*args, "--out", str(done)]) == 2
     err = capsys.readouterr().err
-    assert "completed run" in err and "--resume" in err and "--overwrite" in err
+    # a completed run cannot be continued: the hint names what can be done with it
+    assert "completed run" in err and "--overwrite" in err and "--resume" not in err
+    assert "load_run" in err and "another --out" in err
     assert (done / "summary.json").read_text() == before
     # --resume of a completed run does nothing and succeeds; --overwrite runs afresh
     assert main([*args, "--out", str(done), "--resume"]) == 0
@@ -462,7 +464,7 @@ def test_labels_with_commas_are_quoted(tmp_path):
 
 
 def test_contact_notes_say_when_contact_was_lost_and_regained():
-    from turgor.protocols.press import contact_gaps, contact_notes
+    from turgor.protocols.press import contact_gaps, contact_notes, lost_contact
 
     strain = np.arange(0, 0.1, 0.01)
     force = np.array([0, 1, 1, 0, 0, 1, 1, 1, 0, 0], dtype=float)
@@ -470,10 +472,17 @@ def test_contact_notes_say_when_contact_was_lost_and_regained():
         (0.03, 0.05),
         (0.08, pytest.approx(np.nan, nan_ok=True)),
     ]
-    notes = contact_notes(strain, force)
-    assert "0.0300" in notes[0] and "touched it again at strain 0.0500" in notes[0]
-    assert "did not come back" in notes[1]
+    notes = contact_notes(strain, force, "cell")
+    assert len(notes) == 1  # one note, however often contact was lost
+    assert notes[0].startswith("the cell left the bottom plate 2 times, over strain ")
+    assert "0.0300-0.0500, 0.0800 to the end" in notes[0] and "did not come back" in notes[0]
     assert contact_notes(strain, np.ones(10)) == []
+    recs = [
+        {"strain": e, "force_bottom": f, "force_top": 1.0}
+        for e, f in zip(strain, force, strict=True)
+    ]
+    gaps = lost_contact(recs)
+    assert gaps["top"] == [] and gaps["bottom"][0] == (0.03, 0.05)
 
 
 def test_trajectory_is_a_time_series_with_walls_and_plates(tmp_path):

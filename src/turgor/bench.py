@@ -75,7 +75,10 @@ def turgid_impact(
     sc = load_scenario("tissue-impact", keys)
     path = turgid or cache_path(sc)
     if not path.exists():
-        print(f"bench impact: no turgid tissue in the cache ({path}); inflating it once")
+        print(
+            f"bench impact: no turgid tissue in the cache ({path}); inflating it once",
+            file=sys.stderr,
+        )
         with tempfile.TemporaryDirectory() as tmp:
             # progress as any run gives it: rewritten in place on a terminal, lines if piped
             run_scenario(load_scenario("tissue-inflate", keys), Path(tmp) / "inflate")

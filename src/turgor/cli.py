@@ -28,8 +28,17 @@ def _headline(sc_name: str, summary: dict, out: str) -> str:
     if "press_steps" in summary:
         parts.append(
             f"press {summary['press_steps']:,} steps ({summary['press_time'] * 1e6:.1f} us "
-            f"simulated) to strain {summary['max_strain'] * 100:.1f} %, peak force "
-            f"{summary['peak_force_top'] * 1e3:.3g} mN"
+            f"simulated) to strain {summary['max_strain'] * 100:.1f} %, peak force top "
+            f"{summary['peak_force_top'] * 1e3:.3g} mN, bottom "
+            f"{summary['peak_force_bottom'] * 1e3:.3g} mN (per depth "
+            f"{summary['peak_force_top_per_depth']:.3g}, "
+            f"{summary['peak_force_bottom_per_depth']:.3g} N/m)"
+        )
+    if summary.get("opened_cells") is not None:
+        parts.append(
+            f"cells intact {summary['intact_cells']}, cracked {summary['cracked_cells']}, "
+            f"drained {summary['drained_cells']}, opened {summary['opened_cells']} of "
+            f"{summary['n_cells']}"
         )
     if "final_mean_turgor" in summary:
         parts.append(f"final mean turgor {summary['final_mean_turgor'] / 1e3:.1f} kPa")
@@ -41,7 +50,10 @@ def _headline(sc_name: str, summary: dict, out: str) -> str:
             f"u {summary['rms_error_u']:.3f}, v {summary['rms_error_v']:.3f} (lid-speed units)"
         )
     if "leaked_fluid_particles" in summary:
-        parts.append(f"leaked {summary['leaked_fluid_particles']}")
+        parts.append(f"leaked through closed walls {summary['leaked_fluid_particles']} particles")
+    if summary.get("escaped_fluid_fraction") is not None:
+        share = summary["escaped_fluid_fraction"] * 100
+        parts.append(f"escaped from opened cells {share:.2f} % of the sap")
     return (
         f"{sc_name}: {summary['status']}: "
         + "; ".join(parts)
@@ -84,9 +96,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_scenarios(args: argparse.Namespace) -> int:
-    for name, _path in sorted(builtin_scenarios().items()):
+    names = sorted(builtin_scenarios())
+    width = max(map(len, names))
+    for name in names:
         desc = read_scenario_file(name).get("description", "")
-        print(f"{name:20s} {desc}")
+        print(f"{name:{width}s}  {desc}")
     return 0
 
 
@@ -113,7 +127,10 @@ def _cmd_cache(args: argparse.Namespace) -> int:
     kernels = sorted(p for p in (cache_root() / "numba").glob("*") if p.is_dir())
     if args.action == "list":
         print(f"cache: {cache_root()} (set TURGOR_CACHE to move it)")
-        print(f"turgid tissues ({len(entries)}; keyed on the keys that shape them and the code):")
+        print(
+            f"turgid tissues ({_count(len(entries), 'file')}; keyed on the keys that shape "
+            "them and the code):"
+        )
         for e in entries:
             k = e["keys"]
             what = (
@@ -129,7 +146,10 @@ def _cmd_cache(args: argparse.Namespace) -> int:
                 f"{'this code ' if e['current'] else 'other code'}  {what}"
                 + (f", {turgor / 1e3:g} kPa" if isinstance(turgor, (int, float)) else "")
             )
-        print(f"compiled kernels ({len(kernels)} folders; this code's: {kernel_cache_dir().name}):")
+        print(
+            f"compiled kernels ({_count(len(kernels), 'folder')}; this code's: "
+            f"{kernel_cache_dir().name}):"
+        )
         for p in kernels:
             size = sum(f.stat().st_size for f in p.rglob("*") if f.is_file())
             print(f"  {p.name}  {size / 2**20:6.1f} MiB")
@@ -230,8 +250,27 @@ def _cmd_figure(args: argparse.Namespace) -> int:
         return 130
     print(f"{args.name}: written to {args.out}")
     for k, v in results.items():
-        print(f"  {k}: {v}")
+        print(f"  {k}: {_brief(v)}")
     return 0
+
+
+def _count(n: int, thing: str) -> str:
+    """``1 folder``, ``2 folders``."""
+    return f"{n} {thing}" + ("" if n == 1 else "s")
+
+
+def _brief(v, digits: int = 4) -> str:
+    """A result for the terminal: numbers to ``digits`` significant digits, in the
+    nested dicts and lists of a figure's results (results.json keeps them whole)."""
+    if isinstance(v, bool) or v is None:
+        return str(v)
+    if isinstance(v, float):
+        return f"{v:.{digits}g}"
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{k}: {_brief(x, digits)}" for k, x in v.items()) + "}"
+    if isinstance(v, list | tuple):
+        return "[" + ", ".join(_brief(x, digits) for x in v) + "]"
+    return str(v)
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:

@@ -35,10 +35,12 @@ def spec(
     le: float | None = None,
     choices: tuple[str, ...] | None = None,
     plausible: tuple[float, float] | None = None,
+    unset: float | None = None,
 ) -> Any:
     """A dataclass field carrying its unit, meaning and allowed range. ``plausible``
     bounds what a plant-tissue run can mean (and a machine can hold); a value outside
-    is refused with its own message."""
+    is refused with its own message. ``unset``: the marker (outside the range) that
+    leaves the key unset, for another key or the structure to decide."""
     meta = {
         "unit": unit,
         "doc": doc,
@@ -48,6 +50,7 @@ def spec(
         "le": le,
         "choices": choices,
         "plausible": plausible,
+        "unset": unset,
     }
     return field(default=default, metadata=meta)
 
@@ -72,14 +75,25 @@ class CellConfig:
 
 @dataclass(frozen=True)
 class WallConfig:
-    youngs_modulus: float = spec(2400e6, "Pa", "wall Young's modulus E (G = E/3)", gt=0)
-    thickness: float = spec(126e-9, "m", "wall thickness t0", gt=0)
+    youngs_modulus: float = spec(
+        2400e6,
+        "Pa",
+        "wall Young's modulus E (G = E/3); plant walls measure 0.01-10 GPa, cellulose "
+        "itself up to about 150 GPa",
+        gt=0,
+        plausible=(1e5, 2e11),
+    )
+    thickness: float = spec(126e-9, "m", "wall thickness t0", gt=0, plausible=(1e-9, 1e-5))
     beta: float = spec(0.5, "", "stress ratio sigma_z/sigma_theta, eq (12)", ge=0, le=1)
     A: float = spec(15.0, "", "yield onset steepness, eq (14)", ge=0)
     B: float = spec(0.9, "", "stiffness drop after yield, eq (14); 0 = uni-phasic", ge=0, lt=1)
     damping: float = spec(1e-10, "N s/m", "bond damping gamma (Table 1)", ge=0)
     damping_ratio: float = spec(
-        -1.0, "", "if >= 0, sets gamma = zeta sqrt(2 k_w m_w) instead of 'damping'", ge=-1
+        -1.0,
+        "",
+        "if set (>= 0), sets gamma = zeta sqrt(2 k_w m_w) instead of 'damping'; -1: unset",
+        ge=0,
+        unset=-1.0,
     )
 
 
@@ -98,7 +112,8 @@ class FluidConfig:
         "Pa s",
         "dynamic viscosity mu; -1: unset, then water's at fluid.temperature times "
         "fluid.viscosity_factor if that is set, else 1e-3 (mu0, water at 20 deg C)",
-        ge=-1,
+        ge=0,
+        unset=-1.0,
     )
     temperature: float = spec(
         UNSET_TEMPERATURE,
@@ -106,8 +121,9 @@ class FluidConfig:
         "the sap's temperature, 0-100: its viscosity is liquid water's there (Vogel's "
         "equation, docs/model.md 2) times fluid.viscosity_factor; -300: unset. Not with "
         "fluid.viscosity",
-        ge=UNSET_TEMPERATURE,
+        ge=0,
         le=100,
+        unset=UNSET_TEMPERATURE,
     )
     viscosity_factor: float = spec(
         1.0,
@@ -131,19 +147,10 @@ class FluidConfig:
 
     def __post_init__(self) -> None:
         t, set_t = self.temperature, self.temperature != UNSET_TEMPERATURE
-        if self.viscosity < 0 and self.viscosity != UNSET:
-            raise ConfigError(
-                f"fluid.viscosity = {self.viscosity:g}: must be >= 0 (Pa s), or {UNSET:g} for unset"
-            )
         if set_t and self.viscosity != UNSET:
             raise ConfigError(
                 f"fluid.viscosity = {self.viscosity:g} and fluid.temperature = {t:g}: set one "
                 "(the temperature gives the viscosity); leave the other unset"
-            )
-        if set_t and t < 0:
-            raise ConfigError(
-                f"fluid.temperature = {t:g}: must be 0-100 deg C (liquid water's viscosity "
-                f"law), or {UNSET_TEMPERATURE:g} for unset"
             )
         if not set_t and self.viscosity_factor != 1.0:
             raise ConfigError(
@@ -226,14 +233,19 @@ class TissueConfig:
         choices=("dense", "sparse"),
     )
     gap: float = spec(
-        -1.0, "m", "wall-to-wall gap between neighbours; < 0: 2 um dense, 15 um sparse", ge=-1
+        -1.0,
+        "m",
+        "wall-to-wall gap between neighbours; -1: unset, then 2 um dense, 15 um sparse",
+        ge=0,
+        unset=-1.0,
     )
     bonded_fraction: float = spec(
         -1.0,
         "",
-        "central share of each shared face that is bonded; < 0: 1 dense, 0.3 sparse",
-        ge=-1,
+        "central share of each shared face that is bonded; -1: unset, then 1 dense, 0.3 sparse",
+        ge=0,
         le=1,
+        unset=-1.0,
     )
     jitter: float = spec(
         0.2e-6, "m", "cell centres moved by up to this in x and y (seeded by seed)", ge=0
@@ -285,9 +297,11 @@ class InflationConfig:
     damping_ratio: float = spec(
         -1.0,
         "",
-        "if >= 0, wall-bond damping ratio zeta while inflating (a settling aid; the turgid "
-        "equilibrium does not depend on it); then the wall's own damping again",
-        ge=-1,
+        "if set (>= 0), wall-bond damping ratio zeta while inflating (a settling aid; the "
+        "turgid equilibrium does not depend on it); then the wall's own damping again; "
+        "-1: unset",
+        ge=0,
+        unset=-1.0,
     )
     drag: float = spec(
         0.0,
@@ -312,14 +326,16 @@ class PlatesConfig:
         "m/s",
         "top plate speed (impact scenarios set 5; quasi-static: see docs); -1: unset, "
         "then plates.drop_height gives it",
-        ge=-1,
+        gt=0,
+        unset=UNSET,
     )
     drop_height: float = spec(
         UNSET,
         "m",
         "the height a free fall reaches the plate's speed from, v = sqrt(2 g h) (g 9.81 "
         "m/s^2); -1: unset. Not with plates.speed",
-        ge=-1,
+        ge=0,
+        unset=UNSET,
     )
     impactor_areal_mass: float = spec(
         0.0,
@@ -353,12 +369,6 @@ class PlatesConfig:
 
     def __post_init__(self) -> None:
         v, h = self.speed, self.drop_height
-        if v != UNSET and not v > 0:
-            raise ConfigError(f"plates.speed = {v:g}: must be > 0 (m/s), or {UNSET:g} for unset")
-        if h != UNSET and h < 0:
-            raise ConfigError(
-                f"plates.drop_height = {h:g}: must be >= 0 (m), or {UNSET:g} for unset"
-            )
         if v != UNSET and h != UNSET:
             raise ConfigError(
                 f"plates.speed = {v:g} and plates.drop_height = {h:g}: set one (the drop "
@@ -555,7 +565,10 @@ def _allowed(meta: dict) -> str:
         if meta.get(op) is not None:
             parts.append(f"{sym} {meta[op]:g}")
     unit = f" ({meta['unit']})" if meta.get("unit") else ""
-    return ("a finite number " + " and ".join(parts) if parts else "a finite number") + unit
+    out = ("a finite number " + " and ".join(parts) if parts else "a finite number") + unit
+    if meta.get("unset") is not None:
+        out += f", or {meta['unset']:g} for unset"
+    return out
 
 
 _UNITS = None
@@ -612,6 +625,8 @@ def _check_value(key: str, value: Any, ftype: type, meta: dict) -> Any:
         value = float(value)
         if not math.isfinite(value):
             raise ConfigError(f"{key} = {value!r}: must be {_allowed(meta)}")
+    if meta.get("unset") is not None and value == meta["unset"]:
+        return value  # the marker: another key (or the structure) gives the value
     bad = (
         (meta.get("gt") is not None and not value > meta["gt"])
         or (meta.get("ge") is not None and not value >= meta["ge"])

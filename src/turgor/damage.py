@@ -149,7 +149,10 @@ def sigmoid_fit(strain: np.ndarray, share: np.ndarray) -> dict[str, float]:
     as well as the line and its inflection ``e50`` lies inside the strain range, so the
     growth has been seen to speed up and then slow down. NaN (and False) where fewer
     than 4 records lie between the first damage and the end."""
-    from scipy.optimize import curve_fit
+    import warnings
+
+    from scipy.optimize import OptimizeWarning, curve_fit
+    from scipy.special import expit
 
     strain, share = np.asarray(strain, float), np.asarray(share, float)
     out = {k: float("nan") for k in ("amplitude", "e50", "width", "rms", "rms_line")}
@@ -159,12 +162,14 @@ def sigmoid_fit(strain: np.ndarray, share: np.ndarray) -> dict[str, float]:
         return out
 
     def logistic(e, a, e50, w):
-        return a / (1.0 + np.exp(-(e - e50) / w))
+        return a * expit((e - e50) / w)  # a / (1 + exp(-(e - e50) / w)), no overflow
 
     top = max(float(share.max()), 1e-9)
     guess = (top, float(strain[np.argmin(np.abs(share - 0.5 * top))]), 0.02)
     try:
-        (a, e50, w), _ = curve_fit(logistic, strain, share, p0=guess, maxfev=20000)
+        with warnings.catch_warnings():  # the fit's covariance is not used
+            warnings.simplefilter("ignore", OptimizeWarning)
+            (a, e50, w), _ = curve_fit(logistic, strain, share, p0=guess, maxfev=20000)
     except RuntimeError:
         return out
     rms = float(np.sqrt(np.mean((logistic(strain, a, e50, w) - share) ** 2)))

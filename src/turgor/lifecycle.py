@@ -96,6 +96,11 @@ def prepare_folder(out: Path, resume: bool, overwrite: bool) -> str:
         return "resume"
     if overwrite:
         return "overwrite"
+    if status == "completed":
+        raise ConfigError(
+            f"--out {str(out)!r} holds a completed run: read it with turgor.load_run, "
+            "write the new run to another --out, or use --overwrite to replace it"
+        )
     raise ConfigError(
         f"--out {str(out)!r} holds a {status} run: use --resume to continue it or "
         "--overwrite to replace it"

@@ -79,6 +79,33 @@ def opened_cells(model: Model, state: State) -> np.ndarray:
     return np.bincount(t.bond_cell, weights=~state.bond_alive, minlength=model.n_cells) > 0
 
 
+# a cracked cell whose wall is still closed counts as drained once it has lost this share
+# of its sap (since the press began) through its cracks
+DRAINED_SHARE = 0.5
+# what a cell's wall has become, in the order each overrides the last (cell_states)
+CELL_STATES = ("intact", "cracked", "drained", "opened")
+
+
+def cell_states(model: Model, state: State, drained_share: np.ndarray) -> np.ndarray:
+    """Per cell, its index in :data:`CELL_STATES`: ``opened`` (a wall bond separated, so
+    its sap is free to leave), else ``drained`` (its wall cracked, still closed, and it
+    has lost at least :data:`DRAINED_SHARE` of its sap through the cracks;
+    ``drained_share`` per cell, 0-1), else ``cracked`` (a wall bond holds a crack), else
+    ``intact``. Cracked, drained and opened cells are the ruptured ones NRC counts."""
+    out = np.zeros(model.n_cells, dtype=np.int64)
+    out[ruptured_cells(model, state)] = 1
+    out[(out == 1) & (np.asarray(drained_share) >= DRAINED_SHARE)] = 2
+    out[opened_cells(model, state)] = 3
+    return out
+
+
+def state_counts(states: np.ndarray) -> dict[str, int]:
+    """``{"intact_cells": n, "cracked_cells": n, "drained_cells": n, "opened_cells": n}``
+    of :func:`cell_states`' array."""
+    n = np.bincount(states, minlength=len(CELL_STATES))
+    return {f"{name}_cells": int(k) for name, k in zip(CELL_STATES, n, strict=True)}
+
+
 def cell_rows(model: Model, state: State, cells: dict[str, np.ndarray]) -> dict:
     """:func:`cell_table`'s columns as written to cells.csv and cells_timeseries.csv:
     with ``ruptured`` (:func:`ruptured_cells`) and ``opened`` (:func:`opened_cells`), and
@@ -116,18 +143,23 @@ def outside_own_cell(model: Model, state: State) -> np.ndarray:
 
 
 def leaked_fluid(model: Model, state: State, outside: np.ndarray | None = None) -> np.ndarray:
-    """Indices of fluid particles that are not inside their own cell's wall polygon; the
-    fluid of an opened cell (one with a separated wall bond) is free to leave and is not
-    counted. ``outside``: :func:`outside_own_cell`, if already at hand."""
+    """Indices of the fluid particles that are not inside their own cell's wall polygon
+    while that wall is closed: fluid through an intact wall, a defect of the model (0
+    expected). The fluid of an opened cell (one with a separated wall bond) is free to
+    leave and is escaped (:func:`escaped_fluid`), not leaked. ``outside``:
+    :func:`outside_own_cell`, if already at hand."""
     outside = outside_own_cell(model, state) if outside is None else outside
     return outside[~state.open_cells()[model.topology.particle_cell[outside]]]
 
 
 def escaped_fluid(model: Model, state: State, outside: np.ndarray | None = None) -> np.ndarray:
-    """Indices of the fluid particles outside every cell's wall polygon: sap spilled out
-    of the cells (``outside``: :func:`outside_own_cell`, if at hand; only those are
-    tested against the other cells)."""
+    """Indices of the fluid particles of opened cells (a separated wall bond) that are
+    outside every cell's wall polygon: sap spilled out of the cells, a result. Fluid out
+    of a closed cell is leaked (:func:`leaked_fluid`, a defect), never escaped.
+    ``outside``: :func:`outside_own_cell`, if at hand; only those are tested against
+    the other cells."""
     outside = outside_own_cell(model, state) if outside is None else outside
+    outside = outside[state.open_cells()[model.topology.particle_cell[outside]]]
     if len(outside) == 0:
         return outside
     pts = state.pos[outside]

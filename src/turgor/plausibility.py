@@ -10,6 +10,8 @@ import functools
 import math
 import os
 
+import numpy as np
+
 from .config import CellConfig, ConfigError, PlatesConfig, Scenario
 from .physics.fluid import sound_speed
 from .physics.wall import cell_depth, wall_tension
@@ -254,4 +256,187 @@ def check_plausible(sc: Scenario) -> None:
             f"cell.fluid_particles = {cell.fluid_particles}: fluid spacing {dx:.3g} m gives "
             f"fluid.smoothing_length / spacing = {ratio:.2g}, above {MAX_SMOOTHING_RATIO:g} "
             "(thousands of neighbours in the kernel); use fewer fluid particles"
+        )
+
+
+CRACK_KEYS = ("toughness", "flaw_size", "crack_speed", "drain_glued_cracks", "crack_opening_scale")
+LAYOUT_ONLY = {  # tissue keys that only one layout reads
+    "image": ("image", "pixel_size", "border_cells"),
+    "voronoi": ("size_cv", "lloyd_steps"),
+    "brick": ("jitter",),
+}
+
+
+def inert_keys(sc: Scenario) -> list[tuple[str, str]]:
+    """``(key, why)`` of every key set away from its default that does nothing in this
+    scenario: a section its protocol or system does not have (plates in an inflation,
+    a tissue's keys for a single cell, cells in the cavity), a failure law's details
+    while the law is off, another layout's keys, an output's interval while the output
+    is off. The default is that of a scenario of the same protocol and system (an
+    impact's plate speed is 5 m/s, a compression's 0.2), so a file written by
+    ``turgor show`` (every key, at its default) passes."""
+    from .config import scenario_from_dict, scenario_to_dict
+
+    press = sc.protocol in ("compress", "impact")
+    off: dict[str, str] = {}  # section or section.key -> why it does nothing
+    if sc.protocol == "cavity":
+        for sec in ("tissue", "lamella", "inflation", "plates", "failure"):
+            off[sec] = "the cavity (protocol 'cavity') has no cells, plates or tissue"
+        for k in ("shape", "size", "wall_particles", "fluid_particles", "wall_mass_fraction"):
+            off[f"cell.{k}"] = "the cavity is sized by cavity.size and cavity.resolution"
+    else:
+        off["cavity"] = f"protocol {sc.protocol!r} is not the cavity"
+    if not press:
+        if sc.protocol != "cavity":
+            off["plates"] = f"protocol {sc.protocol!r} has no plates (only compress and impact)"
+            off["failure"] = "the failure laws act during presses only (compress, impact)"
+        off["output.snapshot_strains"] = "snapshots are taken at plate strains, in presses"
+    if sc.system != "tissue":
+        off["tissue"] = "a single cell (system = 'cell') is no tissue"
+        off["lamella"] = "a single cell (system = 'cell') has no middle lamella"
+        off["output.cells_every"] = "cells_timeseries.csv is written for tissues"
+    else:
+        for layout, keys in LAYOUT_ONLY.items():
+            if layout != sc.tissue.layout:
+                for k in keys:
+                    off.setdefault(
+                        f"tissue.{k}",
+                        f"only tissue.layout = {layout!r} reads it (this is {sc.tissue.layout!r})",
+                    )
+    f = sc.failure
+    if not f.wall_rupture:
+        for k in ("critical_stretch", "rupture_law", *CRACK_KEYS):
+            off.setdefault(f"failure.{k}", "failure.wall_rupture is off")
+    elif f.rupture_law == "break":
+        for k in CRACK_KEYS:
+            off.setdefault(
+                f"failure.{k}", "the literal law (failure.rupture_law = 'break') has no crack"
+            )
+    if not f.lamella:
+        off.setdefault("failure.lamella_force", "failure.lamella is off")
+    for out, key in (("trajectory", "trajectory_every"), ("movie", "movie_every")):
+        if not getattr(sc.output, out):
+            off.setdefault(f"output.{key}", f"output.{out} is off")
+    default = scenario_to_dict(scenario_from_dict({"protocol": sc.protocol, "system": sc.system}))
+    given = scenario_to_dict(sc)
+    found = []
+    for sec, values in given.items():
+        if not isinstance(values, dict):
+            continue
+        for k, v in values.items():
+            why = off.get(f"{sec}.{k}", off.get(sec))
+            if why is not None and v != default[sec][k]:
+                found.append((f"{sec}.{k}", why))
+    return found
+
+
+def check_keys_used(sc: Scenario) -> None:
+    """Refuse a scenario with a key set that does nothing in it (:func:`inert_keys`):
+    the run would ignore what was asked."""
+    found = inert_keys(sc)
+    if found:
+        key, why = found[0]
+        value = dict(_flat(sc))[key]
+        more = f" (and {len(found) - 1} more: " + ", ".join(k for k, _ in found[1:]) + ")"
+        raise ConfigError(
+            f"{key} = {value!r}: does nothing in this scenario ({why}); leave it at its "
+            "default or set what would use it" + (more if len(found) > 1 else "")
+        )
+
+
+def _flat(sc: Scenario):
+    from .config import scenario_to_dict
+
+    for sec, values in scenario_to_dict(sc).items():
+        if isinstance(values, dict):
+            for k, v in values.items():
+                yield f"{sec}.{k}", v
+
+
+# the engine's best speed on the 2-core machine it was measured on (docs/performance.md):
+# particle-steps per second of a large system, and steps per second of a small one
+PEAK_PARTICLE_STEPS_PER_S = 2e7
+PEAK_STEPS_PER_S = 5e4
+MAX_RUN_WALL_TIME = 2 * 86400.0  # s: a run estimated to take longer is refused
+MAX_RECORD_WALL_TIME = 60.0  # s: records (and the progress lines) at least this often
+DT_KEYS = {  # each time-step limit (Model.time_step_limits) and the keys that set it
+    "acoustic": "fluid.compression_modulus, fluid.smoothing_length",
+    "viscous": "fluid.viscosity",
+    "wall": "wall.youngs_modulus, wall.thickness",
+    "contact_wall_fluid": "contact.f0_wall_fluid",
+    "contact_wall_wall": "contact.f0_wall_wall",
+    "contact_cross_cell": "contact.f0_cross_cell",
+    "plate": "plates.stiffness",
+    "lamella": "lamella.stiffness",
+    "damping": "wall.damping, wall.damping_ratio",
+}
+
+
+def run_length(sc: Scenario, model, pos, dt: float, inflating: bool, size_factor: float) -> dict:
+    """The most simulated time the scenario's stages can take (s: the inflation's
+    ``inflation.max_time`` times ``size_factor``, the press to ``plates.max_strain`` at
+    its speed from the gap of the wall particles at ``pos``, the cavity's duration), its
+    steps at ``dt`` and the
+    least wall time they take at this machine's best speed (s; one step costs at least
+    ``1 / PEAK_STEPS_PER_S`` and each particle ``1 / PEAK_PARTICLE_STEPS_PER_S``); the
+    steps between two records and their wall time likewise."""
+    n = model.n_particles
+    per_step = max(1.0 / PEAK_STEPS_PER_S, n / PEAK_PARTICLE_STEPS_PER_S)
+    simulated, record = 0.0, 0.0
+    if sc.protocol == "cavity":
+        c = sc.cavity
+        simulated = c.duration * c.size / c.lid_speed
+        record = sc.engine.output_interval
+    else:
+        if inflating:
+            simulated += sc.inflation.max_time * size_factor
+            record = sc.engine.output_interval
+        if sc.protocol in ("compress", "impact"):
+            pl = sc.plates
+            from .model import FLUID
+
+            wall = model.topology.particle_kind != FLUID
+            gap = float(np.ptp(pos[wall, 1])) if wall.any() else 0.0
+            v = pl.resolved_speed()
+            simulated += (pl.max_strain + pl.ramp_strain) * gap / v
+            record = max(record, pl.record_strain * gap / v)
+    steps = simulated / dt
+    return {
+        "simulated_time": simulated,
+        "steps": steps,
+        "wall_time": steps * per_step,
+        "record_steps": record / dt,
+        "record_wall_time": record / dt * per_step,
+    }
+
+
+def check_run_length(
+    sc: Scenario, model, pos, dt: float, inflating: bool, size_factor: float
+) -> None:
+    """Refuse, before any step, a run that even at this machine's best speed would take
+    longer than :data:`MAX_RUN_WALL_TIME`, or go longer than :data:`MAX_RECORD_WALL_TIME`
+    without a record (so without a progress line): the message gives the estimate and
+    the keys that set the time step."""
+    est = run_length(sc, model, pos, dt, inflating, size_factor)
+    limits = model.time_step_limits()
+    smallest = min(limits, key=limits.get)
+    keys = DT_KEYS.get(smallest, "engine.dt_safety")
+    why = (
+        f"its time step is {dt:.3g} s, set by the {smallest} limit ({keys}; "
+        "docs/model.md 8) times engine.dt_safety"
+    )
+    if est["wall_time"] > MAX_RUN_WALL_TIME:
+        raise ConfigError(
+            f"this run needs up to {est['steps']:.3g} steps ({est['simulated_time']:.3g} s "
+            f"simulated): at least {est['wall_time'] / 3600:.3g} h on this machine, more "
+            f"than the {MAX_RUN_WALL_TIME / 3600:.0f} h a run may take; {why}. Check those "
+            "keys (a stiffer wall or fluid takes smaller steps), or shorten the run "
+            "(inflation.max_time, plates.max_strain)"
+        )
+    if est["record_wall_time"] > MAX_RECORD_WALL_TIME:
+        raise ConfigError(
+            f"records would come every {est['record_steps']:.3g} steps, at least "
+            f"{est['record_wall_time']:.3g} s apart on this machine (more than "
+            f"{MAX_RECORD_WALL_TIME:g} s without a progress line or a checkpoint); {why}. "
+            "Record more often (engine.output_interval, plates.record_strain)"
         )

@@ -52,7 +52,13 @@ from .output.writers import (
     TextureWriter,
     TrajectoryWriter,
 )
-from .plausibility import check_plausible, limit_stretch
+from .plausibility import (
+    check_keys_used,
+    check_plausible,
+    check_run_length,
+    inert_keys,
+    limit_stretch,
+)
 from .protocols import Cavity, Inflate, Press
 from .protocols.inflate import modulus_summary
 from .provenance import provenance
@@ -115,7 +121,16 @@ def plan(sc: Scenario, eng: Engine, out: Path, reuse_turgid: bool) -> Plan:
                 PressReport(out, title, sc.cell.depth, sc.plates.resolved_speed()),
             ]
             if sc.failure.wall_rupture or sc.failure.lamella:
-                press_writers.append(DamageReport(out, title, sc.tissue.layout != "brick"))
+                press_writers.append(
+                    DamageReport(
+                        out,
+                        title,
+                        sc.tissue.layout != "brick",
+                        wall_rupture=sc.failure.wall_rupture,
+                        lamella=sc.failure.lamella,
+                        depth=sc.cell.depth,
+                    )
+                )
             press = Press(sc.plates, sc.failure, limit_stretch=limit_stretch(sc))
             stages.append((press, press_writers))
     writers: list = []
@@ -171,6 +186,7 @@ def run_scenario(
     resume: bool = False,
     overwrite: bool = False,
     log_stream: TextIO | None = None,
+    unused_keys: str = "refuse",
 ) -> dict[str, Any]:
     """Run ``sc`` into the folder ``out``; returns the summary (also ``summary.json``).
 
@@ -180,11 +196,17 @@ def run_scenario(
     the progress lines go besides ``run.log`` (default stderr). A physical failure
     raises nothing: the run ends with status "failed" and a diagnosis; a signal ends it
     with status "interrupted" and a checkpoint. Bad input raises :class:`ConfigError`
-    before anything is written.
+    before anything is written. ``unused_keys``: a key set that does nothing in ``sc``
+    (plausibility.inert_keys) is refused (``"refuse"``, as ``turgor run`` does), or
+    run with a note in the log and the summary's ``unused_keys`` (``"note"``: a figure
+    set's or validation's ``--set`` goes to each of its runs, some of which do not read
+    it).
     """
     t0 = time.perf_counter()
     prepare_folder(out, resume, overwrite)  # refused before anything is written
     check_plausible(sc)
+    if unused_keys == "refuse":
+        check_keys_used(sc)
     with folder_lock(out):
         # asked again under the lock: another process may have written there meanwhile
         mode = prepare_folder(out, resume, overwrite)
@@ -214,6 +236,7 @@ def run_resolved(
             turgid=Path(turgid) if turgid else None,
             resume=True,
             log_stream=quiet,
+            unused_keys="note",  # a sweep refuses them before any runs
         )
 
 
@@ -240,6 +263,8 @@ def _run_locked(sc, out, mode, progress, turgid, log_stream, t0) -> dict[str, An
             turgid_lengths = load_turgid(turgid, sc, eng)
     elif turgid is None and sc.protocol in ("compress", "impact") and sc.inflation.cache:
         turgid, turgid_lengths, cache_note = _from_cache(sc, eng)
+    if ckpt is None:  # before any step: a run that cannot finish in reasonable time
+        check_run_length(sc, eng.model, eng.state.pos, eng.dt, turgid is None, size_factor(sc))
     if mode == "overwrite":
         clear_folder(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -253,6 +278,11 @@ def _run_locked(sc, out, mode, progress, turgid, log_stream, t0) -> dict[str, An
     if cache_note:
         log.log(cache_note)
         summary["turgid_cache"] = cache_note
+    unused = dict(inert_keys(sc))
+    if unused:
+        summary["unused_keys"] = unused
+        for key, why in unused.items():
+            log.log(f"note: {key} does nothing in this run ({why})")
     the_plan = plan(sc, eng, out, reuse_turgid=turgid is not None)
     the_plan.writers.insert(0, log)
     run = Run(

@@ -54,11 +54,11 @@ if TYPE_CHECKING:
 SWEEP_KEYS = ("base", "description", "set", "grid", "cases")
 # summary numbers the comparison plot shows, where the runs have them
 PLOT_METRICS = {
-    "peak_force_bottom": ("peak transmitted force (mN)", 1e3),
+    "peak_force_bottom": ("peak transmitted force (mN per slab depth)", 1e3),
     "ruptured_cell_fraction": ("ruptured cells at the end (NRC)", 1.0),
     "damage_onset_strain": ("damage onset strain", 1.0),
     "failed_bond_fraction": ("failed lamella bonds (NFB)", 1.0),
-    "peak_force_top": ("peak top-plate force (mN)", 1e3),
+    "peak_force_top": ("peak top-plate force (mN per slab depth)", 1e3),
     "final_mean_turgor": ("final mean turgor (kPa)", 1e-3),
 }
 
@@ -144,7 +144,7 @@ def _table(value: Any, where: str) -> dict[str, Any]:
 def resolve_cases(spec: SweepSpec, threads_per_run: int = 1) -> list[Case]:
     """Every case resolved and validated (the first bad one raises :class:`ConfigError`
     naming the case, the key, the value and what is allowed); nothing runs here."""
-    from .plausibility import check_plausible
+    from .plausibility import check_keys_used, check_plausible
 
     cases = []
     seen: dict[str, int] = {}
@@ -156,6 +156,7 @@ def resolve_cases(spec: SweepSpec, threads_per_run: int = 1) -> list[Case]:
             raw = apply_values(raw, {"engine.threads": threads_per_run})
             sc = scenario_from_dict(raw)
             check_plausible(sc)
+            check_keys_used(sc)
         except ConfigError as exc:
             raise ConfigError(f"sweep case {i} ({label}): {exc}") from None
         toml = dump_scenario(sc)

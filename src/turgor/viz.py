@@ -51,15 +51,16 @@ def _map_axes(pos: np.ndarray):
     return plt.subplots(figsize=size, dpi=150)
 
 
-def _finish_map(fig, ax, path: Path, title: str) -> None:
-    """Equal axes in um, the title above on the left; saved and closed."""
+def _finish_map(fig, ax, path: Path, title: str, tight: bool = False) -> None:
+    """Equal axes in um, the title above on the left; saved and closed. ``tight``: the
+    saved image is cut to what is drawn (a legend outside the axes included)."""
     ax.set_aspect("equal")
     ax.set_xlabel("x (um)")
     ax.set_ylabel("y (um)")
     if title:
         ax.set_title(title, fontsize=8, loc="left")
     fig.tight_layout()
-    fig.savefig(path)
+    fig.savefig(path, bbox_inches="tight" if tight else None)
     plt.close(fig)
 
 
@@ -79,7 +80,7 @@ def plot_snapshot(
     fluid = t.particle_kind == FLUID
     um = 1e6
     fig, ax = _map_axes(state.pos)
-    lo, hi = np.percentile(pressure[fluid] / 1e3, [2, 98])
+    lo, hi, n_over = interior_range(model, state, pressure)
     # markers sized for the 60-cell tissue (1.1 mm wide), shrunk for wider ones so that
     # a larger tissue's fluid does not merge into one blot
     width = float(np.ptp(state.pos[:, 0]))
@@ -123,8 +124,70 @@ def plot_snapshot(
             color="k",
         )
         ax.quiverkey(q, 0.8, 1.02, ref, f"{ref:.2g} m/s", labelpos="E", fontproperties={"size": 8})
-    fig.colorbar(sc, ax=ax, label="fluid pressure (kPa, 2-98 % range)")
+    label = "fluid pressure (kPa): 2-98 % of the particles\nfurther than 2 s from a wall"
+    if n_over:
+        label += f"; {n_over} of the wall layer above"
+    fig.colorbar(sc, ax=ax, label=label, extend="both")
     _finish_map(fig, ax, path, title)
+
+
+def interior_range(model: Model, state: State, pressure: np.ndarray) -> tuple[float, float, int]:
+    """The colour range of a pressure picture (kPa, lo and hi) and how many fluid
+    particles lie above it: the 2-98 % range of the fluid particles further than the
+    kernel's support ``2 s`` from every wall particle, so the over-pressured layer of
+    fluid at the wall (docs/model.md 6: several times the turgor) does not set the scale
+    and every cell's interior is read at its own pressure. All the fluid where no
+    particle is that far in."""
+    from scipy.spatial import cKDTree
+
+    t = model.topology
+    fluid = t.particle_kind == FLUID
+    p = pressure[fluid] / 1e3
+    wall = state.pos[~fluid]
+    inner = np.ones(len(p), dtype=bool)
+    if len(wall) and len(p):
+        dist, _ = cKDTree(wall).query(state.pos[fluid], k=1)
+        inner = dist > 2.0 * model.params.s
+    if inner.sum() < 10:
+        inner[:] = True
+    lo, hi = np.percentile(p[inner], [2, 98]) if len(p) else (0.0, 1.0)
+    if hi <= lo:
+        hi = lo + 1.0
+    return float(lo), float(hi), int((p > hi).sum() - (p[inner] > hi).sum())
+
+
+# each cell's fluid (and fill) by what its wall has become (observe.CELL_STATES)
+STATE_COLOURS = {
+    "intact": "lightsteelblue",
+    "cracked": "gold",
+    "drained": "darkorange",
+    "opened": "crimson",
+}
+STATE_LABELS = {
+    "intact": "intact",
+    "cracked": "cracked (wall closed)",
+    "drained": "drained (closed, lost >= {share:.0%} of its sap through cracks)",
+    "opened": "opened (a wall bond separated: sap free to escape)",
+}
+
+
+def damage_caption(states: np.ndarray | None, n_cells: int, lamella: tuple[int, int] | None):
+    """The damage map's counts in words, the same as the summary's: the cells by state
+    (``states``: observe.cell_states, None where wall rupture is off) and the broken
+    lamella bonds (``(broken, of)``, None where debonding is off)."""
+    from .observe import CELL_STATES, state_counts
+
+    if states is None:
+        cells = f"{n_cells} cells: wall rupture off"
+    else:
+        n = state_counts(states)
+        cells = f"{n_cells} cells: " + ", ".join(
+            f"{name} {n[f'{name}_cells']}" for name in CELL_STATES
+        )
+    bonds = (
+        "debonding off" if lamella is None else f"lamella bonds broken {lamella[0]} of {lamella[1]}"
+    )
+    return f"{cells}; {bonds}"
 
 
 def plot_damage_map(
@@ -133,77 +196,124 @@ def plot_damage_map(
     path: Path,
     title: str = "",
     plate_y: tuple[float, float] | None = None,
-    drained: np.ndarray | None = None,
+    states: np.ndarray | None = None,
+    debonding: bool = True,
 ):
-    """The tissue with its damage (Fig 8, 11, 13), um: each cell filled by the share of
-    its sap drained through its cracks (``drained``, per cell, 0-1; colour bar), a
-    ruptured cell (a cracked or separated wall bond) outlined in crimson; intact wall
-    bonds green, cracked ones thick orange, separated ones as black crosses; fluid of
-    closed cells light blue, of opened cells (free to leave) red; intact lamella bonds
-    orange and broken ones as magenta dots; the plates as grey bars."""
-    from matplotlib.cm import ScalarMappable
+    """The tissue with its damage (Fig 8, 11, 13), um. Each cell's fluid and fill show
+    what its wall has become (``states``: observe.cell_states per cell; None: wall
+    rupture is off and every cell is drawn intact): intact, cracked (the wall closed),
+    drained (closed, most of its sap lost through its cracks) or opened (a separated
+    bond: its sap free to escape, and the fluid that escaped with it). Intact wall bonds
+    green, cracked ones thick brown, separated ones as black crosses; intact lamella bonds
+    tan, broken ones as magenta dots (``debonding`` False: that law is off and none can
+    break); the plates as grey bars. The legend, outside the map, names every colour
+    and mark with its count; the title has the counts the summary gives."""
     from matplotlib.collections import LineCollection, PolyCollection
-    from matplotlib.colors import Normalize
+    from matplotlib.lines import Line2D
 
-    from .observe import ruptured_cells
+    from .observe import CELL_STATES, DRAINED_SHARE
 
     t = model.topology
     um = 1e6
     pos = state.pos * um
-    ruptured = ruptured_cells(model, state)
     fluid = t.particle_kind == FLUID
+    rupture = states is not None
+    st = np.zeros(model.n_cells, dtype=np.int64) if states is None else np.asarray(states)
+    colours = [STATE_COLOURS[name] for name in CELL_STATES]
     fig, ax = _map_axes(state.pos)
     polys = ring_polygons(model, pos)
-    share = np.zeros(model.n_cells) if drained is None else np.clip(drained, 0.0, 1.0)
-    norm, cmap = Normalize(0.0, 100.0), plt.get_cmap("YlOrBr")
     ax.add_collection(
-        PolyCollection(polys, facecolors=cmap(norm(share * 100)), edgecolors="none", alpha=0.55)
-    )
-    if ruptured.any():
-        ax.add_collection(
-            PolyCollection(
-                [polys[c] for c in np.flatnonzero(ruptured)],
-                facecolors="none",
-                edgecolors="crimson",
-                linewidths=1.4,
-            )
+        PolyCollection(
+            polys, facecolors=[colours[k] for k in st], edgecolors="none", alpha=0.35, zorder=1
         )
-    open_fluid = fluid & state.open_cells()[t.particle_cell]
-    ax.scatter(*pos[fluid & ~open_fluid].T, s=1.2, color="lightsteelblue", linewidths=0)
-    ax.scatter(*pos[open_fluid].T, s=1.5, color="indianred", linewidths=0)
+    )
+    handles = []
+    for k, name in enumerate(CELL_STATES):
+        mine = fluid & (st[t.particle_cell] == k)
+        if mine.any():
+            ax.scatter(*pos[mine].T, s=1.3, color=colours[k], linewidths=0, zorder=2)
+        if rupture or k == 0:
+            label = STATE_LABELS[name].format(share=DRAINED_SHARE)
+            handles.append(
+                Line2D(
+                    [],
+                    [],
+                    ls="",
+                    marker="s",
+                    ms=7,
+                    color=colours[k],
+                    label=f"{label}: {int((st == k).sum())} cells",
+                )
+            )
     alive = state.bond_alive
     cracked = alive & (state.bond_crack > 0.0)
-    for which, colour, width, label in (
-        (alive & ~cracked, "forestgreen", 0.7, None),
-        (cracked, "darkorange", 1.6, "cracked wall bond"),
+    for which, colour, width in (
+        (alive & ~cracked, "forestgreen", 0.7),
+        (cracked, "saddlebrown", 1.8),
     ):
         segs = np.stack([pos[t.bond_a[which]], pos[t.bond_b[which]]], axis=1)
-        ax.add_collection(LineCollection(segs, colors=colour, linewidths=width, label=label))
+        ax.add_collection(LineCollection(segs, colors=colour, linewidths=width, zorder=3))
+    handles.append(Line2D([], [], color="forestgreen", lw=1, label="intact wall"))
+    if rupture:
+        handles.append(
+            Line2D(
+                [], [], color="saddlebrown", lw=2, label=f"cracked wall bond: {int(cracked.sum())}"
+            )
+        )
+        handles.append(
+            Line2D(
+                [],
+                [],
+                ls="",
+                marker="x",
+                color="k",
+                label=f"separated wall bond: {int((~alive).sum())}",
+            )
+        )
     if (~alive).any():
         mid = 0.5 * (pos[t.bond_a[~alive]] + pos[t.bond_b[~alive]])
-        ax.scatter(*mid.T, marker="x", s=14, color="k", linewidths=0.8, label="separated wall bond")
+        ax.scatter(*mid.T, marker="x", s=14, color="k", linewidths=0.8, zorder=4)
+    lamella = None
     if model.n_lamella:
         la = state.lamella_alive
         segs = np.stack([pos[t.lamella_a[la]], pos[t.lamella_b[la]]], axis=1)
-        ax.add_collection(LineCollection(segs, colors="darkorange", linewidths=0.5))
+        ax.add_collection(LineCollection(segs, colors="tan", linewidths=0.5, zorder=3))
+        handles.append(Line2D([], [], color="tan", lw=1, label="middle lamella"))
         if (~la).any():
             mid = 0.5 * (pos[t.lamella_a[~la]] + pos[t.lamella_b[~la]])
-            ax.scatter(*mid.T, s=6, color="magenta", linewidths=0, label="broken lamella bond")
+            ax.scatter(*mid.T, s=6, color="magenta", linewidths=0, zorder=4)
+        if debonding:
+            lamella = (int((~la).sum()), model.n_lamella)
+            handles.append(
+                Line2D(
+                    [],
+                    [],
+                    ls="",
+                    marker="o",
+                    ms=3,
+                    color="magenta",
+                    label=f"broken lamella bond: {lamella[0]}",
+                )
+            )
     if plate_y is not None:
         for y in plate_y:
             ax.axhline(y * um, color="0.4", lw=2.5)
-    n_r = int(ruptured.sum())
-    label = (
-        f"ruptured cells (crimson) {n_r} of {model.n_cells}; wall bonds cracked "
-        f"{int(cracked.sum())}, separated {int((~alive).sum())}"
+        handles.append(Line2D([], [], color="0.4", lw=2.5, label="plates"))
+    if not rupture:
+        handles.append(Line2D([], [], ls="", label="wall rupture off"))
+    if model.n_lamella and not debonding:
+        handles.append(Line2D([], [], ls="", label="debonding off"))
+    ax.legend(
+        handles=handles,
+        fontsize=7,
+        loc="upper left",
+        bbox_to_anchor=(1.01, 1.0),
+        borderaxespad=0.0,
+        frameon=False,
     )
-    if model.n_lamella:
-        label += f"; broken lamella bonds {int((~state.lamella_alive).sum())} of {model.n_lamella}"
-    if (~alive).any() or cracked.any() or (model.n_lamella and (~state.lamella_alive).any()):
-        ax.legend(fontsize=7, loc="upper right")
-    fig.colorbar(ScalarMappable(norm, cmap), ax=ax, label="sap drained through cracks (%)")
+    caption = damage_caption(states, model.n_cells, lamella if model.n_lamella else None)
     ax.autoscale_view()
-    _finish_map(fig, ax, path, f"{title}\n{label}" if title else label)  # caption above
+    _finish_map(fig, ax, path, f"{title}\n{caption}" if title else caption, tight=True)
 
 
 def plot_failure_set(
@@ -212,8 +322,10 @@ def plot_failure_set(
     measure: str,
     title: str = "",
     n_cells: int = 60,
+    depth: float = 100e-6,
 ):
-    """Fig 9, 10, 12: (a) the transmitted force against strain, (b) NRC (``measure`` =
+    """Fig 9, 10, 12: (a) the transmitted force (mN, of a slab ``depth`` m deep) against
+    strain, (b) NRC (``measure`` =
     ``ruptured_cells``) or NFB (``failed_bond_fraction``, %) against strain, one line per
     run; the quasi-static run's curves dashed and the strain at which it first breaks
     marked by an arrow on both panels."""
@@ -234,7 +346,7 @@ def plot_failure_set(
                         xytext=(e, ax.get_ylim()[1] * 0.25 if ax is a1 else n_cells * 0.15),
                         arrowprops={"arrowstyle": "->", "color": "k"},
                     )
-    a1.set_ylabel("transmitted force (mN)")
+    a1.set_ylabel(f"transmitted force (mN; slab {depth * 1e6:.3g} um deep)")
     a2.set_ylabel("failed lamella bonds (%)" if scale == 100.0 else "ruptured cells (NRC)")
     a2.set_xlabel("strain (%)")
     a1.legend(fontsize=8)
@@ -315,12 +427,16 @@ def plot_curves(
     title: str = "",
     xlabel: str = "strain (%)",
     xscale: float = 100.0,
+    spans: dict | None = None,
 ) -> None:
     """One line per labelled curve of (x, value): x times ``xscale`` (strain in % by
-    default), value as given."""
+    default), value as given; ``spans``: the intervals of x where a plate lost contact
+    (:func:`shade_lost_contact`), shaded."""
     fig, ax = plt.subplots(figsize=(5.5, 4), dpi=150)
     for label, (strain, value) in curves.items():
         ax.plot(np.asarray(strain) * xscale, np.asarray(value), label=label)
+    if spans:
+        shade_lost_contact(ax, spans, xscale)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.legend(fontsize=8)
@@ -332,37 +448,96 @@ def plot_curves(
     plt.close(fig)
 
 
-def plot_force_strain(curves: dict[str, tuple[np.ndarray, np.ndarray]], path: Path, title=""):
-    """Plate force (mN) against strain (%), one line per labelled curve."""
-    scaled = {k: (e, np.asarray(f) * 1e3) for k, (e, f) in curves.items()}
-    plot_curves(scaled, path, "plate force (mN)", title)
+def shade_lost_contact(ax, gaps: dict, scale: float = 100.0) -> None:
+    """Shade the strain intervals where a plate lost contact (``gaps``: press.lost_contact,
+    strain as a fraction, drawn times ``scale``), each labelled for the legend: a force of
+    0 there is no material response."""
+    for side, colour in (("bottom", "0.6"), ("top", "tab:cyan")):
+        for k, (lo, hi) in enumerate(gaps.get(side, [])):
+            hi = ax.get_xlim()[1] / scale if not np.isfinite(hi) else hi
+            ax.axvspan(
+                lo * scale,
+                hi * scale,
+                color=colour,
+                alpha=0.18,
+                lw=0,
+                label=f"off the {side} plate (its force 0: no contact)" if k == 0 else None,
+            )
+
+
+def depth_label(depth: float) -> str:
+    """The force axis of a slab run: per its depth ``z0`` (m), in N/m."""
+    return f"plate force per depth (N/m; slab {depth * 1e6:.3g} um deep)"
+
+
+def plot_force_strain(
+    curves: dict[str, tuple[np.ndarray, np.ndarray]],
+    path: Path,
+    title="",
+    depth: float | None = None,
+    lost_contact: dict | None = None,
+    xlabel: str = "strain (%)",
+    xscale: float = 100.0,
+    per_depth: bool = True,
+):
+    """Plate force against strain (%), one line per labelled curve: per depth (N/m) where
+    the slab's ``depth`` (m) is given, else (or with ``per_depth`` False) in mN, naming
+    the depth if given; the intervals where a plate lost contact (``lost_contact``:
+    press.lost_contact, in the x variable) shaded."""
+    if depth is None or not per_depth:
+        scaled = {k: (e, np.asarray(f) * 1e3) for k, (e, f) in curves.items()}
+        ylabel = "plate force (mN)"
+        if depth is not None:
+            ylabel = f"plate force (mN; slab {depth * 1e6:.3g} um deep)"
+    else:
+        scaled = {k: (e, np.asarray(f) / depth) for k, (e, f) in curves.items()}
+        ylabel = depth_label(depth)
+    plot_curves(scaled, path, ylabel, title, xlabel=xlabel, xscale=xscale, spans=lost_contact)
 
 
 def plot_force_damage(
     strain: np.ndarray,
-    force: np.ndarray,
-    nrc: np.ndarray,
-    nfb: np.ndarray,
+    force_top: np.ndarray,
+    force_bottom: np.ndarray,
+    nrc: np.ndarray | None,
+    nfb: np.ndarray | None,
     path: Path,
     title: str = "",
+    depth: float = 100e-6,
+    lost_contact: dict | None = None,
 ) -> None:
-    """The paper's Fig 9 form: transmitted force (mN, left axis) and the share of ruptured
-    cells and of failed bonds (%, right axis) against strain (%), on shared axes."""
-    fig, ax = plt.subplots(figsize=(5.5, 4), dpi=150)
+    """The paper's Fig 9 form: the transmitted (bottom-plate) force, with the top plate's
+    beside it, per depth (N/m, left axis; ``force_*`` already divided by ``depth``) and
+    the share of ruptured cells (NRC) and of failed lamella bonds (NFB) (%, right axis)
+    against strain (%), on shared axes. A law that is off (``nrc`` or ``nfb`` None) has
+    no line and is named in the title; where a plate lost contact the strain is shaded."""
+    fig, ax = plt.subplots(figsize=(6.2, 4.2), dpi=150)
     e = np.asarray(strain) * 100
-    ax.plot(e, np.asarray(force) * 1e3, color="k", label="transmitted force")
+    ax.plot(e, np.asarray(force_bottom), color="k", label="transmitted force (bottom plate)")
+    ax.plot(e, np.asarray(force_top), color="0.55", lw=0.9, ls=":", label="top plate force")
     ax.set_xlabel("strain (%)")
-    ax.set_ylabel("transmitted (bottom-plate) force (mN)")
+    ax.set_ylabel(depth_label(depth))
     ax.grid(alpha=0.3)
+    if lost_contact:
+        shade_lost_contact(ax, lost_contact)
     ax2 = ax.twinx()
-    ax2.plot(e, np.asarray(nrc) * 100, color="tab:red", label="ruptured cells (NRC)")
-    ax2.plot(e, np.asarray(nfb) * 100, color="tab:blue", ls="--", label="failed bonds (NFB)")
-    ax2.set_ylabel("share of cells / bonds (%)")
+    off = []
+    if nrc is not None:
+        ax2.plot(e, np.asarray(nrc) * 100, color="tab:red", label="ruptured cells (NRC)")
+    else:
+        off.append("wall rupture off")
+    if nfb is not None:
+        ax2.plot(e, np.asarray(nfb) * 100, color="tab:blue", ls="--", label="failed bonds (NFB)")
+    else:
+        off.append("debonding off")
+    ax2.set_ylabel("share of cells / lamella bonds (%)")
     ax2.set_ylim(0, 105)
-    lines = ax.get_lines() + ax2.get_lines()
-    ax.legend(lines, [ln.get_label() for ln in lines], fontsize=8, loc="upper left")
-    if title:
-        ax.set_title(title, fontsize=9)
+    h1, l1 = ax.get_legend_handles_labels()
+    h2, l2 = ax2.get_legend_handles_labels()
+    ax.legend(h1 + h2, l1 + l2, fontsize=7, loc="upper left")
+    full = "; ".join([title, *off]) if title else "; ".join(off)
+    if full:
+        ax.set_title(full, fontsize=9)
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)

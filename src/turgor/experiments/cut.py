@@ -34,7 +34,7 @@ import numpy as np
 from .. import damage
 from ..config import Scenario
 from ..engine import SimulationUnstable
-from ..observe import ruptured_cells, sap_ledger, wall_bond_states
+from ..observe import cell_states, ruptured_cells, sap_ledger, wall_bond_states
 from ..output.files import write_csv, write_json
 from .crack import freed_face_stretch, ring_modulus
 from .tissue import Store, inflate_scenario, matching_turgid, run_one
@@ -215,7 +215,8 @@ def run_case(
             m, st, folder / f"damage_{name}.png",
             title=f"cut test, {law} law, {case}, {_label(law, case, damping)}: "
             f"{now * 1e6:.0f} us",
-            drained=led["drained"] / np.maximum(m0, 1e-300),
+            states=cell_states(m, st, led["drained"] / np.maximum(m0, 1e-300)),
+            debonding=sc.failure.lamella,
         )  # fmt: skip
 
     now = 0.0

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from ..config import Scenario
-from ..observe import ruptured_cells
+from ..observe import cell_states, ruptured_cells, sap_ledger
 from ..output.files import write_json
 from ..viz import plot_failure_set
 from .tissue import MU0, Store, read_curve, run_all, run_one, tissue_scenario
@@ -123,7 +123,10 @@ def _set(
         if label not in (extra or {}):  # the figure draws this tissue's own runs
             curves[label.replace("mu0", " mu0")] = curve
     measure = "failed_bond_fraction" if law == DEBOND else "ruptured_cells"
-    plot_failure_set(curves, out / f"{name}.png", measure, title=_TITLES[name], n_cells=60)
+    depth = next(iter(runs.values()))[0].cell.depth
+    plot_failure_set(
+        curves, out / f"{name}.png", measure, title=_TITLES[name], n_cells=60, depth=depth
+    )
     return rows, curves
 
 
@@ -382,6 +385,7 @@ def rupture_chain(
     cen = damage.cell_centroids(m, st.pos)
     first = int(np.argmin(np.linalg.norm(cen - cen.mean(axis=0), axis=1)))
     bond = int(np.flatnonzero(t.bond_cell == first)[0])
+    sap0 = sap_ledger(m, st)
     eng.rupture_wall_bond(bond)
     steps = max(1, round(0.5e-6 / eng.dt))
     times, nrc, order = [0.0], [1], [first]
@@ -401,7 +405,15 @@ def rupture_chain(
         xlabel="time (us)",
         xscale=1e6,
     )
-    plot_damage_map(m, st, out / "rupture_chain_end.png", title=f"{duration * 1e6:.0f} us later")
+    drained = (sap_ledger(m, st)["drained"] - sap0["drained"]) / np.maximum(sap0["fluid"], 1e-300)
+    plot_damage_map(
+        m,
+        st,
+        out / "rupture_chain_end.png",
+        title=f"{duration * 1e6:.0f} us later",
+        states=cell_states(m, st, drained),
+        debonding=sc.failure.lamella,
+    )
     results = {
         "opened_cell": first,
         "its_neighbours": sorted(neighbours),

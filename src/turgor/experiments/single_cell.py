@@ -44,6 +44,8 @@ def fig2b(
         {k: (c["strain"], c["force_top"]) for k, c in curves.items()},
         out / "fig2b.png",
         title=f"Fig 2b: single cell between plates at {speed:g} m/s",
+        depth=sc.cell.depth,
+        per_depth=False,
     )
     write_curves(out / "fig2b.csv", curves, KEYS)
     write_results(out, results)
@@ -132,6 +134,8 @@ def rate_check(
         {k: (c["strain"], c["force_top"]) for k, c in curves.items()},
         out / "rate_check.png",
         title=f"rate check, mu = {viscosity:g} Pa s",
+        depth=sc.cell.depth,
+        per_depth=False,
     )
     write_curves(out / "rate_check.csv", curves, KEYS)
     write_results(out, results)

@@ -108,7 +108,7 @@ def run_one(
             raise Pending([(sc, real, start)])
     if read_status(out) in ("failed", "not_converged"):  # e.g. a run another set needed
         return _ended(out, json.loads((out / "summary.json").read_text()))
-    return _ended(out, run_scenario(sc, out, turgid=start, resume=True))
+    return _ended(out, run_scenario(sc, out, turgid=start, resume=True, unused_keys="note"))
 
 
 def _ended(out: Path, summary: dict) -> dict:
@@ -396,7 +396,7 @@ def fig6(
         plot_curves(
             {k: (c["strain"], c["force_bottom"] * 1e3) for k, c in curves.items()},
             out / f"fig6_{structure}.png",
-            "transmitted (bottom-plate) force (mN)",
+            f"transmitted (bottom-plate) force (mN; slab {impact.cell.depth * 1e6:.3g} um deep)",
             title=f"Fig 6: {structure} tissue hit at 5 m/s",
         )
     results["claims"] = _claims(results, factors, structures)

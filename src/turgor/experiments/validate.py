@@ -34,7 +34,7 @@ def inflation(out: Path, sets: Sequence[str] = ()) -> tuple[str, dict]:
         ("square, a = 100 um", "cell-inflate"),
     ):
         sc = load_scenario(name, list(sets))
-        s = run_scenario(sc, out / name, progress=False, overwrite=True)
+        s = run_scenario(sc, out / name, progress=False, overwrite=True, unused_keys="note")
         res[label] = {
             k: s[k]
             for k in (
@@ -139,7 +139,7 @@ def cavity(out: Path, sets: Sequence[str] = ()) -> tuple[str, dict]:
     res = {}
     for name in ("cavity-re1", "cavity-re100"):
         sc = load_scenario(name, list(sets))
-        res[name] = run_scenario(sc, out / name, progress=False, overwrite=True)
+        res[name] = run_scenario(sc, out / name, progress=False, overwrite=True, unused_keys="note")
     a, b = res["cavity-re1"], res["cavity-re100"]
     md = [
         "| | Re = 1 (4 L/U, averaged over the last 2) | Re = 100 (20 L/U, last 5) |",

@@ -12,12 +12,34 @@ from pathlib import Path
 import numpy as np
 
 from .. import bruise, damage
-from ..observe import ruptured_cells
-from ..protocols.press import Press
+from ..observe import cell_states, ruptured_cells
+from ..protocols.press import Press, lost_contact
 from .files import AppendingCSV, write_csv
 from .writers import Writer
 
 AT_PLATE = 2e-6  # m: a break this near the top plate is one at the plate contact
+# the summary's damage measures that only wall rupture makes (null while it is off) ...
+WALL_SUMMARY = (
+    "ruptured_cells",
+    "ruptured_cell_fraction",
+    "separated_share_of_ruptured_walls",
+    "first_wall_breaks_at_top_plate",
+    "bruised_cells",
+    "bruised_area",
+    "bruised_area_fraction",
+    "bruise_depth",
+    "bruise_width",
+    "bruise_susceptibility",
+    "bruise_threshold_energy",
+)
+# ... and those only lamella debonding makes
+LAMELLA_SUMMARY = (
+    "failed_bond_fraction",
+    "broken_lamella_bonds",
+    "strain_at_nfb_10",
+    "lamella_breaks_peeling",
+    "debonded_only_cells",
+)
 WALL_KINDS = ("crack", "separation")  # the failure events of a wall bond
 BREAK_COLUMNS = (
     "time",
@@ -93,10 +115,21 @@ class DamageReport(Writer):
 
     MAPS = ("onset", "quarter", "end")
 
-    def __init__(self, folder: Path, title: str, irregular: bool = False):
+    def __init__(
+        self,
+        folder: Path,
+        title: str,
+        irregular: bool = False,
+        wall_rupture: bool = True,
+        lamella: bool = True,
+        depth: float = 100e-6,
+    ):
         self.folder = folder
         self.title = title
         self.irregular = irregular  # junctions from the adjacency graph, not the centroids'
+        # which failure laws are on: the measures of one that is off are null, not 0
+        self.wall_rupture, self.lamella = wall_rupture, lamella
+        self.depth = depth  # m, z0: the plots give forces per this depth
         self.layout: dict | None = None
         self.drawn: list[str] = []
 
@@ -128,7 +161,7 @@ class DamageReport(Writer):
     def record(self, stage, rec, eng):
         if not isinstance(stage, Press) or self.layout is None:
             return
-        share = max(rec["ruptured_cells"] / eng.model.n_cells, rec["failed_bond_fraction"])
+        share = np.nanmax([rec["ruptured_cells"] / eng.model.n_cells, rec["failed_bond_fraction"]])
         if "onset" not in self.drawn and stage.breaks:
             self._draw("onset", stage, rec, eng)
         if "quarter" not in self.drawn and share >= 0.25:
@@ -137,16 +170,25 @@ class DamageReport(Writer):
     def _draw(self, which: str, stage: Press, rec, eng) -> None:
         from ..viz import plot_damage_map
 
-        sap = stage.cell_sap(eng)
         plot_damage_map(
             eng.model,
             eng.state,
             self.folder / f"damage_{which}.png",
             title=f"{self.title}: {which}, strain {rec['strain'] * 100:.1f} %",
             plate_y=tuple(eng.state.plate_y),
-            drained=sap["drained"] / np.maximum(sap["initial"], 1e-300),
+            states=self._states(stage, eng) if self.wall_rupture else None,
+            debonding=self.lamella,
         )
         self.drawn.append(which)
+
+    @staticmethod
+    def _states(stage: Press, eng) -> np.ndarray:
+        """Each cell's state now (observe.cell_states), with its sap drained since the
+        press began: what the records count."""
+        sap = stage.cell_sap(eng)
+        return cell_states(
+            eng.model, eng.state, sap["drained"] / np.maximum(sap["initial"], 1e-300)
+        )
 
     def end_stage(self, stage, result, eng):
         if not isinstance(stage, Press) or self.layout is None:
@@ -156,13 +198,19 @@ class DamageReport(Writer):
             from ..viz import plot_force_damage
 
             recs = stage.records
+            strain = np.array([r["strain"] for r in recs])
             plot_force_damage(
-                np.array([r["strain"] for r in recs]),
-                np.array([r["force_bottom"] for r in recs]),
-                np.array([r["ruptured_cells"] for r in recs]) / eng.model.n_cells,
-                np.array([r["failed_bond_fraction"] for r in recs]),
+                strain,
+                np.array([r["force_top"] for r in recs]) / self.depth,
+                np.array([r["force_bottom"] for r in recs]) / self.depth,
+                np.array([r["ruptured_cells"] for r in recs]) / eng.model.n_cells
+                if self.wall_rupture
+                else None,
+                np.array([r["failed_bond_fraction"] for r in recs]) if self.lamella else None,
                 self.folder / "force_damage.png",
                 title=self.title,
+                depth=self.depth,
+                lost_contact=lost_contact(recs),
             )
         return self.summarise(stage, eng)
 
@@ -255,6 +303,11 @@ class DamageReport(Writer):
         top = [lay["plate_bottom"] + stage.gap0 * (1.0 - b[1]) for b in first_wall]
         at_plate = [top_y - b[5] <= AT_PLATE for b, top_y in zip(first_wall, top, strict=True)]
         depth_damaged = lay["depth"][damaged]
+        nan = float("nan")
+        if not self.wall_rupture:  # NRC's measures do not exist: null, not 0
+            strain_nrc = (nan, nan)
+        else:
+            strain_nrc = tuple(damage.first_crossing(strain, nrc, x) for x in (0.10, 0.50))
         out = {
             "ruptured_cells": int(ruptured.sum()),
             "ruptured_cell_fraction": float(ruptured.mean()),
@@ -266,8 +319,8 @@ class DamageReport(Writer):
             else 0.0,
             "broken_lamella_bonds": len(lam_breaks),
             "damage_onset_strain": onset,
-            "strain_at_nrc_10": damage.first_crossing(strain, nrc, 0.10),
-            "strain_at_nrc_50": damage.first_crossing(strain, nrc, 0.50),
+            "strain_at_nrc_10": strain_nrc[0],
+            "strain_at_nrc_50": strain_nrc[1],
             "strain_at_nfb_10": damage.first_crossing(strain, nfb, 0.10),
             "damaged_cells": int(damaged.sum()),
             "mean_depth_of_damaged_cells": float(depth_damaged.mean())
@@ -280,11 +333,14 @@ class DamageReport(Writer):
             if at_plate
             else float("nan"),
             "wall_share_near_junction": lay["bond_share_at_junction"],
-            "nrc_sigmoid": damage.sigmoid_fit(strain, nrc),
+            "nrc_sigmoid": damage.sigmoid_fit(strain, nrc) if self.wall_rupture else None,
             "damage_maps": [f"damage_{w}.png" for w in self.drawn],
             **out_bruise,
         }
-        return out
+        off = (() if self.wall_rupture else WALL_SUMMARY) + (
+            () if self.lamella else LAMELLA_SUMMARY
+        )
+        return {k: (None if k in off else v) for k, v in out.items()}
 
     def _bruise(self, stage: Press, m, wall_time: dict, lamella_time: dict) -> dict:
         """``bruise.csv`` (the bruise at every record) and the bruise at the end, with the
@@ -308,8 +364,15 @@ class DamageReport(Writer):
             lay["surface_y"],
             m.params.z0,
         )
+        off = (() if self.wall_rupture else WALL_SUMMARY) + (
+            () if self.lamella else LAMELLA_SUMMARY
+        )  # a law switched off: its columns are nan, never 0
         rows = [
-            {"time": rec["time"], "press_time": rec["press_time"], **row}
+            {
+                "time": rec["time"],
+                "press_time": rec["press_time"],
+                **{k: (float("nan") if k in off else v) for k, v in row.items()},
+            }
             for row, rec in zip(rows, stage.records, strict=True)
         ]
         write_csv(self.folder / "bruise.csv", rows)
@@ -335,6 +398,50 @@ class DamageReport(Writer):
                 k: (np.asarray(v) if isinstance(v, list) else v) for k, v in self.layout.items()
             }
         self.drawn = list(d["drawn"])
+
+
+def first_failure_strains(model, breaks: list[tuple]) -> tuple[np.ndarray, np.ndarray]:
+    """Per cell, the strain of its wall's first rupture (crack or separation: the event
+    NRC counts) and of the first break of one of its lamella bonds, NaN where none, from
+    a press's ``breaks`` (in the order they happened)."""
+    t, n = model.topology, model.n_cells
+    wall, lamella = np.full(n, np.nan), np.full(n, np.nan)
+    for _time, e, kind, bond, _x, _y in breaks:
+        if kind in WALL_KINDS:
+            cells, into = (int(t.bond_cell[bond]),), wall
+        else:
+            a, b = t.lamella_a[bond], t.lamella_b[bond]
+            cells, into = (int(t.particle_cell[a]), int(t.particle_cell[b])), lamella
+        for c in cells:
+            if np.isnan(into[c]):
+                into[c] = e
+    return wall, lamella
+
+
+def cell_failure_columns(eng, press: Press | None, wall_rupture: bool, lamella: bool) -> dict:
+    """The failure columns of cells.csv (docs/outputs.md), each cell at the end: ``state``
+    (observe.cell_states' name), ``ruptured``, ``opened``, ``ruptured_at_strain`` and
+    ``debonded_at_strain`` (:func:`first_failure_strains`). A law that is off (or a run
+    with no press, where no law acts) leaves its columns empty (the booleans and the
+    state) or NaN (the strains), never False or 0."""
+    from ..observe import CELL_STATES, opened_cells
+
+    model, state = eng.model, eng.state
+    n = model.n_cells
+    empty = np.full(n, "", dtype=object)
+    out = {"state": empty, "ruptured": empty, "opened": empty}
+    wall = lam = np.full(n, np.nan)
+    if press is not None:
+        wall, lam = first_failure_strains(model, press.breaks)
+        if wall_rupture:
+            sap = press.cell_sap(eng)
+            share = sap["drained"] / np.maximum(sap["initial"], 1e-300)
+            out["state"] = np.array([CELL_STATES[k] for k in cell_states(model, state, share)])
+            out["ruptured"] = ruptured_cells(model, state)
+            out["opened"] = opened_cells(model, state)
+    out["ruptured_at_strain"] = wall if (press is not None and wall_rupture) else np.full(n, np.nan)
+    out["debonded_at_strain"] = lam if (press is not None and lamella) else np.full(n, np.nan)
+    return out
 
 
 def first_wall_events(breaks: list[tuple]) -> list[tuple]:

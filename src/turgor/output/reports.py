@@ -20,6 +20,7 @@ from ..observe import (
     ring_polygons,
     tissue_void_fraction,
 )
+from ..protocols.press import Press
 from ..turgid import save_turgid, store_in_cache
 from .files import write_csv
 from .writers import Writer
@@ -163,28 +164,29 @@ class PressReport(Writer):
         self.depth, self.speed = depth, speed
 
     def end_stage(self, stage, result, eng):
-        from ..viz import plot_curves, plot_force_strain, plot_snapshot
+        from ..protocols.press import lost_contact
+        from ..viz import plot_force_strain, plot_snapshot
 
         recs = result.records
         strain = np.array([r["strain"] for r in recs])
         f_top = np.array([r["force_top"] for r in recs])
         f_bottom = np.array([r["force_bottom"] for r in recs])
-        t_us = np.array([r["press_time"] for r in recs]) * 1e6
-        plot_curves(
-            {
-                "top plate": (t_us, f_top * 1e3),
-                "bottom plate (transmitted)": (t_us, f_bottom * 1e3),
-            },
+        t = np.array([r["press_time"] for r in recs])
+        plot_force_strain(
+            {"top plate": (t, f_top), "bottom plate (transmitted)": (t, f_bottom)},
             self.folder / "force_time.png",
-            "plate force (mN)",
             title=self.title,
+            depth=self.depth,
+            lost_contact=lost_contact(recs, "press_time"),
             xlabel="time since the press began (us)",
-            xscale=1.0,
+            xscale=1e6,
         )
         plot_force_strain(
             {"top plate": (strain, f_top), "bottom plate (transmitted)": (strain, f_bottom)},
             self.folder / "force_strain.png",
             title=self.title,
+            depth=self.depth,
+            lost_contact=lost_contact(recs),
         )
         plot_snapshot(
             eng.model,
@@ -204,17 +206,28 @@ class PressReport(Writer):
 
 
 class CellReport(Writer):
-    """End of a cell run: ``cells.csv`` and ``cell.png``, and the final per-cell figures
+    """End of a cell run: ``cells.csv`` (with each cell's failure columns from the press,
+    output/failure.cell_failure_columns) and ``cell.png``, and the final per-cell figures
     (turgor, stretch, Laplace's law for round cells, containment)."""
 
     def __init__(self, folder: Path, sc: Scenario):
         self.folder, self.sc = folder, sc
+        self.press: Press | None = None  # the press stage, once it has ended
+
+    def end_stage(self, stage, result, eng):
+        if isinstance(stage, Press):
+            self.press = stage
+        return None
 
     def end_run(self, eng):
         from ..viz import plot_snapshot
+        from .failure import cell_failure_columns
 
         cells = cell_table(eng.model, eng.state, eng.work, eng.nl)
-        write_csv(self.folder / "cells.csv", cell_rows(eng.model, eng.state, cells))
+        rows = cell_rows(eng.model, eng.state, cells)
+        f = self.sc.failure
+        rows.update(cell_failure_columns(eng, self.press, f.wall_rupture, f.lamella))
+        write_csv(self.folder / "cells.csv", rows)
         plot_snapshot(
             eng.model,
             eng.state,

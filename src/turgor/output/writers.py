@@ -72,7 +72,10 @@ class RunLog(Writer):
     """Progress for people: on a terminal a status line rewritten in place (every 0.5 s);
     a plain line every ``every`` seconds of wall time into ``run.log`` and, when stderr
     is not a terminal, onto stderr too; events (stage start and end, checkpoints,
-    interrupts) always, on both."""
+    interrupts) always, on both. The first plain line comes at the first record
+    :attr:`FIRST` seconds after the log was opened."""
+
+    FIRST = 1.0  # s
 
     def __init__(
         self,
@@ -87,6 +90,7 @@ class RunLog(Writer):
         self.stream = stream if stream is not None else sys.stderr
         self.interactive = self.stream.isatty() if interactive is None else interactive
         self.plain = WallClock(every)
+        self.plain.last -= every - min(every, self.FIRST)  # the first line within FIRST s
         self.live = WallClock(0.5)
         self._fh = path.open("a") if path is not None else None
         self._stage_t0 = time.perf_counter()
@@ -174,14 +178,16 @@ class RunLog(Writer):
 class CellSeriesWriter(Writer):
     """Per-cell records over time (``cells_timeseries.csv``): at every ``period``-th
     record of every stage, one row per cell: ``stage``, ``time`` (s, the state's),
-    ``strain`` (presses; empty otherwise), ``cell``, centroid ``x``, ``y`` (m), ``area``
-    (m^2), ``turgor`` (its fluid's load on its wall, Pa), ``eos_pressure`` (mean particle
-    pressure, Pa), ``max_stretch`` (largest ``l/l0`` of its intact wall bonds),
-    ``ruptured`` and ``opened`` (a wall bond cracked or separated; separated, when its
-    geometry is NaN: observe.cell_rows); and, in a press, its
-    sap accounting since the press began (``drained_sap_fraction``,
+    ``press_time`` (s since the plates started) and ``strain`` (presses; empty
+    otherwise), ``cell``, centroid ``x``, ``y`` (m), ``area`` (m^2), ``turgor`` (its
+    fluid's load on its wall, Pa), ``eos_pressure`` (mean particle pressure, Pa),
+    ``max_stretch`` (largest ``l/l0`` of its intact wall bonds); and, in a press with wall
+    rupture on, ``state`` (observe.cell_states), ``ruptured`` and ``opened`` (a wall bond
+    cracked or separated; separated, when its geometry is NaN: observe.cell_rows), its sap
+    accounting since the press began (``drained_sap_fraction``,
     ``escaped_fluid_fraction``, of its fluid mass then) and its ``cracked_wall_bonds`` and
-    ``separated_wall_bonds`` now (empty in other stages)."""
+    ``separated_wall_bonds`` now. Those are empty where no failure law acts (inflation,
+    a press with wall rupture off)."""
 
     COLUMNS = ("x", "y", "area", "turgor", "eos_pressure", "max_stretch")
     SAP = ("drained_sap_fraction", "escaped_fluid_fraction")
@@ -194,21 +200,31 @@ class CellSeriesWriter(Writer):
     def record(self, stage, rec, eng):
         if not self.trigger(rec):
             return
-        from ..observe import cell_rows, cell_table
+        from ..observe import CELL_STATES, cell_rows, cell_states, cell_table
 
         cells = cell_rows(eng.model, eng.state, cell_table(eng.model, eng.state, eng.work, eng.nl))
-        sap = stage.cell_sap(eng) if isinstance(stage, Press) else None
+        rupture = isinstance(stage, Press) and stage.failure.wall_rupture
+        sap = stage.cell_sap(eng) if rupture else None
+        if sap is not None:
+            share = sap["drained"] / np.maximum(sap["initial"], 1e-300)
+            states = cell_states(eng.model, eng.state, share)
         for c in range(eng.model.n_cells):
-            row = {"stage": stage.name, "time": eng.state.time, "strain": rec.get("strain", "")}
-            row["cell"] = c
+            row = {
+                "stage": stage.name,
+                "time": eng.state.time,
+                "press_time": rec.get("press_time", ""),
+                "strain": rec.get("strain", ""),
+                "cell": c,
+            }
             for k in self.COLUMNS:
                 row[k] = float(cells[k][c])
-            row["ruptured"] = bool(cells["ruptured"][c])
-            row["opened"] = bool(cells["opened"][c])
-            for k in (*self.SAP, *self.BONDS):
+            for k in ("state", "ruptured", "opened", *self.SAP, *self.BONDS):
                 row[k] = ""
             if sap is not None:
                 m0 = max(float(sap["initial"][c]), 1e-300)
+                row["state"] = CELL_STATES[states[c]]
+                row["ruptured"] = bool(cells["ruptured"][c])
+                row["opened"] = bool(cells["opened"][c])
                 row["drained_sap_fraction"] = float(sap["drained"][c]) / m0
                 row["escaped_fluid_fraction"] = float(sap["escaped"][c]) / m0
                 row["cracked_wall_bonds"] = int(sap["cracked"][c])

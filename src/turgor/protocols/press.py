@@ -25,12 +25,14 @@ from ..config import FailureConfig, PlatesConfig
 from ..engine import Engine
 from ..model import FLUID, WALL
 from ..observe import (
+    CELL_STATES,
     bond_stretch_tension,
+    cell_states,
     escaped_fluid,
     intact_bonds,
     kinetic_energy,
-    ruptured_cells,
     sap_ledger,
+    state_counts,
     wall_bond_states,
 )
 from ..physics.fluid import sound_speed
@@ -48,6 +50,21 @@ SAP_KEYS = (
     "separated_wall_bonds",
     "broken_wall_bonds",
 )
+# the cells by what their walls have become (observe.cell_states), in every record and
+# in the summary at the press's end
+STATE_KEYS = tuple(f"{name}_cells" for name in CELL_STATES)
+# a record's measures that only wall rupture makes (NaN while it is off) ...
+WALL_MEASURES = (
+    "drained_sap_fraction",
+    "escaped_fluid_fraction",
+    "cracked_wall_bonds",
+    "separated_wall_bonds",
+    "broken_wall_bonds",
+    "ruptured_cells",
+    *STATE_KEYS,
+)
+# ... and those only lamella debonding makes
+LAMELLA_MEASURES = ("failed_bond_fraction",)
 
 
 @dataclass
@@ -80,47 +97,82 @@ class PressResult:
             "final_max_stretch": recs[-1]["max_stretch"],
             "final_max_turgid_stretch": recs[-1]["max_turgid_stretch"],
             "fluid_mass_change": self.fluid_mass_change,
-            **{k: recs[-1][k] for k in SAP_KEYS},
+            **{k: recs[-1][k] for k in (*SAP_KEYS, *STATE_KEYS)},
             **self.impact,
             "notes": self.notes,
         }
 
 
-def contact_gaps(strain: np.ndarray, force: np.ndarray, after: float) -> list[tuple[float, float]]:
-    """Strain intervals ``(lost, regained)`` beyond ``after`` over which ``force`` was zero
-    once it had been positive; ``regained`` is NaN if contact never came back."""
-    gaps: list[tuple[float, float]] = []
+def gap_records(strain: np.ndarray, force: np.ndarray, after: float) -> list[tuple[int, int]]:
+    """Record indices ``(lost, regained)`` of the intervals beyond strain ``after`` over
+    which ``force`` was zero once it had been positive; ``regained`` is -1 if contact
+    never came back."""
+    gaps: list[tuple[int, int]] = []
     touched = False
     lost = None
-    for e, f in zip(strain, force, strict=True):
+    for k, (e, f) in enumerate(zip(strain, force, strict=True)):
         if f > 0.0:
             if lost is not None:
-                gaps.append((lost, float(e)))
+                gaps.append((lost, k))
                 lost = None
             touched = True
         elif touched and lost is None and e > after:
-            lost = float(e)
+            lost = k
     if lost is not None:
-        gaps.append((lost, float("nan")))
+        gaps.append((lost, -1))
     return gaps
 
 
-def contact_notes(strain: np.ndarray, force_bottom: np.ndarray) -> list[str]:
-    """What the bottom-plate force series says about contact, in words that match it."""
-    notes = []
-    for lost, back in contact_gaps(strain, force_bottom, CONTACT_NOTE_FROM_STRAIN):
-        if np.isnan(back):
-            notes.append(
-                f"the tissue left the bottom plate at strain {lost:.4f} and did not come back "
-                "by the end: nothing holds it there, so force_bottom = 0 from then on is no "
-                "material response"
-            )
-        else:
-            notes.append(
-                f"the tissue left the bottom plate at strain {lost:.4f} and touched it again at "
-                f"strain {back:.4f}: force_bottom = 0 in between is no material response"
-            )
-    return notes
+def contact_gaps(strain: np.ndarray, force: np.ndarray, after: float) -> list[tuple[float, float]]:
+    """Strain intervals ``(lost, regained)`` beyond ``after`` over which ``force`` was zero
+    once it had been positive; ``regained`` is NaN if contact never came back."""
+    return [
+        (float(strain[a]), float(strain[b]) if b >= 0 else float("nan"))
+        for a, b in gap_records(strain, force, after)
+    ]
+
+
+def lost_contact(records: list[dict], x: str = "strain") -> dict[str, list[tuple[float, float]]]:
+    """The intervals of the records' ``x`` (strain, or press_time) over which each plate
+    lost the contact it had made (``{"bottom": [...], "top": [...]}``, NaN for an end
+    never regained; :func:`gap_records` from :data:`CONTACT_NOTE_FROM_STRAIN` on): its
+    force is 0 there because nothing touches it, which the force plots shade."""
+    strain = np.array([r["strain"] for r in records])
+    xs = np.array([r[x] for r in records])
+    out = {}
+    for side in ("bottom", "top"):
+        force = np.array([r[f"force_{side}"] for r in records])
+        out[side] = [
+            (float(xs[a]), float(xs[b]) if b >= 0 else float("nan"))
+            for a, b in gap_records(strain, force, CONTACT_NOTE_FROM_STRAIN)
+        ]
+    return out
+
+
+def contact_notes(
+    strain: np.ndarray, force_bottom: np.ndarray, subject: str = "tissue"
+) -> list[str]:
+    """What the bottom-plate force series says about contact, in words that match it: one
+    note, with every interval over which the ``subject`` ("tissue" or "cell") was off the
+    bottom plate."""
+    gaps = contact_gaps(strain, force_bottom, CONTACT_NOTE_FROM_STRAIN)
+    if not gaps:
+        return []
+    spans = [
+        f"{lost:.4f}-{back:.4f}" if np.isfinite(back) else f"{lost:.4f} to the end"
+        for lost, back in gaps
+    ]
+    times = "once" if len(gaps) == 1 else f"{len(gaps)} times"
+    end = (
+        "; it did not come back by the end: nothing holds it there"
+        if not np.isfinite(gaps[-1][1])
+        else ""
+    )
+    return [
+        f"the {subject} left the bottom plate {times}, over strain "
+        + ", ".join(spans)
+        + f"{end}: force_bottom = 0 there is no material response (shaded in the force plots)"
+    ]
 
 
 def fluid_speed_notes(strain: np.ndarray, v_fluid: np.ndarray, c: float) -> list[str]:
@@ -366,10 +418,8 @@ class Press(Stage):
             "v_max": float(np.sqrt((eng.state.vel**2).sum(1).max())),
             "v_max_fluid": float(np.sqrt((eng.state.vel[fluid] ** 2).sum(1).max())),
             "cells_past_limit": int(((lam_cell > self.limit_stretch) & (n_b > 0)).sum()),
-            "ruptured_cells": int(ruptured_cells(eng.model, eng.state).sum()),
-            "failed_bond_fraction": self.failed_bond_fraction(eng),
         }
-        rec.update(self.sap_accounting(eng))
+        rec.update(self.damage_measures(eng))
         self.records.append(rec)
         if self.impactor_mass > 0.0:
             self.touched = self.touched or eng.plate_force_top > 0.0
@@ -395,12 +445,32 @@ class Press(Stage):
         out.update(wall_bond_states(eng.model, eng.state))
         return out
 
-    def sap_accounting(self, eng: Engine) -> dict[str, float]:
-        """The tissue's sap since the press began, as shares of its fluid mass then:
-        ``drained_sap_fraction`` (lost through cracks), ``osmotic_exchange_fraction``
-        (gained by osmosis), ``escaped_fluid_fraction`` (outside every wall polygon now);
-        and its wall bonds ``cracked``, ``separated`` and ``broken`` (their sum) now."""
+    def damage_measures(self, eng: Engine) -> dict[str, float]:
+        """A record's failure measures: :meth:`sap_accounting`, ``ruptured_cells`` (NRC)
+        and the cells by state (:func:`~turgor.observe.cell_states`: ``intact_cells``,
+        ``cracked_cells``, ``drained_cells``, ``opened_cells``), ``failed_bond_fraction``
+        (NFB). The measures of a failure law that is switched off are NaN (null in the
+        summary): wall rupture's (:data:`WALL_MEASURES`) and debonding's
+        (:data:`LAMELLA_MEASURES`), never 0."""
         sap = self.cell_sap(eng)
+        out = self.sap_accounting(sap)
+        share = sap["drained"] / np.maximum(sap["initial"], 1e-300)
+        states = cell_states(eng.model, eng.state, share)
+        out["ruptured_cells"] = int((states > 0).sum())
+        out.update(state_counts(states))
+        out["failed_bond_fraction"] = self.failed_bond_fraction(eng)
+        off = (() if self.failure.wall_rupture else WALL_MEASURES) + (
+            () if self.failure.lamella else LAMELLA_MEASURES
+        )
+        return {k: (float("nan") if k in off else v) for k, v in out.items()}
+
+    @staticmethod
+    def sap_accounting(sap: dict[str, np.ndarray]) -> dict[str, float]:
+        """The tissue's sap since the press began (``sap``: :meth:`cell_sap`), as shares
+        of its fluid mass then: ``drained_sap_fraction`` (lost through cracks),
+        ``osmotic_exchange_fraction`` (gained by osmosis), ``escaped_fluid_fraction``
+        (the fluid of opened cells outside every wall polygon now); and its wall bonds
+        ``cracked``, ``separated`` and ``broken`` (their sum) now."""
         m0 = float(sap["initial"].sum()) or 1.0
         cracked, separated = int(sap["cracked"].sum()), int(sap["separated"].sum())
         return {
@@ -427,7 +497,11 @@ class Press(Stage):
 
     def finish(self, eng: Engine) -> PressResult:
         strain = np.array([r["strain"] for r in self.records])
-        self.notes = contact_notes(strain, np.array([r["force_bottom"] for r in self.records]))
+        self.notes = contact_notes(
+            strain,
+            np.array([r["force_bottom"] for r in self.records]),
+            "cell" if eng.model.n_cells == 1 else "tissue",
+        )
         c = sound_speed(eng.model.params.kappa, eng.model.params.rho0)
         v_fluid = np.array([r["v_max_fluid"] for r in self.records])
         self.notes += fluid_speed_notes(strain, v_fluid, c)
