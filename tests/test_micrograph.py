@@ -111,3 +111,82 @@ def test_the_installed_example_builds():
     t = model.topology
     bonded = set(t.particle_cell[t.lamella_a]) | set(t.particle_cell[t.lamella_b])
     assert model.n_cells == 40 and bonded == set(range(40))
+
+
+def draw_lines(path, width):
+    """The 2 x 3 squares of :func:`draw` with a line of background ``width`` pixels wide
+    along every face two of them share, as a segmentation with wall lines draws them."""
+    lab = np.array(Image.open(draw(path)))
+    for x in (110, 210):  # the vertical faces
+        lab[10:210, x - width // 2 : x - width // 2 + width] = 0
+    lab[110 - width // 2 : 110 - width // 2 + width, 10:310] = 0  # the horizontal one
+    Image.fromarray(lab).save(path)
+    return path
+
+
+def _pairs(model):
+    t = model.topology
+    return {
+        tuple(sorted(p))
+        for p in zip(t.particle_cell[t.lamella_a], t.particle_cell[t.lamella_b], strict=True)
+    }
+
+
+@pytest.mark.parametrize("width", [1, 2])
+def test_labels_a_wall_line_apart_are_bonded_as_if_they_touched(tmp_path, width):
+    """With wall lines of 1 or 2 pixels between the labels, tissue.wall_line_width at
+    the line's width gives the neighbours and lamella bonds of the touching labels; left
+    at 0 the build is refused, naming the labels and the width that would bond them."""
+    from turgor.micrograph import line_width, read_labels
+    from turgor.tissue import build_tissue
+
+    touching = build_tissue(scenario(draw(tmp_path / "t.png")))[0]
+    path = draw_lines(tmp_path / f"w{width}.png", width)
+    assert line_width(read_labels(str(path))) == width
+    with pytest.raises(ConfigError) as exc:
+        build_tissue(scenario(path))
+    msg = str(exc.value)
+    assert "6 of 6 cells lie next to others but get no middle-lamella bond" in msg
+    assert "labels 1 (next to 2, 4)" in msg
+    assert f"tissue.wall_line_width = {width * 1e-6:g}" in msg
+    model, _ = build_tissue(scenario(path, f"tissue.wall_line_width={width * 1e-6}"))
+    assert _pairs(model) == _pairs(touching)
+    assert model.n_lamella == pytest.approx(touching.n_lamella, rel=0.1)
+
+
+def test_an_irregular_segmentation_with_wall_lines_builds_bonded(tmp_path):
+    """Irregular cells (a Laguerre diagram, 2 um pixels) with each label's boundary
+    pixels cleared, so that a line of background two pixels wide runs between every pair
+    of neighbours: refused as they are, every cell bonded once the width is given."""
+    from skimage.segmentation import find_boundaries
+
+    from turgor.micrograph import example_labels
+    from turgor.tissue import build_tissue
+
+    lab = example_labels(seed=3, columns=4, rows=3)[::2, ::2].astype(np.uint16)  # 2 um px
+    lab[find_boundaries(lab, mode="inner") & (lab > 0)] = 0
+    path = tmp_path / "lines.png"
+    Image.fromarray(lab).save(path)
+    sets = ["tissue.pixel_size=2e-6", "tissue.border_cells=keep"]
+    with pytest.raises(ConfigError, match="tissue.wall_line_width = "):
+        build_tissue(scenario(path, *sets))
+    model, _ = build_tissue(scenario(path, *sets, "tissue.wall_line_width=4e-6"))
+    t = model.topology
+    bonded = set(t.particle_cell[t.lamella_a]) | set(t.particle_cell[t.lamella_b])
+    assert model.n_cells == 12 and bonded == set(range(12))
+
+
+def test_an_inflation_that_cannot_settle_names_the_cells_that_float_free(tmp_path):
+    """A label apart from the others gets no lamella bond (nothing lies next to it, so
+    the build takes it); the inflation that ends unconverged says so."""
+    from turgor.run import run_scenario
+
+    lab = np.zeros((120, 340), np.uint16)
+    lab[10:110, 10:110], lab[10:110, 110:210], lab[10:110, 230:330] = 1, 2, 3
+    Image.fromarray(lab).save(tmp_path / "apart.png")
+    sc = scenario(tmp_path / "apart.png", "inflation.max_time=4e-6", "inflation.cache=false")
+    s = run_scenario(sc, tmp_path / "run", progress=False)
+    assert s["status"] == "not_converged"
+    why = s["inflation_diagnosis"]
+    assert why.startswith("not converged within 4 us (inflation.max_time)")
+    assert "1 of 3 cells (cells 2) have no middle-lamella bond: they float free" in why

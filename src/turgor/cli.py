@@ -90,6 +90,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
         )
         return int(summary.get("exit_status", 1))
     print(_headline(sc.name, summary, args.out))
+    if summary.get("inflation_diagnosis"):
+        print(f"inflation: {summary['inflation_diagnosis']}")
     for note in summary.get("notes", []):
         print(f"note: {note}")
     return 0 if status == "completed" else 1

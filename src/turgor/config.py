@@ -208,6 +208,16 @@ class TissueConfig:
         "file or one installed with turgor (turgor/images/)",
     )
     pixel_size: float = spec(1e-6, "m", "image: the label image's pixel", gt=0)
+    wall_line_width: float = spec(
+        0.0,
+        "m",
+        "image: labels separated by a line of background (0) no wider than this are "
+        "neighbours, the line's pixels shared out between them so that they are built and "
+        "bonded as if they touched (segmentations with wall lines: a watershed with "
+        "lines, walls traced by hand); 0: only labels that touch",
+        ge=0,
+        plausible=(0.0, 1e-4),
+    )
     border_cells: str = spec(
         "drop",
         "",

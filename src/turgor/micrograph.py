@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import functools
 import hashlib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
@@ -25,6 +25,69 @@ from .geometry import polygon_area
 from .parenchyma import lattice_over, resample
 
 SMOOTHING = 1.5  # pixels: the Gaussian over the contour that removes the pixel staircase
+# background lines up to this wide (pixels) between two labels count as wall lines when
+# the build checks that cells next to each other are bonded (ImageTissue.adjacent)
+MAX_LINE_PIXELS = 3
+
+
+def wall_lines(labels: np.ndarray, width: float) -> np.ndarray:
+    """Which background pixels (label 0) belong to lines no wider than ``width`` pixels:
+    those a morphological opening of the background by a disc wider than the line
+    removes. Wider spaces (intercellular voids, the outside) stay, but for their
+    sharpest corners; the image's frame counts as wide background."""
+    from scipy.ndimage import binary_opening
+
+    if width <= 0:
+        return np.zeros(labels.shape, dtype=bool)
+    r = int(np.floor(width / 2)) + 1  # the disc's diameter 2r + 1 exceeds the width
+    yy, xx = np.mgrid[-r : r + 1, -r : r + 1]
+    background = np.pad(labels == 0, r + 1, constant_values=True)
+    wide = binary_opening(background, xx**2 + yy**2 <= r * r)[r + 1 : -r - 1, r + 1 : -r - 1]
+    return (labels == 0) & ~wide
+
+
+def share_lines(labels: np.ndarray, lines: np.ndarray) -> np.ndarray:
+    """``labels`` with each pixel of ``lines`` given to its nearest label: two cells a
+    wall line apart then touch where the line ran."""
+    from scipy.ndimage import distance_transform_edt
+
+    if not lines.any():
+        return labels
+    _, (ri, ci) = distance_transform_edt(labels == 0, return_indices=True)
+    out = labels.copy()
+    out[lines] = labels[ri[lines], ci[lines]]
+    return out
+
+
+def line_width(labels: np.ndarray, most: int = MAX_LINE_PIXELS) -> int:
+    """The widest run of background (pixels, along a row or a column) between two
+    different labels, among those up to ``most`` wide: the width of the image's wall
+    lines, 0 if its labels touch."""
+    found = 0
+    for grid in (labels, labels.T):
+        for row in grid:
+            cells = np.flatnonzero(row)
+            if len(cells) < 2:
+                continue
+            gaps = np.diff(cells) - 1
+            other = row[cells[1:]] != row[cells[:-1]]
+            runs = gaps[(gaps > 0) & (gaps <= most) & other]
+            if len(runs):
+                found = max(found, int(runs.max()))
+    return found
+
+
+def touching(labels: np.ndarray, index: dict[int, int]) -> list[set[int]]:
+    """For each kept label (``index``: label -> cell), the cells whose labels touch it
+    across a pixel edge."""
+    near: list[set[int]] = [set() for _ in index]
+    for a, b in ((labels[:, :-1], labels[:, 1:]), (labels[:-1, :], labels[1:, :])):
+        touch = (a != b) & (a > 0) & (b > 0)
+        for u, v in set(zip(a[touch].tolist(), b[touch].tolist(), strict=True)):
+            if u in index and v in index:
+                near[index[u]].add(index[v])
+                near[index[v]].add(index[u])
+    return near
 
 
 def image_path(name: str) -> Path:
@@ -113,6 +176,10 @@ class ImageTissue:
     walls: list[np.ndarray]
     fluids: list[np.ndarray]
     neighbours: list[set[int]]
+    # the cells next to each one: touching, or across a line of background up to
+    # MAX_LINE_PIXELS wide (what the build checks bonds against), and that width
+    adjacent: list[set[int]] = field(default_factory=list)
+    line_pixels: int = 0
 
 
 def image_layout(sc: Scenario, wall_spacing: float, fluid_spacing: float) -> ImageTissue:
@@ -131,8 +198,10 @@ def _image_layout(
     from scipy.ndimage import distance_transform_edt
 
     tc = sc.tissue
-    labels = read_labels(tc.image)
+    drawn = read_labels(tc.image)
     pixel, gap = tc.pixel_size, tc.resolved_gap()
+    # wall lines shared out between the labels they separate, so those cells touch
+    labels = share_lines(drawn, wall_lines(drawn, tc.wall_line_width / pixel))
     height = labels.shape[0]
     ids = [int(v) for v in np.unique(labels) if v != 0]
     edge = set(np.unique(np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]])))
@@ -141,14 +210,8 @@ def _image_layout(
     if len(ids) < 1:
         raise ConfigError(f"tissue.image = {tc.image!r}: no cell left (labels > 0)")
     index = {lab: k for k, lab in enumerate(ids)}
-    # neighbours: labels that touch across a pixel edge
-    near: list[set[int]] = [set() for _ in ids]
-    for a, b in ((labels[:, :-1], labels[:, 1:]), (labels[:-1, :], labels[1:, :])):
-        touch = (a != b) & (a > 0) & (b > 0)
-        for u, v in set(zip(a[touch].tolist(), b[touch].tolist(), strict=True)):
-            if u in index and v in index:
-                near[index[u]].add(index[v])
-                near[index[v]].add(index[u])
+    near = touching(labels, index)  # neighbours: labels that touch across a pixel edge
+    adjacent = touching(share_lines(labels, wall_lines(labels, MAX_LINE_PIXELS)), index)
     label_areas, outline_areas, walls, fluids = [], [], [], []
     for lab in ids:
         mask = labels == lab
@@ -170,7 +233,50 @@ def _image_layout(
         outline_areas.append(polygon_area(outline))
         walls.append(wall)
         fluids.append(fluid)
-    return ImageTissue(ids, np.array(label_areas), np.array(outline_areas), walls, fluids, near)
+    return ImageTissue(
+        ids,
+        np.array(label_areas),
+        np.array(outline_areas),
+        walls,
+        fluids,
+        near,
+        [a | n for a, n in zip(adjacent, near, strict=True)],
+        line_width(drawn),
+    )
+
+
+def check_bonded(sc: Scenario, img: ImageTissue, bonded: set[int]) -> None:
+    """Refuse an image tissue with a cell next to others (touching, or across a wall
+    line) but without a lamella bond (``bonded``: the cells with one): it would float
+    free and the inflation could not settle. Names the labels and, where the image has
+    wall lines wider than ``tissue.wall_line_width``, the width that would bond them."""
+    loose = [c for c, nb in enumerate(img.adjacent) if nb and c not in bonded]
+    if not loose:
+        return
+    tc = sc.tissue
+
+    def named(c: int) -> str:
+        near = ", ".join(str(img.labels[n]) for n in sorted(img.adjacent[c]))
+        return f"{img.labels[c]} (next to {near})"
+
+    shown = ", ".join(named(c) for c in loose[:5])
+    shown += f" and {len(loose) - 5} more" if len(loose) > 5 else ""
+    width = img.line_pixels * tc.pixel_size
+    if width > tc.wall_line_width:
+        hint = (
+            f"the image separates its labels by lines of background up to {img.line_pixels} "
+            f"pixels ({width:g} m) wide: set tissue.wall_line_width = {width:g} to build and "
+            "bond them as if they touched"
+        )
+    else:
+        hint = (
+            "they face each other over too short a stretch, or too far apart, for "
+            "tissue.gap and tissue.bonded_fraction to pair their walls"
+        )
+    raise ConfigError(
+        f"tissue.image = {tc.image!r}: {len(loose)} of {len(img.labels)} cells lie next to "
+        f"others but get no middle-lamella bond, so they would float free: labels {shown}; " + hint
+    )
 
 
 def _lattice(ring: np.ndarray, spacing: float, margin: float) -> np.ndarray:

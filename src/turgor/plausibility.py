@@ -261,7 +261,7 @@ def check_plausible(sc: Scenario) -> None:
 
 CRACK_KEYS = ("toughness", "flaw_size", "crack_speed", "drain_glued_cracks", "crack_opening_scale")
 LAYOUT_ONLY = {  # tissue keys that only one layout reads
-    "image": ("image", "pixel_size", "border_cells"),
+    "image": ("image", "pixel_size", "border_cells", "wall_line_width"),
     "voronoi": ("size_cv", "lloyd_steps"),
     "brick": ("jitter",),
 }

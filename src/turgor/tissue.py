@@ -200,7 +200,7 @@ def build_tissue(sc: Scenario) -> tuple[Model, object]:
     brick pattern of ``sc.tissue``, the irregular cells of :func:`voronoi_layout`, or
     those of a label image (:mod:`turgor.micrograph`). Returns (model, state)."""
     if sc.tissue.layout == "image":
-        from .micrograph import image_layout, pair_touching
+        from .micrograph import check_bonded, image_layout, pair_touching
 
         l_wall, dx = spacings(sc)
         img = image_layout(sc, l_wall, dx)
@@ -213,6 +213,8 @@ def build_tissue(sc: Scenario) -> tuple[Model, object]:
             sc.tissue.resolved_bonded_fraction(),
             l_wall,
         )
+        cell = model.topology.particle_cell
+        check_bonded(sc, img, {int(cell[i]) for p in pairs for i in p})
         return _with_lamella(model, state, pairs)
     if sc.tissue.layout == "voronoi":
         layout = voronoi_layout(sc)

@@ -165,9 +165,9 @@ STATE_COLOURS = {
 }
 STATE_LABELS = {
     "intact": "intact",
-    "cracked": "cracked (wall closed)",
-    "drained": "drained (closed, lost >= {share:.0%} of its sap through cracks)",
-    "opened": "opened (a wall bond separated: sap free to escape)",
+    "cracked": "cracked, wall closed",
+    "drained": "drained: closed, >= {share:.0%} of its sap lost through cracks",
+    "opened": "opened: a wall bond separated, sap free to escape",
 }
 
 
@@ -221,6 +221,8 @@ def plot_damage_map(
     st = np.zeros(model.n_cells, dtype=np.int64) if states is None else np.asarray(states)
     colours = [STATE_COLOURS[name] for name in CELL_STATES]
     fig, ax = _map_axes(state.pos)
+    w, h = fig.get_size_inches()
+    fig.set_size_inches(w + 3.0, h)  # room for the legend beside the map
     polys = ring_polygons(model, pos)
     ax.add_collection(
         PolyCollection(
@@ -234,17 +236,9 @@ def plot_damage_map(
             ax.scatter(*pos[mine].T, s=1.3, color=colours[k], linewidths=0, zorder=2)
         if rupture or k == 0:
             label = STATE_LABELS[name].format(share=DRAINED_SHARE)
-            handles.append(
-                Line2D(
-                    [],
-                    [],
-                    ls="",
-                    marker="s",
-                    ms=7,
-                    color=colours[k],
-                    label=f"{label}: {int((st == k).sum())} cells",
-                )
-            )
+            n = int((st == k).sum())
+            label = f"{n} {'cell' if n == 1 else 'cells'} {label}"
+            handles.append(Line2D([], [], ls="", marker="s", ms=7, color=colours[k], label=label))
     alive = state.bond_alive
     cracked = alive & (state.bond_crack > 0.0)
     for which, colour, width in (

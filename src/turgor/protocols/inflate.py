@@ -38,15 +38,30 @@ class InflationResult:
     max_time: float = math.inf  # s, the limit it ran under
     # Pa, per cell: V dP/dV through the turgid state (observe.volumetric_modulus)
     volumetric_modulus: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    diagnosis: str | None = None  # why it did not converge (not_converged only)
 
     def summary(self) -> dict:
-        return {
+        out = {
             "inflation": self.status,
             "inflation_time": self.time,
             "inflation_steps": self.steps,
             "inflation_max_time": self.max_time,
             **modulus_summary(self.volumetric_modulus),
         }
+        if self.diagnosis is not None:
+            out["inflation_diagnosis"] = self.diagnosis
+        return out
+
+
+def free_cells(model) -> np.ndarray:
+    """The cells of a tissue that no middle-lamella bond holds (none for a single cell):
+    nothing keeps them in place, so they drift and the tissue cannot settle."""
+    if model.n_cells < 2:
+        return np.zeros(0, dtype=int)
+    t = model.topology
+    bonded = np.zeros(model.n_cells, dtype=bool)
+    bonded[t.particle_cell[t.lamella_a]] = bonded[t.particle_cell[t.lamella_b]] = True
+    return np.flatnonzero(~bonded)
 
 
 def modulus_summary(eps: np.ndarray) -> dict:
@@ -109,6 +124,7 @@ class Inflate(Stage):
         self.cell_volumes: list[np.ndarray] = []  # m^3, area x depth
         self.turgid_lengths = np.zeros(0)
         self.gamma_after = -1.0  # the wall damping to restore at the end, N s/m
+        self.diagnosis: str | None = None  # why not converged (set by finish)
 
     def _record(self, eng: Engine) -> tuple[Record, np.ndarray, np.ndarray, np.ndarray]:
         t = eng.model.topology
@@ -237,7 +253,40 @@ class Inflate(Stage):
         pos = eng.state.pos
         self.turgid_lengths = np.linalg.norm(pos[t.bond_a] - pos[t.bond_b], axis=1)
         self.t_end, self.step_end = eng.state.time, eng.state.step
+        self.diagnosis = None if self.status == "converged" else self.why_not(eng.model)
         return self.result()
+
+    def why_not(self, model) -> str:
+        """Why the inflation ended unconverged at ``max_time``: which of the two tests of
+        :meth:`converged` failed over the last window (the cells' turgor against the
+        target, the area still changing), and any cell that no lamella bond holds."""
+        target, tol = self.cfg.turgor, self.cfg.tolerance
+        p, area = np.array(self.cell_pressures), np.array(self.cell_areas)
+        windows = self._windows(np.array(self.times)) if len(self.times) else None
+        parts = [f"not converged within {self.max_time * 1e6:.0f} us (inflation.max_time)"]
+        if windows is not None:
+            last, prev = windows
+            p_win = p[last].mean(axis=0)
+            off = np.abs(p_win - target) > tol * target
+            a_win, a_prev = area[last].mean(axis=0), area[prev].mean(axis=0)
+            moving = np.abs(a_win - a_prev) > self.cfg.settle_tolerance * a_win
+            parts.append(
+                f"over the last window {int(off.sum())} of {len(off)} cells were off the "
+                f"target turgor by more than {tol:.0%} (cells {p_win.min() / 1e3:.1f}-"
+                f"{p_win.max() / 1e3:.1f} kPa, target {target / 1e3:g}) and "
+                f"{int(moving.sum())} still changed their area by more than "
+                f"{self.cfg.settle_tolerance:g} a window"
+            )
+        free = free_cells(model)
+        if len(free):
+            parts.append(
+                f"{len(free)} of {model.n_cells} cells (cells "
+                + ", ".join(map(str, free[:10]))
+                + (" ..." if len(free) > 10 else "")
+                + ") have no middle-lamella bond: they float free and the tissue cannot "
+                "settle; check how the tissue was built (cells_built.csv, neighbours 0)"
+            )
+        return "; ".join(parts)
 
     def result(self) -> InflationResult:
         return InflationResult(
@@ -250,6 +299,7 @@ class Inflate(Stage):
             volumetric_modulus=volumetric_modulus(
                 np.array(self.cell_pressures), np.array(self.cell_volumes), self.cfg.turgor
             ),
+            diagnosis=self.diagnosis,
         )
 
     def state_dict(self) -> dict:
