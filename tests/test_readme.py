@@ -58,3 +58,18 @@ def test_the_readme_and_docs_name_nothing_outside_the_repository():
         text = p.read_text()
         assert "../shared" not in text and "MODEL.md" not in text, p
         assert not re.search(r"\bissue \d+", text, re.I), p
+
+
+def test_the_times_the_cli_quotes_are_the_table_of_docs_performance():
+    """`turgor scenarios` and `turgor figure list` quote turgor/durations.py; the table
+    "How long what takes" in docs/performance.md gives the same time for every built-in
+    scenario and figure set."""
+    from turgor.durations import FIGURES, SCENARIOS
+    from turgor.experiments.registry import FIGURES as SETS
+
+    assert set(SCENARIOS) == set(builtin_scenarios()) and set(FIGURES) == set(SETS)
+    text = (ROOT / "docs" / "performance.md").read_text()
+    for name, took in {**SCENARIOS, **FIGURES}.items():
+        assert took, f"{name}: no time"
+        row = rf"^\| `{re.escape(name)}` \| [^|]+ \| {re.escape(took)} \|"
+        assert re.search(row, text, re.M), f"{name}: {took} not in docs/performance.md"

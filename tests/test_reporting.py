@@ -151,10 +151,18 @@ def test_terminal_wording(capsys):
     assert _brief({"a": 0.1234567891, "b": [1.0, 2e-7], "c": True}) == (
         "{a: 0.1235, b: [1, 2e-07], c: True}"
     )
+    from turgor.config import builtin_scenarios, read_scenario_file
+    from turgor.durations import SCENARIOS
+
     assert main(["scenarios"]) == 0
     lines = capsys.readouterr().out.splitlines()
-    starts = {len(line) - len(line.split("  ", 1)[1].lstrip()) for line in lines}
-    assert len(starts) == 1  # every description starts in the same column
+    names = sorted(builtin_scenarios())
+    starts = set()
+    for name, line in zip(names, lines, strict=False):
+        desc = read_scenario_file(name)["description"]
+        assert line.startswith(name) and SCENARIOS[name] in line  # with its time
+        starts.add(line.index(desc))
+    assert len(starts) == 1 and "docs/performance.md" in lines[-1]  # one column
 
 
 def test_a_pressure_picture_is_scaled_to_the_cells_interiors():

@@ -98,11 +98,17 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_scenarios(args: argparse.Namespace) -> int:
+    from .durations import MACHINE, SCENARIOS
+
     names = sorted(builtin_scenarios())
     width = max(map(len, names))
     for name in names:
         desc = read_scenario_file(name).get("description", "")
-        print(f"{name:{width}s}  {desc}")
+        print(f"{name:{width}s}  {SCENARIOS.get(name) or '?':>7s}  {desc}")
+    print(
+        f"(times: turgor run on {MACHINE}, presses from the cached turgid state; "
+        "docs/performance.md)"
+    )
     return 0
 
 
@@ -185,8 +191,13 @@ def _cmd_figure(args: argparse.Namespace) -> int:
     )
 
     if args.name == "list" or args.name not in FIGURES:
+        from .durations import FIGURES as TOOK
+        from .durations import MACHINE
+
+        width = max(map(len, FIGURES))
         for name, (_, desc) in FIGURES.items():
-            print(f"{name:12s} {desc}")
+            print(f"{name:{width}s}  {TOOK.get(name) or '?':>7s}  {desc}")
+        print(f"(times: how long each set took on {MACHINE}; docs/performance.md)")
         if args.name == "list":
             return 0
         print(f"turgor: error: figure {args.name!r}: not one of the above", file=sys.stderr)
@@ -250,9 +261,10 @@ def _cmd_figure(args: argparse.Namespace) -> int:
     except KeyboardInterrupt:
         print(f"turgor: figure {args.name} interrupted; run it again to continue", file=sys.stderr)
         return 130
-    print(f"{args.name}: written to {args.out}")
+    print(f"{args.name}: written to {args.out} (results.json has every number)")
     for k, v in results.items():
-        print(f"  {k}: {_brief(v)}")
+        text = _brief(v)
+        print(f"  {k}: {text if len(text) <= 300 else text[:300] + ' ...'}")
     return 0
 
 

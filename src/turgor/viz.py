@@ -124,9 +124,13 @@ def plot_snapshot(
             color="k",
         )
         ax.quiverkey(q, 0.8, 1.02, ref, f"{ref:.2g} m/s", labelpos="E", fontproperties={"size": 8})
-    label = "fluid pressure (kPa): 2-98 % of the particles\nfurther than 2 s from a wall"
+    reach = 2.0 * model.params.s * um
+    label = (
+        f"fluid pressure (kPa): 2-98 % of the particles\nover {reach:.3g} um (the kernel's "
+        "support) from a wall"
+    )
     if n_over:
-        label += f"; {n_over} of the wall layer above"
+        label += f";\n{n_over} of the layer at the walls above it"
     fig.colorbar(sc, ax=ax, label=label, extend="both")
     _finish_map(fig, ax, path, title)
 
@@ -528,12 +532,14 @@ def plot_force_damage(
     ax2.set_ylim(0, 105)
     h1, l1 = ax.get_legend_handles_labels()
     h2, l2 = ax2.get_legend_handles_labels()
-    ax.legend(h1 + h2, l1 + l2, fontsize=7, loc="upper left")
+    ax.legend(  # below the axes: the curves stay readable
+        h1 + h2, l1 + l2, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2
+    )
     full = "; ".join([title, *off]) if title else "; ".join(off)
     if full:
         ax.set_title(full, fontsize=9)
     fig.tight_layout()
-    fig.savefig(path)
+    fig.savefig(path, bbox_inches="tight")
     plt.close(fig)
 
 

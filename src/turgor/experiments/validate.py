@@ -522,7 +522,7 @@ def failure(out: Path, store: Path | None = None, sets: Sequence[str] = ()) -> t
                 _um(r["mean_depth_of_first_tenth"]),
                 _vs(r["first_breaks_at_junction"], r["wall_share_near_junction"]),
                 _share(r["lamella_breaks_peeling"]),
-                str(r["ruptured_cells"]),
+                "off" if r["ruptured_cells"] is None else str(r["ruptured_cells"]),
                 str(r["leaked_fluid_particles"]),
             ]
             for k, r in (("1 mu0", lam["1mu0"]), ("100 mu0", lam["100mu0"]))
