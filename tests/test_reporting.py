@@ -182,3 +182,19 @@ def test_a_pressure_picture_is_scaled_to_the_cells_interiors():
     lo, hi, over = interior_range(model, state, pressure)
     assert lo == pytest.approx(150.0) and hi == pytest.approx(151.0)  # kPa, a flat interior
     assert over == int((fluid & (dist <= 2 * model.params.s)).sum()) > 0
+
+
+def test_the_terminal_line_names_no_measure_of_a_law_that_is_off():
+    from turgor.cli import _headline
+
+    base = {"status": "completed", "wall_time_s": 1.0, "particle_steps_per_s": 1e6}
+    base |= {"leaked_fluid_particles": 0, "n_cells": 4}
+    off = {**base, "opened_cells": float("nan"), "escaped_fluid_fraction": float("nan")}
+    line = _headline("x", off, "out")
+    assert "leaked through closed walls 0 particles" in line
+    assert "cells intact" not in line and "escaped" not in line and "nan" not in line
+    on = {**base, "intact_cells": 1, "cracked_cells": 2, "drained_cells": 0}
+    on |= {"opened_cells": 1, "escaped_fluid_fraction": 0.0559}
+    line = _headline("x", on, "out")
+    assert "cells intact 1, cracked 2, drained 0, opened 1 of 4" in line
+    assert "escaped from opened cells 5.59 % of the sap" in line

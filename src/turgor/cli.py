@@ -8,6 +8,7 @@ interrupted by SIGINT / SIGTERM (a checkpoint was written: continue with --resum
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -34,7 +35,7 @@ def _headline(sc_name: str, summary: dict, out: str) -> str:
             f"{summary['peak_force_top_per_depth']:.3g}, "
             f"{summary['peak_force_bottom_per_depth']:.3g} N/m)"
         )
-    if summary.get("opened_cells") is not None:
+    if _known(summary.get("opened_cells")):
         parts.append(
             f"cells intact {summary['intact_cells']}, cracked {summary['cracked_cells']}, "
             f"drained {summary['drained_cells']}, opened {summary['opened_cells']} of "
@@ -51,7 +52,7 @@ def _headline(sc_name: str, summary: dict, out: str) -> str:
         )
     if "leaked_fluid_particles" in summary:
         parts.append(f"leaked through closed walls {summary['leaked_fluid_particles']} particles")
-    if summary.get("escaped_fluid_fraction") is not None:
+    if _known(summary.get("escaped_fluid_fraction")):
         share = summary["escaped_fluid_fraction"] * 100
         parts.append(f"escaped from opened cells {share:.2f} % of the sap")
     return (
@@ -60,6 +61,11 @@ def _headline(sc_name: str, summary: dict, out: str) -> str:
         + f"; {summary['wall_time_s']:.1f} s "
         f"wall, {summary['particle_steps_per_s']:.3g} particle-steps/s -> {out}"
     )
+
+
+def _known(value) -> bool:
+    """A measure that exists: not None (null) nor NaN (a law that is off)."""
+    return isinstance(value, int | float) and math.isfinite(value)
 
 
 def _cmd_run(args: argparse.Namespace) -> int:

@@ -30,21 +30,21 @@ SCENARIOS: dict[str, str] = {
 
 # wall time of `turgor figure NAME` into an empty folder: measured 2026-12-24 for the
 # single-cell sets; for the tissue sets the span of the set in `turgor paper --jobs 2` of
-# 2026-12-21 (two one-thread runs at a time beside the other sets: docs/paper/README.md),
+# 2026-12-24 (two one-thread runs at a time beside the other sets: docs/paper/README.md),
 # and for the bruise sets their sweeps on two workers (docs/validation.md)
 FIGURES: dict[str, str] = {
     "fig2a": "2 s",
     "fig2b": "26 s",
     "fig7": "4 s",
     "rate-check": "50 s",
-    "fig3-4": "14 min",
-    "fig5b": "28 min",
-    "fig6": "35 min",
-    "tissue-rate-check": "1.6 h",
-    "fig9": "48 min",
-    "fig10": "55 min",
-    "fig12": "58 min",
-    "rupture-sensitivity": "65 min",
+    "fig3-4": "5.5 min",
+    "fig5b": "16 min",
+    "fig6": "19 min",
+    "tissue-rate-check": "59 min",
+    "fig9": "28 min",
+    "fig10": "33 min",
+    "fig12": "34 min",
+    "rupture-sensitivity": "36 min",
     "rupture-causes": "4.6 min",
     "rupture-chain": "48 s",
     "cut-test": "2 h",
