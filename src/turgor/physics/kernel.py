@@ -8,6 +8,9 @@
 
 The extracted paper text reads ``q^3/3``; only ``q^3/2`` is continuous at ``q = 1`` and
 normalised over the plane. ``W`` has units 1/m^2 (a 2D kernel); support radius ``2 s``.
+
+The 3D cell (docs/model.md 10) uses the same spline normalised over space:
+``W3(r, s) = 3 / (2 pi s^3) * w(q)``, in 1/m^3, the same support.
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ import math
 from numba import njit
 
 NORM_2D = 15.0 / (7.0 * math.pi)
+NORM_3D = 3.0 / (2.0 * math.pi)
 
 
 @njit(inline="always", cache=True)
@@ -43,3 +47,15 @@ def kernel_dwdr(r: float, s: float) -> float:
         t = 2.0 - q
         return -0.5 * sigma * t * t
     return 0.0
+
+
+@njit(inline="always", cache=True)
+def kernel_w3(r: float, s: float) -> float:
+    """The 3D kernel's value ``W3(r, s)`` in 1/m^3 (module docstring)."""
+    return kernel_w(r, s) * (NORM_3D / NORM_2D) / s
+
+
+@njit(inline="always", cache=True)
+def kernel_dwdr3(r: float, s: float) -> float:
+    """The 3D kernel's radial derivative ``dW3/dr`` in 1/m^4; <= 0 everywhere."""
+    return kernel_dwdr(r, s) * (NORM_3D / NORM_2D) / s
