@@ -207,3 +207,49 @@ def test_a_free_sphere_of_the_table_1_wall_and_its_limit_point():
     k = int(bi.argmax())
     assert np.interp(150e3, bi[:k], lams[:k]) == pytest.approx(1.007, abs=5e-4)
     assert bi[k] == pytest.approx(513e3, rel=0.01) and lams[k] == pytest.approx(1.111, abs=2e-3)
+
+
+def test_the_face_guard_is_the_gradient_of_its_energy_and_closes_a_stretched_face():
+    """A triangle stretched until its nodes stand 0.8 r0 from its centre (the guard half
+    on): the forces are minus the gradient of its energy, sum to zero and carry no
+    torque; an unstretched triangle has none; and along the face's normal through the
+    centroid the guard repels fluid where the nodes' own reach no longer does."""
+    from turgor.physics.contact import face_guard, face_spread, face_weight, lj_force_over_r
+
+    r0, f0 = 3.5e-6, 3.06e-8
+    side = 0.8 * r0 * math.sqrt(3)  # equilateral: nodes at side / sqrt(3) from the centre
+    tri = np.array([[0, 0, 0], [side, 0, 0], [side / 2, side * math.sqrt(3) / 2, 0]])
+    tri = tri @ rotation(5).T
+    c = tri.mean(axis=0)
+    assert face_spread(*tri) == pytest.approx(0.8 * r0)
+    assert face_weight(0.8 * r0, r0)[0] == pytest.approx(0.5)
+    normal = np.cross(tri[1] - tri[0], tri[2] - tri[0])
+    normal /= np.linalg.norm(normal)
+    xf = c + 0.3 * r0 * normal + np.array([0.05, -0.02, 0.03]) * r0
+
+    def energy(x):
+        return face_guard(x[0], x[1], x[2], x[3], r0, f0)[0]
+
+    pts = np.vstack([xf, tri])
+    u, f = face_guard(xf, *tri, r0, f0)
+    assert u > 0 and np.abs(f.sum(axis=0)).max() <= 1e-12 * np.abs(f).max()
+    torque = sum(np.cross(pts[k] - c, f[k]) for k in range(4))
+    assert np.abs(torque).max() <= 1e-12 * np.abs(f).max() * r0
+    h = 1e-6 * r0
+    for k in range(4):
+        for axis in range(3):
+            up, down = pts.copy(), pts.copy()
+            up[k, axis] += h
+            down[k, axis] -= h
+            grad = (energy(up) - energy(down)) / (2 * h)
+            assert f[k, axis] == pytest.approx(-grad, rel=1e-5, abs=1e-9 * np.abs(f).max())
+    small = tri * 0.5 + c * 0.5  # nodes 0.4 r0 from the centre: no guard
+    assert face_guard(xf, *small, r0, f0)[0] == 0.0
+    # nodes 0.95 r0 from the centre hold fluid off the face's normal only to
+    # sqrt(r0^2 - rho^2) = 0.31 r0: a particle 0.4 r0 out is out of every node's reach,
+    # the (full) guard's 0.5 r0 still pushes it back off the face
+    wide = (tri - c) * (0.95 / 0.8) + c
+    on_normal = c + 0.4 * r0 * normal
+    assert all(np.linalg.norm(on_normal - x) > r0 for x in wide)  # no node repels it
+    _, f_wide = face_guard(on_normal, *wide, r0, f0)
+    assert f_wide[0] @ normal > 0 and lj_force_over_r(0.4 * r0, f0 / 4, r0 / 2) > 0

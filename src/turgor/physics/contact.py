@@ -6,6 +6,7 @@ docs/model.md section 4: ``f_k = f0 ((r0/r)^8 - (r0/r)^4) / r^2``, the force on 
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 
 
@@ -76,3 +77,65 @@ def guard_lj(r0: float, f0: float) -> tuple[float, float]:
     reach ``r0_g = 0.5 r0`` and ``f0_g = f0 (r0_g / r0)^2``, so that its contact
     stiffness ``4 f0_g / r0_g^2`` is the wall-fluid one (no new time-step limit)."""
     return GUARD_REACH * r0, f0 * GUARD_REACH * GUARD_REACH
+
+
+FACE_ON = 0.75  # a triangle's face guard begins where its nodes lie 0.75 r0 from its centre
+FACE_FULL = 0.85  # ... and is full from 0.85 r0 (the midpoint guard's half-lengths)
+
+
+@njit(inline="always", cache=True)
+def face_spread(x0, x1, x2) -> float:
+    """``rho``, the RMS distance (m) of a triangle's nodes from its centroid: for an
+    equilateral triangle of side ``l``, ``l / sqrt(3)``, the distance its nodes stand from
+    the centre it leaves open."""
+    total = 0.0
+    for i in range(3):
+        c = (x0[i] + x1[i] + x2[i]) / 3.0
+        total += (x0[i] - c) ** 2 + (x1[i] - c) ** 2 + (x2[i] - c) ** 2
+    return (total / 3.0) ** 0.5
+
+
+@njit(inline="always", cache=True)
+def face_weight(rho: float, r0: float) -> tuple[float, float]:
+    """Strength ``w`` of a triangle's face guard at spread ``rho`` (m) and ``dw/drho``
+    (1/m): ``w = x^2 (3 - 2x)``, ``x = (rho - 0.75 r0) / (0.1 r0)`` clamped to [0, 1]. On
+    the normal through the centroid the nodes hold fluid off to ``sqrt(r0^2 - rho^2)``,
+    down to the guard's reach ``r0 / 2`` at ``rho = 0.866 r0``, where ``w`` is already 1:
+    the 3D analogue of the midpoint guard (docs/model.md 4)."""
+    width = (FACE_FULL - FACE_ON) * r0
+    x = (rho - FACE_ON * r0) / width
+    if x <= 0.0:
+        return 0.0, 0.0
+    if x >= 1.0:
+        return 1.0, 0.0
+    return x * x * (3.0 - 2.0 * x), 6.0 * x * (1.0 - x) / width
+
+
+@njit(cache=True)
+def face_guard(xf, x0, x1, x2, r0: float, f0: float):
+    """The face guard of an intact triangle on a fluid particle at ``xf`` (m): the energy
+    ``U = w(rho) U_g(|xf - c|)`` (J; ``c`` the centroid, ``U_g`` eq 9's potential at the
+    guard's ``r0_g, f0_g`` of :func:`guard_lj`, cut off at ``r0_g``) and the forces
+    ``-dU/dx`` (N, 4 x 3: on the fluid particle, then on the three nodes). The nodes
+    share the reaction on the centroid and carry ``-U dw/drho drho/dx_k``, with
+    ``drho/dx_k = (x_k - c) / (3 rho)``: the forces sum to zero and are the gradient of
+    ``U``."""
+    out = np.zeros((4, 3))
+    rho = face_spread(x0, x1, x2)
+    w, dw = face_weight(rho, r0)
+    if w == 0.0:
+        return 0.0, out
+    rg, fg = guard_lj(r0, f0)
+    c = (x0 + x1 + x2) / 3.0
+    d = xf - c
+    r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) ** 0.5
+    if r >= rg:
+        return 0.0, out
+    u = lj_potential(r, fg, rg, rg)
+    fk = lj_force_over_r(r, fg, rg)
+    for i in range(3):
+        push = w * fk * d[i]  # on the fluid particle, away from the centroid
+        out[0, i] = push
+        for k, xk in enumerate((x0, x1, x2)):
+            out[k + 1, i] = -push / 3.0 - u * dw * (xk[i] - c[i]) / (3.0 * rho)
+    return w * u, out
