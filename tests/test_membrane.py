@@ -253,3 +253,12 @@ def test_the_face_guard_is_the_gradient_of_its_energy_and_closes_a_stretched_fac
     assert all(np.linalg.norm(on_normal - x) > r0 for x in wide)  # no node repels it
     _, f_wide = face_guard(on_normal, *wide, r0, f0)
     assert f_wide[0] @ normal > 0 and lj_force_over_r(0.4 * r0, f0 / 4, r0 / 2) > 0
+
+
+def test_the_3d_failure_laws():
+    from turgor.physics.failure import lamella_critical_force, triangle_ruptures
+
+    assert triangle_ruptures(1.0501 * 1.007, 1.007, 1.05)
+    assert not triangle_ruptures(1.0499 * 1.007, 1.007, 1.05)
+    assert lamella_critical_force(2.5e-10) == pytest.approx(1e-4)  # the slab's F_c
+    assert lamella_critical_force(13.9e-12) == pytest.approx(5.56e-6, rel=1e-3)  # a 4 um node

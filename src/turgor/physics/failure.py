@@ -153,3 +153,25 @@ def slit_outflow(dp: float, half_length: float, half_width: float, mu: float, rh
     area = SLIT_CONTRACTION * math.pi * big * small
     k_inert = rho / (2.0 * area * area)
     return 2.0 * dp / (r_visc + math.sqrt(r_visc * r_visc + 4.0 * k_inert * dp))
+
+
+# Pa: the paper's local rupture stress of the middle lamella, F_c = 1e-4 N over the
+# 2.5e-10 m^2 of wall it gives each bond (docs/model.md 5)
+LAMELLA_RUPTURE_STRESS = 1e-4 / 2.5e-10
+
+
+@njit(inline="always", cache=True)
+def triangle_ruptures(stretch: float, turgid_stretch: float, critical_stretch: float) -> bool:
+    """3D wall rupture (docs/model.md 9): a shell triangle whose larger principal stretch
+    now passes ``lambda_c`` times its value at the end of inflation is removed, a hole
+    (all dimensionless: the rule :func:`wall_bond_ruptures` applies to a strip's length)."""
+    return stretch > critical_stretch * turgid_stretch
+
+
+@njit(inline="always", cache=True)
+def lamella_critical_force(area: float, stress: float = LAMELLA_RUPTURE_STRESS) -> float:
+    """``F_c`` (N) of a node-to-node lamella bond of the 3D tissue: the lamella's local
+    rupture stress (Pa, 0.4 MPa, the paper's) times the wall area the bond stands for
+    (m^2, its node's share of the shell). The slab's ``F_c = 1e-4 N`` is this law at the
+    paper's 2.5e-10 m^2."""
+    return stress * area
