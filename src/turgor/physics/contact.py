@@ -62,8 +62,14 @@ def guard_weight(l: float, r0: float) -> tuple[float, float]:
     wall-fluid reaches ``r0`` of the bond's two particles overlap widely, 1 from
     ``l = 1.7 r0``.
     """
-    width = (GUARD_FULL - GUARD_ON) * r0
-    x = (l - GUARD_ON * r0) / width
+    return smooth_switch(l, GUARD_ON * r0, (GUARD_FULL - GUARD_ON) * r0)
+
+
+@njit(inline="always", cache=True)
+def smooth_switch(value: float, on: float, width: float) -> tuple[float, float]:
+    """``w = x^2 (3 - 2x)`` and ``dw/dvalue``, ``x = (value - on) / width`` clamped to
+    [0, 1]: 0 up to ``on``, 1 from ``on + width``, smooth between (the guards' weight)."""
+    x = (value - on) / width
     if x <= 0.0:
         return 0.0, 0.0
     if x >= 1.0:
@@ -102,13 +108,7 @@ def face_weight(rho: float, r0: float) -> tuple[float, float]:
     the normal through the centroid the nodes hold fluid off to ``sqrt(r0^2 - rho^2)``,
     down to the guard's reach ``r0 / 2`` at ``rho = 0.866 r0``, where ``w`` is already 1:
     the 3D analogue of the midpoint guard (docs/model.md 4)."""
-    width = (FACE_FULL - FACE_ON) * r0
-    x = (rho - FACE_ON * r0) / width
-    if x <= 0.0:
-        return 0.0, 0.0
-    if x >= 1.0:
-        return 1.0, 0.0
-    return x * x * (3.0 - 2.0 * x), 6.0 * x * (1.0 - x) / width
+    return smooth_switch(rho, FACE_ON * r0, (FACE_FULL - FACE_ON) * r0)
 
 
 @njit(cache=True)
