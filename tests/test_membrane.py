@@ -262,3 +262,24 @@ def test_the_3d_failure_laws():
     assert not triangle_ruptures(1.0499 * 1.007, 1.007, 1.05)
     assert lamella_critical_force(2.5e-10) == pytest.approx(1e-4)  # the slab's F_c
     assert lamella_critical_force(13.9e-12) == pytest.approx(5.56e-6, rel=1e-3)  # a 4 um node
+
+
+def test_the_membrane_press_reference_balances_at_the_equator():
+    """The reference of the sphere pressed between plates at constant volume (the sap
+    incompressible; experiments/membrane_press.py, Feng & Yang's membrane equations):
+    the plate force from the contact, P pi rho_c^2, is the upper half's vertical
+    balance across the equator, which the solution does not impose; the force and the
+    turgor grow with the strain, the volume holds; the bi-phasic wall gives way sooner."""
+    from turgor.experiments.membrane_press import Wall, press_curve
+
+    strains = [0.1, 0.3]
+    uni = press_curve(50e-6, Wall(G, T0, 0.0, 0.0), 150e3, strains)
+    bi = press_curve(50e-6, Wall(G, T0, 15.0, 0.9), 150e3, strains)
+    for s in (*uni, *bi):
+        assert s.force == pytest.approx(s.equator_force(), rel=1e-6)
+    for curve in (uni, bi):
+        a0 = curve[0].h / 0.9  # the turgid radius
+        assert all(s.volume == pytest.approx(4 / 3 * math.pi * a0**3, rel=1e-6) for s in curve)
+        assert 150e3 < curve[0].pressure < curve[1].pressure
+        assert curve[0].force < curve[1].force
+    assert bi[-1].force < uni[-1].force
