@@ -240,7 +240,7 @@ def _image_layout(
         walls,
         fluids,
         near,
-        [a | n for a, n in zip(adjacent, near, strict=True)],
+        adjacent,  # a superset of near: sharing lines out keeps touching labels touching
         line_width(drawn),
     )
 

@@ -275,7 +275,8 @@ def inert_keys(sc: Scenario) -> list[tuple[str, str]]:
     is off. The default is that of a scenario of the same protocol and system (an
     impact's plate speed is 5 m/s, a compression's 0.2), so a file written by
     ``turgor show`` (every key, at its default) passes."""
-    from .config import scenario_from_dict, scenario_to_dict
+    from .config import scenario_from_dict
+    from .lifecycle import flat_scenario
 
     press = sc.protocol in ("compress", "impact")
     off: dict[str, str] = {}  # section or section.key -> why it does nothing
@@ -317,40 +318,29 @@ def inert_keys(sc: Scenario) -> list[tuple[str, str]]:
     for out, key in (("trajectory", "trajectory_every"), ("movie", "movie_every")):
         if not getattr(sc.output, out):
             off.setdefault(f"output.{key}", f"output.{out} is off")
-    default = scenario_to_dict(scenario_from_dict({"protocol": sc.protocol, "system": sc.system}))
-    given = scenario_to_dict(sc)
+    default = flat_scenario(scenario_from_dict({"protocol": sc.protocol, "system": sc.system}))
     found = []
-    for sec, values in given.items():
-        if not isinstance(values, dict):
-            continue
-        for k, v in values.items():
-            why = off.get(f"{sec}.{k}", off.get(sec))
-            if why is not None and v != default[sec][k]:
-                found.append((f"{sec}.{k}", why))
+    for key, value in flat_scenario(sc).items():
+        why = off.get(key, off.get(key.split(".")[0]))  # the key's own reason, or its section's
+        if why is not None and value != default[key]:
+            found.append((key, why))
     return found
 
 
 def check_keys_used(sc: Scenario) -> None:
     """Refuse a scenario with a key set that does nothing in it (:func:`inert_keys`):
     the run would ignore what was asked."""
+    from .lifecycle import flat_scenario
+
     found = inert_keys(sc)
     if found:
         key, why = found[0]
-        value = dict(_flat(sc))[key]
+        value = flat_scenario(sc)[key]
         more = f" (and {len(found) - 1} more: " + ", ".join(k for k, _ in found[1:]) + ")"
         raise ConfigError(
             f"{key} = {value!r}: does nothing in this scenario ({why}); leave it at its "
             "default or set what would use it" + (more if len(found) > 1 else "")
         )
-
-
-def _flat(sc: Scenario):
-    from .config import scenario_to_dict
-
-    for sec, values in scenario_to_dict(sc).items():
-        if isinstance(values, dict):
-            for k, v in values.items():
-                yield f"{sec}.{k}", v
 
 
 # the engine's best speed on the 2-core machine it was measured on (docs/performance.md):
@@ -376,10 +366,10 @@ def run_length(sc: Scenario, model, pos, dt: float, inflating: bool, size_factor
     """The most simulated time the scenario's stages can take (s: the inflation's
     ``inflation.max_time`` times ``size_factor``, the press to ``plates.max_strain`` at
     its speed from the gap of the wall particles at ``pos``, the cavity's duration), its
-    steps at ``dt`` and the
-    least wall time they take at this machine's best speed (s; one step costs at least
-    ``1 / PEAK_STEPS_PER_S`` and each particle ``1 / PEAK_PARTICLE_STEPS_PER_S``); the
-    steps between two records and their wall time likewise."""
+    steps at ``dt`` and the least wall time they take at this machine's best speed (s;
+    one step costs at least ``1 / PEAK_STEPS_PER_S`` and each particle
+    ``1 / PEAK_PARTICLE_STEPS_PER_S``); the steps between two records and their wall time
+    likewise."""
     n = model.n_particles
     per_step = max(1.0 / PEAK_STEPS_PER_S, n / PEAK_PARTICLE_STEPS_PER_S)
     simulated, record = 0.0, 0.0

@@ -309,7 +309,7 @@ def plot_damage_map(
         borderaxespad=0.0,
         frameon=False,
     )
-    caption = damage_caption(states, model.n_cells, lamella if model.n_lamella else None)
+    caption = damage_caption(states, model.n_cells, lamella)
     ax.autoscale_view()
     _finish_map(fig, ax, path, f"{title}\n{caption}" if title else caption, tight=True)
 

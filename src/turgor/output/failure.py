@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import bruise, damage
-from ..observe import cell_states, ruptured_cells
+from ..observe import ruptured_cells
 from ..protocols.press import Press, lost_contact
 from .files import AppendingCSV, write_csv
 from .writers import Writer
@@ -23,6 +23,9 @@ WALL_SUMMARY = (
     "ruptured_cells",
     "ruptured_cell_fraction",
     "separated_share_of_ruptured_walls",
+    "strain_at_nrc_10",
+    "strain_at_nrc_50",
+    "nrc_sigmoid",
     "first_wall_breaks_at_top_plate",
     "bruised_cells",
     "bruised_area",
@@ -129,6 +132,7 @@ class DamageReport(Writer):
         self.irregular = irregular  # junctions from the adjacency graph, not the centroids'
         # which failure laws are on: the measures of one that is off are null, not 0
         self.wall_rupture, self.lamella = wall_rupture, lamella
+        self.off = (() if wall_rupture else WALL_SUMMARY) + (() if lamella else LAMELLA_SUMMARY)
         self.depth = depth  # m, z0: the plots give forces per this depth
         self.layout: dict | None = None
         self.drawn: list[str] = []
@@ -176,19 +180,10 @@ class DamageReport(Writer):
             self.folder / f"damage_{which}.png",
             title=f"{self.title}: {which}, strain {rec['strain'] * 100:.1f} %",
             plate_y=tuple(eng.state.plate_y),
-            states=self._states(stage, eng) if self.wall_rupture else None,
+            states=stage.cell_states(eng) if self.wall_rupture else None,
             debonding=self.lamella,
         )
         self.drawn.append(which)
-
-    @staticmethod
-    def _states(stage: Press, eng) -> np.ndarray:
-        """Each cell's state now (observe.cell_states), with its sap drained since the
-        press began: what the records count."""
-        sap = stage.cell_sap(eng)
-        return cell_states(
-            eng.model, eng.state, sap["drained"] / np.maximum(sap["initial"], 1e-300)
-        )
 
     def end_stage(self, stage, result, eng):
         if not isinstance(stage, Press) or self.layout is None:
@@ -303,11 +298,6 @@ class DamageReport(Writer):
         top = [lay["plate_bottom"] + stage.gap0 * (1.0 - b[1]) for b in first_wall]
         at_plate = [top_y - b[5] <= AT_PLATE for b, top_y in zip(first_wall, top, strict=True)]
         depth_damaged = lay["depth"][damaged]
-        nan = float("nan")
-        if not self.wall_rupture:  # NRC's measures do not exist: null, not 0
-            strain_nrc = (nan, nan)
-        else:
-            strain_nrc = tuple(damage.first_crossing(strain, nrc, x) for x in (0.10, 0.50))
         out = {
             "ruptured_cells": int(ruptured.sum()),
             "ruptured_cell_fraction": float(ruptured.mean()),
@@ -319,8 +309,8 @@ class DamageReport(Writer):
             else 0.0,
             "broken_lamella_bonds": len(lam_breaks),
             "damage_onset_strain": onset,
-            "strain_at_nrc_10": strain_nrc[0],
-            "strain_at_nrc_50": strain_nrc[1],
+            "strain_at_nrc_10": damage.first_crossing(strain, nrc, 0.10),
+            "strain_at_nrc_50": damage.first_crossing(strain, nrc, 0.50),
             "strain_at_nfb_10": damage.first_crossing(strain, nfb, 0.10),
             "damaged_cells": int(damaged.sum()),
             "mean_depth_of_damaged_cells": float(depth_damaged.mean())
@@ -333,14 +323,11 @@ class DamageReport(Writer):
             if at_plate
             else float("nan"),
             "wall_share_near_junction": lay["bond_share_at_junction"],
-            "nrc_sigmoid": damage.sigmoid_fit(strain, nrc) if self.wall_rupture else None,
+            "nrc_sigmoid": damage.sigmoid_fit(strain, nrc),
             "damage_maps": [f"damage_{w}.png" for w in self.drawn],
             **out_bruise,
         }
-        off = (() if self.wall_rupture else WALL_SUMMARY) + (
-            () if self.lamella else LAMELLA_SUMMARY
-        )
-        return {k: (None if k in off else v) for k, v in out.items()}
+        return {k: (None if k in self.off else v) for k, v in out.items()}
 
     def _bruise(self, stage: Press, m, wall_time: dict, lamella_time: dict) -> dict:
         """``bruise.csv`` (the bruise at every record) and the bruise at the end, with the
@@ -364,14 +351,11 @@ class DamageReport(Writer):
             lay["surface_y"],
             m.params.z0,
         )
-        off = (() if self.wall_rupture else WALL_SUMMARY) + (
-            () if self.lamella else LAMELLA_SUMMARY
-        )  # a law switched off: its columns are nan, never 0
-        rows = [
+        rows = [  # a law switched off: its columns are nan, never 0
             {
                 "time": rec["time"],
                 "press_time": rec["press_time"],
-                **{k: (float("nan") if k in off else v) for k, v in row.items()},
+                **{k: (float("nan") if k in self.off else v) for k, v in row.items()},
             }
             for row, rec in zip(rows, stage.records, strict=True)
         ]
@@ -430,17 +414,17 @@ def cell_failure_columns(eng, press: Press | None, wall_rupture: bool, lamella: 
     n = model.n_cells
     empty = np.full(n, "", dtype=object)
     out = {"state": empty, "ruptured": empty, "opened": empty}
-    wall = lam = np.full(n, np.nan)
-    if press is not None:
-        wall, lam = first_failure_strains(model, press.breaks)
-        if wall_rupture:
-            sap = press.cell_sap(eng)
-            share = sap["drained"] / np.maximum(sap["initial"], 1e-300)
-            out["state"] = np.array([CELL_STATES[k] for k in cell_states(model, state, share)])
-            out["ruptured"] = ruptured_cells(model, state)
-            out["opened"] = opened_cells(model, state)
-    out["ruptured_at_strain"] = wall if (press is not None and wall_rupture) else np.full(n, np.nan)
-    out["debonded_at_strain"] = lam if (press is not None and lamella) else np.full(n, np.nan)
+    out["ruptured_at_strain"] = out["debonded_at_strain"] = np.full(n, np.nan)
+    if press is None:
+        return out
+    wall, lam = first_failure_strains(model, press.breaks)
+    if wall_rupture:
+        out["state"] = np.array([CELL_STATES[k] for k in press.cell_states(eng)])
+        out["ruptured"] = ruptured_cells(model, state)
+        out["opened"] = opened_cells(model, state)
+        out["ruptured_at_strain"] = wall
+    if lamella:
+        out["debonded_at_strain"] = lam
     return out
 
 

@@ -200,14 +200,13 @@ class CellSeriesWriter(Writer):
     def record(self, stage, rec, eng):
         if not self.trigger(rec):
             return
-        from ..observe import CELL_STATES, cell_rows, cell_states, cell_table
+        from ..observe import CELL_STATES, cell_rows, cell_table
 
         cells = cell_rows(eng.model, eng.state, cell_table(eng.model, eng.state, eng.work, eng.nl))
         rupture = isinstance(stage, Press) and stage.failure.wall_rupture
         sap = stage.cell_sap(eng) if rupture else None
         if sap is not None:
-            share = sap["drained"] / np.maximum(sap["initial"], 1e-300)
-            states = cell_states(eng.model, eng.state, share)
+            states = stage.cell_states(eng, sap)
         for c in range(eng.model.n_cells):
             row = {
                 "stage": stage.name,

@@ -454,8 +454,7 @@ class Press(Stage):
         (:data:`LAMELLA_MEASURES`), never 0."""
         sap = self.cell_sap(eng)
         out = self.sap_accounting(sap)
-        share = sap["drained"] / np.maximum(sap["initial"], 1e-300)
-        states = cell_states(eng.model, eng.state, share)
+        states = self.cell_states(eng, sap)
         out["ruptured_cells"] = int((states > 0).sum())
         out.update(state_counts(states))
         out["failed_bond_fraction"] = self.failed_bond_fraction(eng)
@@ -463,6 +462,14 @@ class Press(Stage):
             () if self.failure.lamella else LAMELLA_MEASURES
         )
         return {k: (float("nan") if k in off else v) for k, v in out.items()}
+
+    def cell_states(self, eng: Engine, sap: dict[str, np.ndarray] | None = None) -> np.ndarray:
+        """Each cell's state now (:func:`~turgor.observe.cell_states`), its drained share
+        the sap it lost through its cracks since the press began (``sap``:
+        :meth:`cell_sap`, computed if not given)."""
+        sap = self.cell_sap(eng) if sap is None else sap
+        share = sap["drained"] / np.maximum(sap["initial"], 1e-300)
+        return cell_states(eng.model, eng.state, share)
 
     @staticmethod
     def sap_accounting(sap: dict[str, np.ndarray]) -> dict[str, float]:
