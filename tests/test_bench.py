@@ -58,3 +58,12 @@ def test_the_allocator_keeps_large_blocks_unless_told_not_to(monkeypatch):
     monkeypatch.setenv("TURGOR_ALLOCATOR", "default")
     assert memory.configure_allocator() is False
     assert memory.set_allocator(memory.RAISED) is True
+
+
+def test_the_3d_fluid_block_benches_like_the_2d_one(capsys):
+    """``--case fluid3d``: the 33^3 block (LAMMPS's in.sph3d), its listed neighbours per
+    particle reported (the half list: 28 inside, fewer at the free faces)."""
+    assert bench.main("fluid3d", steps=2, as_json=True) == 0
+    r = json.loads(capsys.readouterr().out)["fluid3d"]
+    assert r["particles"] == 33**3 and r["particle_steps_per_s"] > 0
+    assert 20 < r["listed_neighbours_per_particle"] < 28

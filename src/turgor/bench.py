@@ -4,6 +4,8 @@ DEM term, bonds, integration; no I/O).
 Cases:
   fluid  SPH only: a free block of 190 x 190 = 36,100 fluid particles, spacing 4.5 um,
          s = 5 um (comparable with other SPH codes)
+  fluid3d the same fluid in 3D: a free cube of 33^3 = 35,937 particles on a 4.5 um
+         simple cubic lattice, the 3D kernel, the same step
   cells  60 square cells side by side (6 x 10, walls 2 um apart; 35,040 particles),
          inflating (osmosis on), with every term of the engine
   impact the default dense tissue (``tissue-impact``: 60 cells, 35,040 particles, 2,531
@@ -200,6 +202,8 @@ def make_case(case: str, threads: int = 0, turgid: Path | None = None) -> Engine
         model = model.with_params(lp=sc.inflation.conductivity)
     elif case == "fluid":
         model, state = build_fluid_block(sc, 190, 4.5e-6)
+    elif case == "fluid3d":
+        model, state = build_fluid_block(sc, 33, 4.5e-6, dim=3)
     elif case in ("cells", "tissue"):
         model, state = build_cell_grid(sc, 6, 10, gap=2e-6)
         model = model.with_params(lp=sc.inflation.conductivity)

@@ -211,14 +211,22 @@ def unbonded_topology(kind: np.ndarray) -> Topology:
     )
 
 
-def build_fluid_block(sc: Scenario, n_side: int, spacing: float) -> tuple[Model, State]:
-    """A free square block of ``n_side^2`` fluid particles (one 'cell', no wall): the
-    SPH-only benchmark case."""
+def build_fluid_block(
+    sc: Scenario, n_side: int, spacing: float, dim: int = 2
+) -> tuple[Model, State]:
+    """A free square (``dim = 2``: ``n_side^2`` particles, each a column of the cell's
+    depth) or cubic (``dim = 3``: ``n_side^3``) block of fluid at rest at ``rho0`` on a
+    lattice of ``spacing`` (one 'cell', no wall): the SPH-only benchmark cases."""
     g = np.arange(n_side) * spacing
-    xx, yy = np.meshgrid(g, g, indexing="ij")
-    pos = np.ascontiguousarray(np.column_stack([xx.ravel(), yy.ravel()]))
+    axes = np.meshgrid(*([g] * dim), indexing="ij")
+    pos = np.ascontiguousarray(np.column_stack([a.ravel() for a in axes]))
     n = len(pos)
-    m_f = sc.fluid.density * spacing * spacing * sc.cell.depth
+    if dim == 2:  # a column of the cell's depth: areal density rho* = rho h
+        m_f = sc.fluid.density * spacing * spacing * sc.cell.depth
+        rho_star = sc.fluid.density * sc.cell.depth
+    else:  # 3D: rho* is the density itself
+        m_f = sc.fluid.density * spacing**3
+        rho_star = sc.fluid.density
     topo = unbonded_topology(np.full(n, FLUID, dtype=np.int8))
     params = params_from_scenario(sc, m_f, spacing)._replace(depth_closure=False, lp=0.0)
     model = Model(params, topo, fluid_mass=m_f, wall_mass=m_f)
@@ -226,8 +234,8 @@ def build_fluid_block(sc: Scenario, n_side: int, spacing: float) -> tuple[Model,
         0.0,
         0,
         pos,
-        np.zeros((n, 2)),
-        np.full(n, sc.fluid.density * sc.cell.depth),
+        np.zeros((n, dim)),
+        np.full(n, rho_star),
         np.full(n, m_f),
         np.zeros(0, dtype=np.bool_),
         np.array([-np.inf, np.inf]),

@@ -48,7 +48,7 @@ def contact_load(pos, topo, p, nl, n_cells, alive):
         if kind[i] == FLUID:
             continue
         first, last = nl.start[i], nl.split[i]
-        _, _, ox, oy = _wall_fluid_contacts(i, pos, cell, cell[i], p, nl.idx, first, last)
+        _, _, _, ox, oy, _ = _wall_fluid_contacts(i, pos, cell, cell[i], p, nl.idx, first, last)
         if p.guard:
             _, _, gx, gy = _guards_on_wall(
                 i, pos, cell, cell[i], topo, alive, p, nl.idx, first, last

@@ -59,14 +59,14 @@ class SimulationUnstable(RuntimeError):
 class Work(NamedTuple):
     """Buffers the passes write each step (allocated once, never inside the step)."""
 
-    vel_new: np.ndarray  # (N, 2) m/s
-    force: np.ndarray  # (N, 2) N
+    vel_new: np.ndarray  # (N, dim) m/s
+    force: np.ndarray  # (N, dim) N
     rho: np.ndarray  # (N,) kg/m^3
     press: np.ndarray  # (N,) Pa
     p_over_rho2: np.ndarray  # (N,) P / rho^2, Pa m^6/kg^2
     drho_star: np.ndarray  # (N,) kg/(m^2 s)
     dmass: np.ndarray  # (N,) kg/s
-    pos_at_build: np.ndarray  # (N, 2) m, positions when the list was built
+    pos_at_build: np.ndarray  # (N, dim) m, positions when the list was built
     cell_perimeter: np.ndarray  # (n_cells,) m
     cell_area: np.ndarray  # (n_cells,) m^2
     cell_depth: np.ndarray  # (n_cells,) m
@@ -75,8 +75,8 @@ class Work(NamedTuple):
     wall_load: np.ndarray  # (N,) N, outward push of its own cell's fluid on a wall particle
     cell_turgor: np.ndarray  # (n_cells,) Pa, the cell's turgor: its wall load per wall area
     turgor_mean: np.ndarray  # (n_cells,) Pa, cell_turgor averaged over the steps of a run()
-    vel_est: np.ndarray  # (N, 2) m/s, v_{n+1/2} extrapolated (one-pass only)
-    force_prev: np.ndarray  # (N, 2) N, F_{n-1} (one-pass only)
+    vel_est: np.ndarray  # (N, dim) m/s, v_{n+1/2} extrapolated (one-pass only)
+    force_prev: np.ndarray  # (N, dim) N, F_{n-1} (one-pass only)
     drho_pairs: np.ndarray  # (N,) kg/(m^2 s), the pair sum of d rho*/dt (one-pass only)
     ddrain: np.ndarray  # (N,) kg/s, the mass each fluid particle loses through its cell's cracks
     cell_drain: np.ndarray  # (n_cells,) kg/s, each cell's sap outflow through its cracks
@@ -120,19 +120,21 @@ def make_break_log(capacity: int) -> BreakLog:
     )
 
 
-def make_work(n: int, n_cells: int) -> Work:
+def make_work(n: int, n_cells: int, dim: int = 2) -> Work:
+    """The step's buffers for ``n`` particles in ``dim`` dimensions and ``n_cells`` cells."""
+    zd = lambda: np.zeros((n, dim))  # noqa: E731
     z2 = lambda: np.zeros((n, 2))  # noqa: E731
     z1 = lambda: np.zeros(n)  # noqa: E731
     zc = lambda: np.zeros(n_cells)  # noqa: E731
     return Work(
-        z2(),
-        z2(),
+        zd(),
+        zd(),
         z1(),
         z1(),
         z1(),
         z1(),
         z1(),
-        z2(),
+        zd(),
         zc(),
         zc(),
         zc(),
@@ -141,8 +143,8 @@ def make_work(n: int, n_cells: int) -> Work:
         z1(),
         zc(),
         zc(),
-        z2(),
-        z2(),
+        zd(),
+        zd(),
         z1(),
         z1(),
         zc(),
@@ -375,6 +377,28 @@ def advance(
     return OK, n_steps, nl, rebuilds, sum_top / n, sum_bottom / n
 
 
+def _point(x: np.ndarray) -> str:
+    """A position for a message, ``(x, y)`` or ``(x, y, z)`` in m."""
+    return "(" + ", ".join(f"{v:.4g}" for v in x) + ")"
+
+
+def check_dimension(model: Model, state: State) -> int:
+    """The state's dimension (the columns of its positions), checked: 2, or 3 for a fluid
+    without wall particles (the 3D wall, a triangulated shell, has no pass in the step
+    yet). Raises ValueError otherwise."""
+    dim = state.pos.shape[1] if state.pos.ndim == 2 else 0
+    if dim not in (2, 3):
+        raise ValueError(f"state.pos has shape {state.pos.shape}: positions are (N, 2) or (N, 3)")
+    if state.vel.shape != state.pos.shape:
+        raise ValueError(f"state.vel has shape {state.vel.shape}, state.pos {state.pos.shape}")
+    if dim == 3 and (model.topology.particle_kind != FLUID).any():
+        raise ValueError(
+            "a 3D state with wall particles: the step moves 3D fluid only so far (the "
+            "shell's pass is not built); 2D cells and tissues, or a 3D fluid, are allowed"
+        )
+    return dim
+
+
 class Engine:
     """Advances a :class:`State` under a :class:`Model`.
 
@@ -394,6 +418,7 @@ class Engine:
         v_limit: float | None = None,
     ):
         self.model = model
+        self.dim = check_dimension(model, state)
         sizes = {
             "cell_open_depth": model.n_cells,
             "bond_crack": model.n_bonds,
@@ -412,7 +437,7 @@ class Engine:
         self.cut_w = max(p.r0_wf, p.r0_ww, p.r0_cc)
         self.v_limit = v_limit if v_limit is not None else 0.5 * sound_speed(p.kappa, p.rho0)
         self.threads = choose_threads(model.n_particles, threads)
-        self.work = make_work(model.n_particles, model.n_cells)
+        self.work = make_work(model.n_particles, model.n_cells, self.dim)
         t = model.topology
         self.failure_ref = FailureReference(t.bond_l0.copy(), np.zeros(model.n_lamella))
         self.break_log = make_break_log(2 * model.n_bonds + model.n_lamella)
@@ -628,7 +653,7 @@ class Engine:
             raise SimulationUnstable(
                 f"unstable at step {s.step} (t = {s.time:.4g} s): {int(out.sum())} particle(s) "
                 f"escaped far from the system (more than 10 system sizes); first: particle "
-                f"{i} ({self._describe(i)}) at ({s.pos[i, 0]:.4g}, {s.pos[i, 1]:.4g}) m"
+                f"{i} ({self._describe(i)}) at {_point(s.pos[i])} m"
             )
         self.refresh()
 
@@ -653,7 +678,7 @@ class Engine:
     def diagnose(self) -> str:
         """Describe the worst particle of an unstable state."""
         s = self.state
-        speed = np.hypot(s.vel[:, 0], s.vel[:, 1])
+        speed = np.sqrt((s.vel * s.vel).sum(axis=1))
         bad = ~np.isfinite(speed) | (speed >= self.v_limit)
         i = int(np.flatnonzero(bad)[0]) if bad.any() else int(np.nanargmax(speed))
         v = float(speed[i]) if np.isfinite(speed[i]) else float("inf")
@@ -661,7 +686,7 @@ class Engine:
         return (
             f"unstable at step {s.step} (t = {s.time:.4g} s): {int(bad.sum())} particle(s) "
             f"with a non-finite speed or one above the limit {self.v_limit:.3g} m/s; first: "
-            f"particle {i} ({self._describe(i)}) at ({s.pos[i, 0]:.4g}, {s.pos[i, 1]:.4g}) m, "
+            f"particle {i} ({self._describe(i)}) at {_point(s.pos[i])} m, "
             f"speed {speed[i]:.4g} m/s, at which the acoustic time-step limit is "
             f"{acoustic:.3g} s. Time step {self.dt:.3g} s; limits at rest: "
             + ", ".join(f"{k} {v:.3g}" for k, v in self.model.time_step_limits().items())

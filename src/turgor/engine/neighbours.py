@@ -1,4 +1,5 @@
-"""Neighbour search: a bin grid over the particles, then a Verlet list with a skin.
+"""Neighbour search: a bin grid over the particles, then a Verlet list with a skin, in
+two or three dimensions (the columns of the positions; one code for both).
 
 The list is stored CSR-style: the neighbours of ``i`` are
 ``nbr_idx[nbr_start[i]:nbr_start[i+1]]``, fluid ones first, in ascending order, up to
@@ -44,8 +45,8 @@ class NeighbourList(NamedTuple):
     rev_start: np.ndarray  # (N+1,) int64
     rev_entry: np.ndarray  # (n_half,) int64: entries k whose neighbour is the particle
     rev_owner: np.ndarray  # (n_half,) int32: the lower particle of each of them
-    grad_w: np.ndarray  # (n_entries, 2) scratch: grad_i W_ij of each entry, each step
-    pair_force: np.ndarray  # (n_entries, 2) scratch: SPH pair force on the owner, N
+    grad_w: np.ndarray  # (n_entries, dim) scratch: grad_i W_ij of each entry, each step
+    pair_force: np.ndarray  # (n_entries, dim) scratch: SPH pair force on the owner, N
     pair_vg: np.ndarray  # (n_entries,) scratch: v_ij . grad_i W_ij (one-pass), 1/(m^2 s)
 
 
@@ -72,30 +73,34 @@ def pair_listed(
 
 @njit(cache=True)
 def bin_sort(pos: np.ndarray, bin_size: float):
-    """Counting sort of the particles into square bins of side ``bin_size``.
+    """Counting sort of the particles into square (2D) or cubic (3D) bins of side
+    ``bin_size``; the dimension is ``pos.shape[1]``.
 
-    Returns ``(x_min, y_min, nbx, nby, bin_start, order)``: the particles of bin ``b``
-    are ``order[bin_start[b]:bin_start[b+1]]``, bin ``b = by * nbx + bx``.
+    Returns ``(lo, nb, bin_start, order)``: ``lo`` the least coordinate along each axis
+    (3 entries, the third 0 in 2D), ``nb`` the bins along each (the third 1 in 2D); the
+    particles of bin ``b = (bz nby + by) nbx + bx`` are ``order[bin_start[b]:bin_start[b+1]]``.
     """
-    n = pos.shape[0]
-    x_min, y_min = pos[0, 0], pos[0, 1]
-    x_max, y_max = x_min, y_min
+    n, dim = pos.shape
+    lo = np.zeros(3)
+    hi = np.zeros(3)
+    for d in range(dim):
+        lo[d] = pos[0, d]
+        hi[d] = pos[0, d]
     for i in range(n):
-        x_min = min(x_min, pos[i, 0])
-        x_max = max(x_max, pos[i, 0])
-        y_min = min(y_min, pos[i, 1])
-        y_max = max(y_max, pos[i, 1])
-    nbx = int((x_max - x_min) / bin_size) + 1
-    nby = int((y_max - y_min) / bin_size) + 1
+        for d in range(dim):
+            lo[d] = min(lo[d], pos[i, d])
+            hi[d] = max(hi[d], pos[i, d])
+    nb = np.ones(3, dtype=np.int64)
+    for d in range(dim):
+        nb[d] = int((hi[d] - lo[d]) / bin_size) + 1
+    n_bins = nb[0] * nb[1] * nb[2]
     bin_of = np.empty(n, dtype=np.int64)
-    bin_start = np.zeros(nbx * nby + 1, dtype=np.int64)
+    bin_start = np.zeros(n_bins + 1, dtype=np.int64)
     for i in range(n):
-        bx = int((pos[i, 0] - x_min) / bin_size)
-        by = int((pos[i, 1] - y_min) / bin_size)
-        b = by * nbx + bx
+        b = _bin_of(pos, i, lo, nb, bin_size)
         bin_of[i] = b
         bin_start[b + 1] += 1
-    for b in range(nbx * nby):
+    for b in range(n_bins):
         bin_start[b + 1] += bin_start[b]
     cursor = bin_start[:-1].copy()
     order = np.empty(n, dtype=np.int64)
@@ -103,7 +108,44 @@ def bin_sort(pos: np.ndarray, bin_size: float):
         b = bin_of[i]
         order[cursor[b]] = i
         cursor[b] += 1
-    return x_min, y_min, nbx, nby, bin_start, order
+    return lo, nb, bin_start, order
+
+
+@njit(inline="always", cache=True)
+def _bin_coords(pos, i, lo, bin_size):
+    """The bin of particle ``i`` along each axis (the third 0 in 2D)."""
+    bx = int((pos[i, 0] - lo[0]) / bin_size)
+    by = int((pos[i, 1] - lo[1]) / bin_size)
+    bz = 0
+    if pos.shape[1] == 3:
+        bz = int((pos[i, 2] - lo[2]) / bin_size)
+    return bx, by, bz
+
+
+@njit(inline="always", cache=True)
+def _bin_of(pos, i, lo, nb, bin_size):
+    """The index of particle ``i``'s bin (see :func:`bin_sort`)."""
+    bx, by, bz = _bin_coords(pos, i, lo, bin_size)
+    return (bz * nb[1] + by) * nb[0] + bx
+
+
+@njit(inline="always", cache=True)
+def squared_gap(a, i, b, j):
+    """``|a_i - b_j|^2`` (m^2) between rows of two position arrays, in 2D or 3D (their
+    columns); in 2D the same operations, in the same order, as ``dx^2 + dy^2``."""
+    dx = a[i, 0] - b[j, 0]
+    dy = a[i, 1] - b[j, 1]
+    r2 = dx * dx + dy * dy
+    if a.shape[1] == 3:
+        dz = a[i, 2] - b[j, 2]
+        r2 += dz * dz
+    return r2
+
+
+@njit(inline="always", cache=True)
+def squared_distance(pos, i, j):
+    """``|x_i - x_j|^2`` (m^2) of two particles (:func:`squared_gap`)."""
+    return squared_gap(pos, i, pos, j)
 
 
 @njit(inline="always", cache=True)
@@ -112,10 +154,8 @@ def _scan(
     pos,
     kind,
     cell,
-    x_min,
-    y_min,
-    nbx,
-    nby,
+    lo,
+    nb,
     bin_size,
     bin_start,
     order,
@@ -128,34 +168,33 @@ def _scan(
     wall_step,
     room,
 ):
-    """Visit the 3x3 bins around particle ``i``: count its fluid and its wall entries,
-    writing the k-th fluid one to ``out[first_fluid + k]`` and the k-th wall one to
-    ``out[first_wall + wall_step k]`` while fewer than ``room`` have been found."""
-    xi, yi = pos[i, 0], pos[i, 1]
-    bx = int((xi - x_min) / bin_size)
-    by = int((yi - y_min) / bin_size)
+    """Visit the 3x3 (2D) or 3x3x3 (3D) bins around particle ``i``: count its fluid and
+    its wall entries, writing the k-th fluid one to ``out[first_fluid + k]`` and the k-th
+    wall one to ``out[first_wall + wall_step k]`` while fewer than ``room`` have been
+    found."""
+    bx, by, bz = _bin_coords(pos, i, lo, bin_size)
+    nbx, nby, nbz = nb[0], nb[1], nb[2]
     ki, ci = kind[i], cell[i]
     kf = 0
     kw = 0
-    for gy in range(max(by - 1, 0), min(by + 2, nby)):
-        for gx in range(max(bx - 1, 0), min(bx + 2, nbx)):
-            b = gy * nbx + gx
-            for t in range(bin_start[b], bin_start[b + 1]):
-                j = order[t]
-                if j == i:
-                    continue
-                dx = xi - pos[j, 0]
-                dy = yi - pos[j, 1]
-                r2 = dx * dx + dy * dy
-                if pair_listed(i, j, ki, kind[j], ci, cell[j], r2, cff2, cw2, cwf2):
-                    if kind[j] == FLUID:
-                        if kf + kw < room:
-                            out[first_fluid + kf] = j
-                        kf += 1
-                    else:
-                        if kf + kw < room:
-                            out[first_wall + wall_step * kw] = j
-                        kw += 1
+    for gz in range(max(bz - 1, 0), min(bz + 2, nbz)):
+        for gy in range(max(by - 1, 0), min(by + 2, nby)):
+            for gx in range(max(bx - 1, 0), min(bx + 2, nbx)):
+                b = (gz * nby + gy) * nbx + gx
+                for t in range(bin_start[b], bin_start[b + 1]):
+                    j = order[t]
+                    if j == i:
+                        continue
+                    r2 = squared_distance(pos, i, j)
+                    if pair_listed(i, j, ki, kind[j], ci, cell[j], r2, cff2, cw2, cwf2):
+                        if kind[j] == FLUID:
+                            if kf + kw < room:
+                                out[first_fluid + kf] = j
+                            kf += 1
+                        else:
+                            if kf + kw < room:
+                                out[first_wall + wall_step * kw] = j
+                            kw += 1
     return kf, kw
 
 
@@ -187,7 +226,7 @@ def build_neighbour_list(
     the packed list."""
     n = pos.shape[0]
     bin_size = max(cut_ff, cut_w, cut_wf) + skin
-    x_min, y_min, nbx, nby, bin_start, order = bin_sort(pos, bin_size)
+    lo, nb, bin_start, order = bin_sort(pos, bin_size)
     cff2 = (cut_ff + skin) ** 2
     cw2 = (cut_w + skin) ** 2
     cwf2 = (cut_wf + skin) ** 2
@@ -196,8 +235,8 @@ def build_neighbour_list(
     rows = np.empty((n, ROW), dtype=np.int32)
     for i in prange(n):
         n_fluid[i], n_wall[i] = _scan(
-            i, pos, kind, cell, x_min, y_min, nbx, nby, bin_size, bin_start, order, cff2, cw2,
-            cwf2, rows[i], 0, ROW - 1, -1, ROW,
+            i, pos, kind, cell, lo, nb, bin_size, bin_start, order, cff2, cw2, cwf2, rows[i],
+            0, ROW - 1, -1, ROW,
         )  # fmt: skip
     nbr_start = np.zeros(n + 1, dtype=np.int64)
     for i in range(n):
@@ -214,14 +253,14 @@ def build_neighbour_list(
                 nbr_idx[split + k] = rows[i, ROW - 1 - k]
         else:
             _scan(
-                i, pos, kind, cell, x_min, y_min, nbx, nby, bin_size, bin_start, order, cff2,
-                cw2, cwf2, nbr_idx, a, split, 1, nf + nw,
+                i, pos, kind, cell, lo, nb, bin_size, bin_start, order, cff2, cw2, cwf2,
+                nbr_idx, a, split, 1, nf + nw,
             )  # fmt: skip
         _sort_segment(nbr_idx, a, split)
         _sort_segment(nbr_idx, split, nbr_start[i + 1])
         nbr_split[i] = split
     rev_start, rev_entry, rev_owner = _reverse(nbr_start, nbr_split, nbr_idx, kind)
-    m = nbr_idx.shape[0]
+    m, dim = nbr_idx.shape[0], pos.shape[1]
     return NeighbourList(
         nbr_start,
         nbr_split,
@@ -229,8 +268,8 @@ def build_neighbour_list(
         rev_start,
         rev_entry,
         rev_owner,
-        np.empty((m, 2), pair_dtype),  # scratch, written before it is read (engine/passes.py)
-        np.empty((m, 2), pair_dtype),
+        np.empty((m, dim), pair_dtype),  # scratch, written before it is read (engine/passes.py)
+        np.empty((m, dim), pair_dtype),
         np.empty(m, pair_dtype),
     )
 

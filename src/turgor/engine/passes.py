@@ -67,9 +67,10 @@ from ..physics.fluid import (
     tait_pressure,
     viscous_pair_coef,
 )
-from ..physics.kernel import kernel_dwdr
+from ..physics.kernel import kernel_dwdr, kernel_dwdr3
 from ..physics.lamella import lamella_tension
 from ..physics.wall import cell_depth, wall_tension
+from .neighbours import squared_distance, squared_gap
 
 FLUID = 0
 WALL = 1
@@ -83,9 +84,15 @@ def cell_geometry(pos, topo, p, open_depth, perimeter, area, depth, surface):
     """Per-cell perimeter (m), area (m^2, shoelace), depth h_c (m) and surface A_c =
     perimeter h_c + 2 area (m^2), from the wall rings. A ruptured cell keeps the depth
     it had when its wall first broke (``open_depth > 0``): its wall no longer closes
-    round its fluid, so the depth closure no longer applies."""
+    round its fluid, so the depth closure no longer applies. In 3D (``pos`` with three
+    columns) the fluid's density is its own, ``rho = rho*``: every depth is 1 and no
+    ring closes a cell (the shell's geometry is not in this pass)."""
     perimeter[:] = 0.0
     area[:] = 0.0
+    if pos.shape[1] == 3:
+        depth[:] = 1.0
+        surface[:] = 0.0
+        return
     for b in range(topo.bond_a.shape[0]):
         i, j, c = topo.bond_a[b], topo.bond_b[b], topo.bond_cell[b]
         dx = pos[j, 0] - pos[i, 0]
@@ -104,7 +111,8 @@ def cell_geometry(pos, topo, p, open_depth, perimeter, area, depth, surface):
 
 @njit(parallel=True, cache=True)
 def equation_of_state(rho_star, kind, cell, depth, open_depth, p, rho, press, p_over_rho2):
-    """3D density ``rho = rho*/h_c`` (kg/m^3), Tait pressure (eq 4, Pa) and ``P/rho^2``
+    """3D density ``rho = rho*/h_c`` (kg/m^3; ``h_c = 1`` in 3D), Tait pressure (eq 4, Pa)
+    and ``P/rho^2``
     (the per-particle factor of eq 3's pressure term) of the fluid; a ruptured cell's
     fluid carries no tension (physics/failure.py)."""
     for i in prange(rho_star.shape[0]):
@@ -159,12 +167,17 @@ def _fluid_pairs(
 ):
     """Eq (3) for each fluid pair that fluid ``i`` owns (its half-list entries, ``j > i``,
     same cell): the force on ``i`` into ``pair_f[k]`` (N; ``j`` gets its negative), and
-    ``grad_i W_ij`` (1/m^3, zero outside the support) into ``grad_w[k]`` for the
-    continuity pass, which works at the same positions. One-pass (``p.one_pass``):
-    ``pair_vg[k]`` gets ``v_ij . grad_i W_ij`` with the extrapolated velocity
-    ``vel_est``, so that no continuity pass over the pairs is needed."""
+    ``grad_i W_ij`` (1/m^3 in 2D, 1/m^4 in 3D; zero outside the support) into
+    ``grad_w[k]`` for the continuity pass, which works at the same positions. One-pass
+    (``p.one_pass``): ``pair_vg[k]`` gets ``v_ij . grad_i W_ij`` with the extrapolated
+    velocity ``vel_est``, so that no continuity pass over the pairs is needed. In 2D or
+    3D (``pos.shape[1]``): the 3D kernel and the z terms in 3D, the 2D arithmetic
+    otherwise unchanged."""
+    three = pos.shape[1] == 3
     xi, yi = pos[i, 0], pos[i, 1]
     vxi, vyi = vel[i, 0], vel[i, 1]
+    zi = pos[i, 2] if three else 0.0
+    vzi = vel[i, 2] if three else 0.0
     mi, ri, pri = mass[i], rho[i], p_over_rho2[i]
     two_s2 = 4.0 * p.s * p.s
     for k in range(nbr_start[i], nbr_split[i]):
@@ -172,85 +185,107 @@ def _fluid_pairs(
         dx = xi - pos[j, 0]
         dy = yi - pos[j, 1]
         r2 = dx * dx + dy * dy
+        dz = 0.0
+        if three:
+            dz = zi - pos[j, 2]
+            r2 += dz * dz
         if r2 >= two_s2 or r2 == 0.0:
             grad_w[k, 0] = 0.0
             grad_w[k, 1] = 0.0
             pair_f[k, 0] = 0.0
             pair_f[k, 1] = 0.0
+            if three:
+                grad_w[k, 2] = 0.0
+                pair_f[k, 2] = 0.0
             pair_vg[k] = 0.0
             continue
         r = math.sqrt(r2)
-        g = kernel_dwdr(r, p.s) / r
+        g = kernel_dwdr3(r, p.s) / r if three else kernel_dwdr(r, p.s) / r
         grad_w[k, 0] = g * dx
         grad_w[k, 1] = g * dy
         cp = pressure_pair_coef(mi, mass[j], pri, p_over_rho2[j], inv_h, g)
         cv = viscous_pair_coef(mi, mass[j], p.mu, p.mu, ri, rho[j], inv_h, g)
         pair_f[k, 0] = cp * dx + cv * (vxi - vel[j, 0])
         pair_f[k, 1] = cp * dy + cv * (vyi - vel[j, 1])
+        if three:
+            grad_w[k, 2] = g * dz
+            pair_f[k, 2] = cp * dz + cv * (vzi - vel[j, 2])
         if p.one_pass:
-            pair_vg[k] = (vel_est[i, 0] - vel_est[j, 0]) * grad_w[k, 0] + (
-                vel_est[i, 1] - vel_est[j, 1]
-            ) * grad_w[k, 1]
+            pair_vg[k] = _v_dot_grad(vel_est, i, j, grad_w, k)
 
 
 @njit(inline="always", cache=True)
 def _fluid_forces(
     i, pos, mass, alive, topo, p, nbr_start, nbr_split, nbr_idx, nl_rev, pair_f, pair_vg
 ):
-    """Total force on fluid ``i`` (N): its pair forces, those it does not own (read back
-    negated through the reverse list) first and its own after, each set in ascending
-    neighbour order (the order of a full list), plus the LJ contacts (eq 9) of the wall
-    particles near it and the midpoint guards of their bonds. One-pass: also the pair
-    sum of d rho*/dt (eq 6), from ``pair_vg`` in the same order (0 otherwise)."""
+    """Total force on fluid ``i`` (N, x y z; z 0 in 2D): its pair forces, those it does
+    not own (read back negated through the reverse list) first and its own after, each
+    set in ascending neighbour order (the order of a full list), plus the LJ contacts
+    (eq 9) of the wall particles near it and, in 2D, the midpoint guards of their
+    bonds. One-pass: also the pair sum of d rho*/dt (eq 6), from ``pair_vg`` in the
+    same order (0 otherwise)."""
+    three = pos.shape[1] == 3
     rev_start, rev_entry, rev_owner = nl_rev
     fx = 0.0
     fy = 0.0
+    fz = 0.0
     acc = 0.0
     for r in range(rev_start[i], rev_start[i + 1]):
         k = rev_entry[r]
         fx += -pair_f[k, 0]
         fy += -pair_f[k, 1]
+        if three:
+            fz += -pair_f[k, 2]
         if p.one_pass:
             acc += continuity_pair(mass[rev_owner[r]], pair_vg[k])
     for k in range(nbr_start[i], nbr_split[i]):
         fx += pair_f[k, 0]
         fy += pair_f[k, 1]
+        if three:
+            fz += pair_f[k, 2]
         if p.one_pass:
             acc += continuity_pair(mass[nbr_idx[k]], pair_vg[k])
-    cx, cy, _, _ = _wall_fluid_contacts(
+    cx, cy, cz, _, _, _ = _wall_fluid_contacts(
         i, pos, topo.particle_cell, -1, p, nbr_idx, nbr_split[i], nbr_start[i + 1]
     )
-    if p.guard:
+    if p.guard and not three:
         gx, gy = _guards_on_fluid(i, pos, topo, alive, p, nbr_idx, nbr_split[i], nbr_start[i + 1])
         cx += gx
         cy += gy
-    return fx + cx, fy + cy, acc
+    return fx + cx, fy + cy, fz + cz, acc
 
 
 @njit(inline="always", cache=True)
 def _wall_fluid_contacts(i, pos, cell, own, p, nbr_idx, first, last):
     """Wall-fluid LJ contacts (eq 9) on ``i`` from list entries ``first:last`` (the
-    other kind's segment of its list), N: (total x, y, and the part from particles of
-    cell ``own``, x, y; pass ``own = -1`` for none)."""
-    xi, yi = pos[i, 0], pos[i, 1]
+    other kind's segment of its list), N: (total x, y, z, and the part from particles
+    of cell ``own``, x, y, z; pass ``own = -1`` for none). The z parts are 0 in 2D."""
+    three = pos.shape[1] == 3
     r0wf2 = p.r0_wf * p.r0_wf
     fx = 0.0
     fy = 0.0
+    fz = 0.0
     ox = 0.0
     oy = 0.0
+    oz = 0.0
     for k in range(first, last):
         j = nbr_idx[k]
-        dx = xi - pos[j, 0]
-        dy = yi - pos[j, 1]
-        r2 = dx * dx + dy * dy
+        r2 = squared_distance(pos, i, j)
         if r2 < r0wf2 and r2 > 0.0:
             f = lj_force_over_r(math.sqrt(r2), p.f0_wf, p.r0_wf)
+            dx = pos[i, 0] - pos[j, 0]
+            dy = pos[i, 1] - pos[j, 1]
             fx += f * dx
             fy += f * dy
+            dz = 0.0
+            if three:
+                dz = pos[i, 2] - pos[j, 2]
+                fz += f * dz
             if cell[j] == own:
                 ox += f * dx
                 oy += f * dy
-    return fx, fy, ox, oy
+                oz += f * dz
+    return fx, fy, fz, ox, oy, oz
 
 
 @njit(inline="always", cache=True)
@@ -409,7 +444,7 @@ def _wall_forces(
     and damping) and its middle-lamella bond, whose partner is excluded from the
     wall-wall repulsion."""
     xi, yi = pos[i, 0], pos[i, 1]
-    fx, fy, ox, oy = _wall_fluid_contacts(
+    fx, fy, _, ox, oy, _ = _wall_fluid_contacts(
         i, pos, cell, cell[i], p, nbr_idx, nbr_start[i], nbr_split[i]
     )
     if p.guard:
@@ -455,6 +490,22 @@ def _plate_forces(yi, plate_y, k_plate):
     return plate_force(plate_y[0] - yi, k_plate), plate_force(yi - plate_y[1], k_plate)
 
 
+@njit(inline="always", cache=True)
+def _kick(i, dt, vel, force, mass, drag, vel_new):
+    """``v_{n+1/2} = v_{n-1/2} + dt F / m`` of particle ``i`` (m/s), less ``dt drag
+    v_{n-1/2}`` while an inflation damps its motion (a settling aid, 1/s)."""
+    vel_new[i, 0] = vel[i, 0] + dt * force[i, 0] / mass[i]
+    vel_new[i, 1] = vel[i, 1] + dt * force[i, 1] / mass[i]
+    three = vel.shape[1] == 3
+    if three:
+        vel_new[i, 2] = vel[i, 2] + dt * force[i, 2] / mass[i]
+    if drag > 0.0:
+        vel_new[i, 0] -= dt * drag * vel[i, 0]
+        vel_new[i, 1] -= dt * drag * vel[i, 1]
+        if three:
+            vel_new[i, 2] -= dt * drag * vel[i, 2]
+
+
 @njit(parallel=True, cache=True)
 def force_kick(
     dt,
@@ -484,7 +535,8 @@ def force_kick(
     ``wall_load[i]`` gets the outward push of wall particle i's own fluid (N), from
     which :func:`cell_turgor` makes each cell's turgor.
     ``plate_push[i]`` gets the push of the (bottom, top) plate on particle i (N, >= 0;
-    the plates push fluid too, which only fluid that left a ruptured cell can reach);
+    the plates push fluid too, which only fluid that left a ruptured cell can reach;
+    they are normal to y in 2D and in 3D);
     :func:`plate_totals` sums them in a fixed order, so the plate forces do not depend
     on how the threads split the loop."""
     kind, cell = topo.particle_kind, topo.particle_cell
@@ -520,9 +572,10 @@ def force_kick(
             force[i, 0] = fx
             force[i, 1] = fy
     rev = (nl.rev_start, nl.rev_entry, nl.rev_owner)
+    dim = pos.shape[1]
     for i in prange(pos.shape[0]):
         if kind[i] == FLUID:
-            fx, fy, drho_pairs[i] = _fluid_forces(
+            fx, fy, fz, drho_pairs[i] = _fluid_forces(
                 i, pos, mass, alive, topo, p, start, split, idx, rev, nl.pair_force, nl.pair_vg
             )
             if p.plates:  # only fluid that has left its cell ever reaches a plate
@@ -532,11 +585,9 @@ def force_kick(
                 plate_push[i, 1] = down
             force[i, 0] = fx
             force[i, 1] = fy
-        vel_new[i, 0] = vel[i, 0] + dt * force[i, 0] / mass[i]
-        vel_new[i, 1] = vel[i, 1] + dt * force[i, 1] / mass[i]
-        if p.drag > 0.0:  # a_drag = -drag v, a settling aid of inflation only (1/s)
-            vel_new[i, 0] -= dt * p.drag * vel[i, 0]
-            vel_new[i, 1] -= dt * p.drag * vel[i, 1]
+            if dim == 3:
+                force[i, 2] = fz
+        _kick(i, dt, vel, force, mass, p.drag, vel_new)
 
 
 @njit(cache=True)
@@ -592,6 +643,16 @@ def cell_means(kind, cell, press, rho, n_cells):
     return p_sum, r_sum
 
 
+@njit(inline="always", cache=True)
+def _v_dot_grad(vel, a, b, grad_w, k):
+    """``(v_a - v_b) . grad_w[k]`` (1/(m^2 s) in 2D), over the columns of ``vel``; in 2D
+    the same operations, in the same order, as ``dvx gx + dvy gy``."""
+    vg = (vel[a, 0] - vel[b, 0]) * grad_w[k, 0] + (vel[a, 1] - vel[b, 1]) * grad_w[k, 1]
+    if vel.shape[1] == 3:
+        vg += (vel[a, 2] - vel[b, 2]) * grad_w[k, 2]
+    return vg
+
+
 @njit(parallel=True, cache=True)
 def continuity(
     nl,
@@ -637,15 +698,12 @@ def continuity(
             acc = drho_pairs[i]
         else:
             acc = 0.0
-            vxi, vyi = vel_new[i, 0], vel_new[i, 1]
             for r in range(rev_start[i], rev_start[i + 1]):
                 k, o = rev_entry[r], rev_owner[r]
-                vg = (vel_new[o, 0] - vxi) * grad_w[k, 0] + (vel_new[o, 1] - vyi) * grad_w[k, 1]
-                acc += continuity_pair(mass[o], vg)
+                acc += continuity_pair(mass[o], _v_dot_grad(vel_new, o, i, grad_w, k))
             for k in range(start[i], split[i]):
                 j = idx[k]
-                vg = (vxi - vel_new[j, 0]) * grad_w[k, 0] + (vyi - vel_new[j, 1]) * grad_w[k, 1]
-                acc += continuity_pair(mass[j], vg)
+                acc += continuity_pair(mass[j], _v_dot_grad(vel_new, i, j, grad_w, k))
         c = cell[i]
         dm = 0.0
         if p.lp > 0.0 and open_depth[c] == 0.0:
@@ -691,29 +749,42 @@ def drift(
     max_d2 = 0.0
     bad = 0
     lim2 = v_limit * v_limit
+    three = pos.shape[1] == 3
     for i in prange(pos.shape[0]):
         vx, vy = vel_new[i, 0], vel_new[i, 1]
         vel[i, 0] = vx
         vel[i, 1] = vy
         pos[i, 0] += dt * vx
         pos[i, 1] += dt * vy
+        v2 = vx * vx + vy * vy
+        vz = 0.0
+        if three:
+            vz = vel_new[i, 2]
+            vel[i, 2] = vz
+            pos[i, 2] += dt * vz
+            v2 += vz * vz
         rho_star[i] += dt * drho_star[i]
         mass[i] += dt * (dmass[i] - ddrain[i])
         sap_osmotic[i] += dt * dmass[i]
         sap_drained[i] += dt * ddrain[i]
         if p.one_pass:  # the next step's v_{n+3/2}: its force extrapolated, 2 F_n - F_{n-1}
-            fx = 2.0 * force[i, 0] - force_prev[i, 0]
-            fy = 2.0 * force[i, 1] - force_prev[i, 1]
-            vel_est[i, 0] = vx + dt * fx / mass[i] - dt * p.drag * vx
-            vel_est[i, 1] = vy + dt * fy / mass[i] - dt * p.drag * vy
-            force_prev[i, 0] = force[i, 0]
-            force_prev[i, 1] = force[i, 1]
-        dx = pos[i, 0] - pos_at_build[i, 0]
-        dy = pos[i, 1] - pos_at_build[i, 1]
-        max_d2 = max(max_d2, dx * dx + dy * dy)
-        if not (vx * vx + vy * vy < lim2):
+            _extrapolate(i, 0, vx, dt, mass, p.drag, force, force_prev, vel_est)
+            _extrapolate(i, 1, vy, dt, mass, p.drag, force, force_prev, vel_est)
+            if three:
+                _extrapolate(i, 2, vz, dt, mass, p.drag, force, force_prev, vel_est)
+        max_d2 = max(max_d2, squared_gap(pos, i, pos_at_build, i))
+        if not (v2 < lim2):
             bad += 1
     return max_d2, bad
+
+
+@njit(inline="always", cache=True)
+def _extrapolate(i, d, v, dt, mass, drag, force, force_prev, vel_est):
+    """Component ``d`` of the one-pass scheme's next half-step velocity, from the force
+    extrapolated as ``2 F_n - F_{n-1}`` (m/s); ``force_prev`` takes ``F_n``."""
+    f = 2.0 * force[i, d] - force_prev[i, d]
+    vel_est[i, d] = v + dt * f / mass[i] - dt * drag * v
+    force_prev[i, d] = force[i, d]
 
 
 @njit(inline="always", cache=True)
