@@ -157,7 +157,7 @@ def test_an_inviscid_3d_block_keeps_its_energy():
     assert max(err[-5:]) < 1.5 * max(err[:5]) + 1e-3 * ke_max
 
 
-def test_a_3d_state_with_wall_particles_is_refused_until_the_shell_steps():
+def test_a_3d_wall_particle_outside_any_shell_is_refused():
     model, state = build_fluid_block(Scenario(), 3, 4.5e-6, dim=3)
     kind = model.topology.particle_kind.copy()
     kind[0] = 1
@@ -165,7 +165,7 @@ def test_a_3d_state_with_wall_particles_is_refused_until_the_shell_steps():
         model.params, model.topology._replace(particle_kind=kind), model.fluid_mass,
         model.wall_mass,
     )  # fmt: skip
-    with pytest.raises(ValueError, match="3D state with wall particles"):
+    with pytest.raises(ValueError, match="1 wall particle.s. in no shell triangle"):
         check_dimension(walled, state)
     flat = State(0.0, 0, np.zeros((4, 4)), np.zeros((4, 4)), *[np.zeros(0)] * 4)
     with pytest.raises(ValueError, match=r"\(N, 2\) or \(N, 3\)"):

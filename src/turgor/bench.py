@@ -54,6 +54,7 @@ from .engine.passes import (
     reads_cell_means,
 )
 from .model import FLUID
+from .physics.fluid import tait_density
 
 SCALE_SIZES = ((6, 10), (12, 20), (24, 40))  # rows x columns of ``--case scale``
 
@@ -88,12 +89,6 @@ def turgid_impact(
     load_turgid(path, sc, eng)
     Press(sc.plates, sc.failure).begin(eng)
     return eng
-
-
-def tait_density(pressure: float, rho0: float, kappa: float, p0: float) -> float:
-    """The density (kg/m^3) at which eq (4) reads ``pressure`` (Pa): its inverse,
-    ``rho = rho0 ((P - P0)/kappa + 1)^(1/7)``."""
-    return rho0 * ((pressure - p0) / kappa + 1.0) ** (1.0 / 7.0)
 
 
 def start_turgid_density(eng: Engine, pressure: float) -> None:

@@ -15,6 +15,10 @@ import numpy as np
 from .config import Scenario
 from .geometry import polygon_area
 from .model import FLUID, WALL, Model, Topology, no_lamella, params_from_scenario
+from .physics.fluid import tait_density
+from .physics.membrane import rest_frame
+from .shell import edges as shell_edges
+from .shell import lattice_in_sphere, node_areas, shell_area, sphere_for_spacing
 from .state import State
 
 KINEMATIC_MASS_FACTOR = 1e30  # boundary particles that keep their prescribed velocity
@@ -172,12 +176,126 @@ def perturb_fluid(pos: np.ndarray, fluid: np.ndarray, amplitude: float, seed: in
     nothing when ``amplitude`` is 0."""
     if amplitude > 0:
         rng = np.random.default_rng(seed)
-        pos[fluid] += rng.uniform(-amplitude, amplitude, (int(fluid.sum()), 2))
+        pos[fluid] += rng.uniform(-amplitude, amplitude, (int(fluid.sum()), pos.shape[1]))
 
 
 def build_single_cell(sc: Scenario) -> tuple[Model, State]:
     """The scenario's one cell, centred at the origin."""
     return build_cells(sc, np.zeros((1, 2)))
+
+
+# kg/m^3, the wall's own density: cell-wall substance (cellulose, hemicellulose, pectin)
+# measures about 1.5 g/cm^3 dry (Kellogg & Wangaard 1969, 1.50-1.53 for wood cell wall);
+# Table 1 gives none. A 3D node's mass is this times t0 times its share of the area.
+WALL_DENSITY = 1500.0
+
+
+def shell_topology(
+    kind: np.ndarray, tris: np.ndarray, rest: np.ndarray, n_fluid: int, area0: float
+) -> Topology:
+    """One 3D cell's topology: the particles' ``kind`` (the shell's nodes first), its
+    triangles ``tris`` (outward, indices into the particles) with their ``rest`` frames
+    (n_tri, 4), ``n_fluid`` fluid particles and the shell's rest area ``area0`` (m^2; in
+    the slot of the slab's rest perimeter)."""
+    n = len(kind)
+    n_tri = len(tris)
+    owner = tris.ravel()
+    order = np.argsort(owner, kind="stable")  # each node's triangles, ascending
+    node_tri_start = np.zeros(n + 1, dtype=np.int64)
+    np.add.at(node_tri_start, owner + 1, 1)
+    node_tri_start = np.cumsum(node_tri_start)
+    e = shell_edges(tris)
+    both = np.concatenate([e, e[:, ::-1]])
+    both = both[np.lexsort((both[:, 1], both[:, 0]))]
+    node_edge_start = np.zeros(n + 1, dtype=np.int64)
+    np.add.at(node_edge_start, both[:, 0] + 1, 1)
+    none = np.full(n, -1, dtype=np.int32)
+    empty = np.zeros(0, dtype=np.int32)
+    return Topology(
+        particle_kind=kind.astype(np.int8),
+        particle_cell=np.zeros(n, dtype=np.int32),
+        ring_prev=none,
+        ring_next=none.copy(),
+        bond_prev=none.copy(),
+        bond_next=none.copy(),
+        bond_a=empty,
+        bond_b=empty.copy(),
+        bond_l0=np.zeros(0),
+        bond_cell=empty.copy(),
+        cell_perimeter0=np.array([area0]),
+        cell_n_fluid=np.array([float(n_fluid)]),
+        **no_lamella(n),
+        tri_nodes=np.ascontiguousarray(tris, dtype=np.int32),
+        tri_cell=np.zeros(n_tri, dtype=np.int32),
+        tri_rest=np.ascontiguousarray(rest, dtype=float),
+        node_tri_start=node_tri_start,
+        node_tri=(order // 3).astype(np.int32),
+        node_tri_slot=(order % 3).astype(np.int32),
+        node_edge_start=np.cumsum(node_edge_start),
+        node_edge=np.ascontiguousarray(both[:, 1], dtype=np.int32),
+    )
+
+
+def build_sphere_cell(
+    sc: Scenario,
+    radius: float,
+    node_spacing: float = 4e-6,
+    fluid_spacing: float = 4e-6,
+    wall_density: float = WALL_DENSITY,
+    stretch: float = 1.0,
+    pressure: float = 0.0,
+) -> tuple[Model, State]:
+    """A 3D cell: a geodesic shell of rest ``radius`` (m) at ``node_spacing`` (shell.py)
+    around a simple cubic lattice of fluid at ``fluid_spacing``, at least
+    ``r0_wall_fluid`` inside, at rest (docs/model.md 9). Each node weighs
+    ``wall_density t0`` times its share of the shell's rest area. The shell stands
+    stretched by ``stretch`` about its centre (its rest shape is the sphere of
+    ``radius``), each fluid particle holding its lattice cell ``fluid_spacing^3`` at the
+    Tait density of ``pressure`` (Pa, eq 4 inverted): the fluid's volume is its
+    lattice's, which stands about ``r0_wall_fluid`` clear of the wall as the contacts
+    hold it (the shell's whole volume would hold 9 % more sap in a 100 um cell, and put
+    it far past turgor). ``stretch = 1, pressure = 0`` is the flaccid cell at ``rho0``; a
+    stretch and a turgor on the wall's curve start it near turgid, so that its inflation
+    (by osmosis, eq 7) is short. The
+    scenario gives the laws (fluid, wall, contact); its cell keys (shape, size, depth,
+    particle counts) are not read."""
+    if sc.wall.damping_ratio >= 0:
+        raise ValueError(
+            "wall.damping_ratio: a 3D cell takes the wall's damping as wall.damping "
+            "(N s/m per edge); leave wall.damping_ratio unset (-1)"
+        )
+    nodes, tris = sphere_for_spacing(radius, node_spacing)
+    fluid = lattice_in_sphere(stretch * radius, fluid_spacing, sc.contact.r0_wall_fluid)
+    n_w, n_f = len(nodes), len(fluid)
+    pos = np.ascontiguousarray(np.concatenate([stretch * nodes, fluid]))
+    kind = np.concatenate([np.full(n_w, WALL), np.full(n_f, FLUID)]).astype(np.int8)
+    perturb_fluid(pos, kind == FLUID, sc.engine.perturbation, sc.seed)
+    rest = np.empty((len(tris), 4))
+    for t, (a, b, c) in enumerate(tris):
+        inv, area = rest_frame(nodes[a], nodes[b], nodes[c])
+        rest[t] = inv[0, 0], inv[0, 1], inv[1, 1], area
+    area0 = shell_area(nodes, tris)
+    topo = shell_topology(kind, tris, rest, n_f, area0)
+    m_w = wall_density * sc.wall.thickness * node_areas(nodes, tris)
+    f = sc.fluid
+    rho = tait_density(pressure, f.density, f.compression_modulus, f.initial_pressure)
+    m_f = rho * fluid_spacing**3
+    params = params_from_scenario(sc, float(m_w.min()), node_spacing)._replace(
+        depth_closure=False, gamma=sc.wall.damping
+    )
+    model = Model(params, topo, fluid_mass=m_f, wall_mass=float(m_w.min()))
+    n = len(pos)
+    state = State(
+        time=0.0,
+        step=0,
+        pos=pos,
+        vel=np.zeros((n, 3)),
+        rho_star=np.where(kind == FLUID, rho, 0.0),
+        mass=np.concatenate([m_w, np.full(n_f, m_f)]),
+        bond_alive=np.ones(0, dtype=np.bool_),
+        plate_y=np.array([-np.inf, np.inf]),
+    )
+    return model, state
 
 
 def build_cell_grid(sc: Scenario, nx: int, ny: int, gap: float) -> tuple[Model, State]:

@@ -16,6 +16,7 @@ import numpy as np
 from .config import Scenario
 from .physics.contact import lj_stiffness
 from .physics.fluid import sound_speed
+from .physics.membrane import node_stiffness
 from .physics.wall import bond_stiffness, damping_from_ratio
 
 FLUID = 0
@@ -87,6 +88,19 @@ class Topology(NamedTuple):
     lamella_b: np.ndarray  # (n_lamella,) its partner in the neighbouring cell
     lamella_d0: np.ndarray  # (n_lamella,) float64 rest length (distance when built), m
     particle_lamella: np.ndarray  # (N,) the lamella bond of each particle, -1 for none
+    # A 3D cell's wall: a closed shell of triangles over wall nodes (none in 2D)
+    tri_nodes: np.ndarray = np.zeros((0, 3), dtype=np.int32)  # (n_tri, 3), outward order
+    tri_cell: np.ndarray = np.zeros(0, dtype=np.int32)  # (n_tri,)
+    # (n_tri, 4) float64: the inverse rest edge matrix E^-1 (i00, i01, i11; i10 = 0,
+    # 1/m) and the rest area A0 (m^2) of each triangle (physics/membrane.py rest_frame)
+    tri_rest: np.ndarray = np.zeros((0, 4))
+    # each node's triangles, CSR: node_tri[node_tri_start[i]:node_tri_start[i+1]] (its
+    # place 0-2 in node_tri_slot), ascending; and its edge neighbours, ascending
+    node_tri_start: np.ndarray = np.zeros(0, dtype=np.int64)  # (N+1,) in 3D
+    node_tri: np.ndarray = np.zeros(0, dtype=np.int32)
+    node_tri_slot: np.ndarray = np.zeros(0, dtype=np.int32)
+    node_edge_start: np.ndarray = np.zeros(0, dtype=np.int64)  # (N+1,) in 3D
+    node_edge: np.ndarray = np.zeros(0, dtype=np.int32)
 
 
 def no_lamella(n: int) -> dict[str, np.ndarray]:
@@ -120,6 +134,10 @@ class Model:
     @property
     def n_bonds(self) -> int:
         return len(self.topology.bond_a)
+
+    @property
+    def n_triangles(self) -> int:
+        return len(self.topology.tri_nodes)
 
     @property
     def n_lamella(self) -> int:
@@ -159,6 +177,8 @@ class Model:
         m_min = min(self.fluid_mass, self.wall_mass)
         if self.n_bonds:
             limits["wall"] = k * math.sqrt(self.wall_mass / self.wall_stiffness())
+        if self.n_triangles:
+            limits["wall"] = k * math.sqrt(self.wall_mass / node_stiffness(p.g, p.t0))
         limits["contact_wall_fluid"] = k * math.sqrt(m_min / lj_stiffness(p.f0_wf, p.r0_wf))
         limits["contact_wall_wall"] = k * math.sqrt(self.wall_mass / lj_stiffness(p.f0_ww, p.r0_ww))
         limits["contact_cross_cell"] = k * math.sqrt(
@@ -169,6 +189,9 @@ class Model:
             limits["lamella"] = k * math.sqrt(self.wall_mass / p.k_lamella)
         if self.n_bonds and p.gamma > 0:
             limits["damping"] = 0.4 * self.wall_mass / p.gamma
+        if self.n_triangles and p.gamma > 0:  # a node's zigzag mode damps at 2 degree gamma / m
+            degree = int(np.diff(self.topology.node_edge_start).max())
+            limits["damping"] = 0.8 * self.wall_mass / (2 * degree * p.gamma)
         return limits
 
 

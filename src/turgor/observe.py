@@ -15,8 +15,14 @@ from numba import njit
 from .engine.passes import _guards_on_wall, _outward_load, _wall_fluid_contacts
 from .geometry import clip_to_convex, convex_hull, polygon_area, polygon_centroid
 from .model import FLUID, Model
-from .physics.contact import guard_lj, guard_weight, lj_potential
+from .physics.contact import face_guard, guard_lj, guard_weight, lj_potential
 from .physics.fluid import tait_specific_energy
+from .physics.membrane import (
+    deformation_gradient,
+    membrane_energy,
+    principal_stretches,
+    stretch_invariant,
+)
 from .physics.wall import wall_tension
 from .state import State
 
@@ -288,28 +294,34 @@ def wall_energy(model: Model, state: State, order: int = 24) -> float:
 
 
 def contact_energy(model: Model, state: State) -> float:
-    """LJ energy (eq 9, shifted to zero at the cutoff) of the non-bonded pairs, J
-    (brute force: for tests and small systems)."""
+    """LJ energy (eq 9, shifted to zero at the cutoff) of the non-bonded pairs, J, and
+    the guards' (brute force: for tests and small systems). In 2D or 3D; no contact acts
+    across an intact ring bond (2D) or a shell edge (3D)."""
     p, t = model.params, model.topology
     wall = np.flatnonzero(t.particle_kind != FLUID)
     pos = state.pos
+    three = pos.shape[1] == 3
     total = 0.0
     for i in wall:
-        d = np.hypot(*(pos - pos[i]).T)
+        d = np.linalg.norm(pos - pos[i], axis=1)
         for j in np.flatnonzero((d < max(p.r0_wf, p.r0_ww, p.r0_cc)) & (d > 0)):
             if t.particle_kind[j] == FLUID:
                 total += lj_potential(d[j], p.f0_wf, p.r0_wf, p.r0_wf)
             elif j > i:
-                bonded = (j == t.ring_prev[i] and state.bond_alive[t.bond_prev[i]]) or (
-                    j == t.ring_next[i] and state.bond_alive[t.bond_next[i]]
-                )
+                if three:
+                    edge = t.node_edge[t.node_edge_start[i] : t.node_edge_start[i + 1]]
+                    bonded = bool(np.any(edge == j))
+                else:
+                    bonded = (j == t.ring_prev[i] and state.bond_alive[t.bond_prev[i]]) or (
+                        j == t.ring_next[i] and state.bond_alive[t.bond_next[i]]
+                    )
                 if bonded:
                     continue
                 same = t.particle_cell[j] == t.particle_cell[i]
                 r0, f0 = (p.r0_ww, p.f0_ww) if same else (p.r0_cc, p.f0_cc)
                 total += lj_potential(d[j], f0, r0, r0)
     if p.guard:
-        total += guard_energy(model, state)
+        total += face_guard_energy(model, state) if three else guard_energy(model, state)
     return total
 
 
@@ -329,6 +341,36 @@ def guard_energy(model: Model, state: State) -> float:
         d = np.hypot(*(fluid - 0.5 * (xa + xb)).T)
         for r in d[(d < r0g) & (d > 0)]:
             total += w * lj_potential(r, f0g, r0g, r0g)
+    return total
+
+
+def face_guard_energy(model: Model, state: State) -> float:
+    """Energy of a 3D shell's face guards (docs/model.md 9), J: ``sum w(rho) U_g(|x_f -
+    c|)`` over the triangles and the fluid within the guard's reach of their centroids
+    (physics/contact.py ``face_guard``; brute force: for tests and small systems)."""
+    p, t = model.params, model.topology
+    r0g, _ = guard_lj(p.r0_wf, p.f0_wf)
+    fluid = state.pos[t.particle_kind == FLUID]
+    total = 0.0
+    for tri in t.tri_nodes:
+        x = state.pos[tri]
+        near = fluid[np.linalg.norm(fluid - x.mean(0), axis=1) < r0g]
+        for xf in near:
+            total += face_guard(xf, x[0], x[1], x[2], p.r0_wf, p.f0_wf)[0]
+    return total
+
+
+def shell_energy(model: Model, state: State) -> float:
+    """Elastic energy of a 3D shell, J: ``sum A0 W(I)`` over its triangles, ``W`` the
+    membrane's energy per rest area at each triangle's invariant (physics/membrane.py
+    ``membrane_energy``)."""
+    p, t = model.params, model.topology
+    total = 0.0
+    for tri, rest in zip(t.tri_nodes, t.tri_rest, strict=True):
+        inv = np.array([[rest[0], rest[1]], [0.0, rest[2]]])
+        l1, l2 = principal_stretches(deformation_gradient(*state.pos[tri], inv))
+        w = membrane_energy(stretch_invariant(l1, l2), p.g, p.t0, p.a, p.b, p.beta)
+        total += rest[3] * w
     return total
 
 

@@ -44,6 +44,7 @@ from .passes import (
     reads_cell_means,
     wall_fluid_cut,
 )
+from .shell_pass import shell_forces
 from .threads import choose_threads
 
 OK = 0
@@ -83,6 +84,11 @@ class Work(NamedTuple):
     # (2,): the top plate's velocity (m/s; an impactor's, which the step updates) and the
     # work it has done on the tissue (J, summed per step; docs/model.md 7)
     plate_motion: np.ndarray
+    # the shell's triangles (3D; none in 2D): membrane forces on their nodes (N, 3 per
+    # node), area vectors (m^2, outward, twice the area) and principal stretches
+    tri_force: np.ndarray  # (n_tri, 9)
+    tri_normal: np.ndarray  # (n_tri, 3)
+    tri_stretch: np.ndarray  # (n_tri, 2)
 
 
 class FailureReference(NamedTuple):
@@ -120,8 +126,9 @@ def make_break_log(capacity: int) -> BreakLog:
     )
 
 
-def make_work(n: int, n_cells: int, dim: int = 2) -> Work:
-    """The step's buffers for ``n`` particles in ``dim`` dimensions and ``n_cells`` cells."""
+def make_work(n: int, n_cells: int, dim: int = 2, n_tri: int = 0) -> Work:
+    """The step's buffers for ``n`` particles in ``dim`` dimensions, ``n_cells`` cells
+    and ``n_tri`` shell triangles."""
     zd = lambda: np.zeros((n, dim))  # noqa: E731
     z2 = lambda: np.zeros((n, 2))  # noqa: E731
     z1 = lambda: np.zeros(n)  # noqa: E731
@@ -149,6 +156,9 @@ def make_work(n: int, n_cells: int, dim: int = 2) -> Work:
         z1(),
         zc(),
         np.zeros(2),
+        np.zeros((n_tri, 9)),
+        np.zeros((n_tri, 3)),
+        np.zeros((n_tri, 2)),
     )
 
 
@@ -161,6 +171,8 @@ def compute_forces(
     cell_geometry(
         pos, topo, p, open_depth, w.cell_perimeter, w.cell_area, w.cell_depth, w.cell_surface
     )
+    if topo.tri_nodes.shape[0] > 0:
+        shell_forces(pos, topo, p, w.tri_force, w.tri_normal, w.tri_stretch)
     equation_of_state(
         rho_star,
         topo.particle_kind,
@@ -193,6 +205,8 @@ def compute_forces(
         w.plate_push,
         w.wall_load,
         w.drho_pairs,
+        w.tri_force,
+        w.tri_normal,
     )
     cell_turgor(
         w.wall_load,
@@ -383,19 +397,31 @@ def _point(x: np.ndarray) -> str:
 
 
 def check_dimension(model: Model, state: State) -> int:
-    """The state's dimension (the columns of its positions), checked: 2, or 3 for a fluid
-    without wall particles (the 3D wall, a triangulated shell, has no pass in the step
-    yet). Raises ValueError otherwise."""
+    """The state's dimension (the columns of its positions), checked: 2, or 3 for a 3D
+    fluid whose wall particles are the nodes of triangulated shells, without failure
+    laws (the shell's are not in the step yet). Raises ValueError otherwise."""
     dim = state.pos.shape[1] if state.pos.ndim == 2 else 0
     if dim not in (2, 3):
         raise ValueError(f"state.pos has shape {state.pos.shape}: positions are (N, 2) or (N, 3)")
     if state.vel.shape != state.pos.shape:
         raise ValueError(f"state.vel has shape {state.vel.shape}, state.pos {state.pos.shape}")
-    if dim == 3 and (model.topology.particle_kind != FLUID).any():
-        raise ValueError(
-            "a 3D state with wall particles: the step moves 3D fluid only so far (the "
-            "shell's pass is not built); 2D cells and tissues, or a 3D fluid, are allowed"
-        )
+    t, p = model.topology, model.params
+    if dim == 3:
+        nodes = np.zeros(len(t.particle_kind), dtype=bool)
+        nodes[t.tri_nodes.ravel()] = True
+        stray = (t.particle_kind != FLUID) & ~nodes
+        if stray.any():
+            raise ValueError(
+                f"a 3D state with {int(stray.sum())} wall particle(s) in no shell triangle "
+                f"(first: {int(np.flatnonzero(stray)[0])}): a 3D wall is a triangulated shell"
+            )
+        if model.n_bonds or p.rupture or p.debond:
+            raise ValueError(
+                "a 3D state with ring bonds or a failure law on: in 3D the wall is a shell "
+                "of triangles, and its failure laws are not in the step yet"
+            )
+    elif model.n_triangles:
+        raise ValueError(f"a 2D state with {model.n_triangles} shell triangles")
     return dim
 
 
@@ -437,7 +463,7 @@ class Engine:
         self.cut_w = max(p.r0_wf, p.r0_ww, p.r0_cc)
         self.v_limit = v_limit if v_limit is not None else 0.5 * sound_speed(p.kappa, p.rho0)
         self.threads = choose_threads(model.n_particles, threads)
-        self.work = make_work(model.n_particles, model.n_cells, self.dim)
+        self.work = make_work(model.n_particles, model.n_cells, self.dim, model.n_triangles)
         t = model.topology
         self.failure_ref = FailureReference(t.bond_l0.copy(), np.zeros(model.n_lamella))
         self.break_log = make_break_log(2 * model.n_bonds + model.n_lamella)

@@ -80,24 +80,37 @@ def bin_sort(pos: np.ndarray, bin_size: float):
     (3 entries, the third 0 in 2D), ``nb`` the bins along each (the third 1 in 2D); the
     particles of bin ``b = (bz nby + by) nbx + bx`` are ``order[bin_start[b]:bin_start[b+1]]``.
     """
-    n, dim = pos.shape
-    lo = np.zeros(3)
-    hi = np.zeros(3)
-    for d in range(dim):
-        lo[d] = pos[0, d]
-        hi[d] = pos[0, d]
+    n = pos.shape[0]
+    three = pos.shape[1] == 3
+    x_min, y_min = pos[0, 0], pos[0, 1]
+    x_max, y_max = x_min, y_min
     for i in range(n):
-        for d in range(dim):
-            lo[d] = min(lo[d], pos[i, d])
-            hi[d] = max(hi[d], pos[i, d])
-    nb = np.ones(3, dtype=np.int64)
-    for d in range(dim):
-        nb[d] = int((hi[d] - lo[d]) / bin_size) + 1
+        x_min = min(x_min, pos[i, 0])
+        x_max = max(x_max, pos[i, 0])
+        y_min = min(y_min, pos[i, 1])
+        y_max = max(y_max, pos[i, 1])
+    z_min = 0.0
+    z_max = 0.0
+    if three:
+        z_min = z_max = pos[0, 2]
+        for i in range(n):
+            z_min = min(z_min, pos[i, 2])
+            z_max = max(z_max, pos[i, 2])
+    lo = np.array([x_min, y_min, z_min])
+    nb = np.array(
+        [
+            int((x_max - x_min) / bin_size) + 1,
+            int((y_max - y_min) / bin_size) + 1,
+            int((z_max - z_min) / bin_size) + 1,
+        ]
+    )
     n_bins = nb[0] * nb[1] * nb[2]
     bin_of = np.empty(n, dtype=np.int64)
     bin_start = np.zeros(n_bins + 1, dtype=np.int64)
     for i in range(n):
-        b = _bin_of(pos, i, lo, nb, bin_size)
+        b = int((pos[i, 1] - y_min) / bin_size) * nb[0] + int((pos[i, 0] - x_min) / bin_size)
+        if three:
+            b += int((pos[i, 2] - z_min) / bin_size) * nb[0] * nb[1]
         bin_of[i] = b
         bin_start[b + 1] += 1
     for b in range(n_bins):
@@ -120,13 +133,6 @@ def _bin_coords(pos, i, lo, bin_size):
     if pos.shape[1] == 3:
         bz = int((pos[i, 2] - lo[2]) / bin_size)
     return bx, by, bz
-
-
-@njit(inline="always", cache=True)
-def _bin_of(pos, i, lo, nb, bin_size):
-    """The index of particle ``i``'s bin (see :func:`bin_sort`)."""
-    bx, by, bz = _bin_coords(pos, i, lo, bin_size)
-    return (bz * nb[1] + by) * nb[0] + bx
 
 
 @njit(inline="always", cache=True)
@@ -172,8 +178,11 @@ def _scan(
     its wall entries, writing the k-th fluid one to ``out[first_fluid + k]`` and the k-th
     wall one to ``out[first_wall + wall_step k]`` while fewer than ``room`` have been
     found."""
+    three = pos.shape[1] == 3
     bx, by, bz = _bin_coords(pos, i, lo, bin_size)
     nbx, nby, nbz = nb[0], nb[1], nb[2]
+    xi, yi = pos[i, 0], pos[i, 1]
+    zi = pos[i, 2] if three else 0.0
     ki, ci = kind[i], cell[i]
     kf = 0
     kw = 0
@@ -185,7 +194,12 @@ def _scan(
                     j = order[t]
                     if j == i:
                         continue
-                    r2 = squared_distance(pos, i, j)
+                    dx = xi - pos[j, 0]
+                    dy = yi - pos[j, 1]
+                    r2 = dx * dx + dy * dy
+                    if three:
+                        dz = zi - pos[j, 2]
+                        r2 += dz * dz
                     if pair_listed(i, j, ki, kind[j], ci, cell[j], r2, cff2, cw2, cwf2):
                         if kind[j] == FLUID:
                             if kf + kw < room:

@@ -71,6 +71,15 @@ from ..physics.kernel import kernel_dwdr, kernel_dwdr3
 from ..physics.lamella import lamella_tension
 from ..physics.wall import cell_depth, wall_tension
 from .neighbours import squared_distance, squared_gap
+from .shell_pass import (
+    adjacent,
+    face_guards_on_fluid,
+    node_guard_load,
+    node_membrane,
+    normal_load,
+    shell_fluid_cut,
+    shell_geometry,
+)
 
 FLUID = 0
 WALL = 1
@@ -85,13 +94,15 @@ def cell_geometry(pos, topo, p, open_depth, perimeter, area, depth, surface):
     perimeter h_c + 2 area (m^2), from the wall rings. A ruptured cell keeps the depth
     it had when its wall first broke (``open_depth > 0``): its wall no longer closes
     round its fluid, so the depth closure no longer applies. In 3D (``pos`` with three
-    columns) the fluid's density is its own, ``rho = rho*``: every depth is 1 and no
-    ring closes a cell (the shell's geometry is not in this pass)."""
+    columns) the fluid's density is its own, ``rho = rho*``: every depth is 1;
+    ``perimeter`` takes each shell's area (m^2), ``area`` its volume (m^3) and the
+    surface of eq 7 is the shell's area (engine/shell_pass.py ``shell_geometry``)."""
     perimeter[:] = 0.0
     area[:] = 0.0
-    if pos.shape[1] == 3:
+    if pos.shape[1] == 3:  # the shell's area and volume in the boundary and content slots
+        shell_geometry(pos, topo, perimeter, area)
         depth[:] = 1.0
-        surface[:] = 0.0
+        surface[:] = perimeter
         return
     for b in range(topo.bond_a.shape[0]):
         i, j, c = topo.bond_a[b], topo.bond_b[b], topo.bond_cell[b]
@@ -221,8 +232,8 @@ def _fluid_forces(
     """Total force on fluid ``i`` (N, x y z; z 0 in 2D): its pair forces, those it does
     not own (read back negated through the reverse list) first and its own after, each
     set in ascending neighbour order (the order of a full list), plus the LJ contacts
-    (eq 9) of the wall particles near it and, in 2D, the midpoint guards of their
-    bonds. One-pass: also the pair sum of d rho*/dt (eq 6), from ``pair_vg`` in the
+    (eq 9) of the wall particles near it and the guards of their bonds (2D) or
+    triangles (3D). One-pass: also the pair sum of d rho*/dt (eq 6), from ``pair_vg`` in the
     same order (0 otherwise)."""
     three = pos.shape[1] == 3
     rev_start, rev_entry, rev_owner = nl_rev
@@ -248,7 +259,12 @@ def _fluid_forces(
     cx, cy, cz, _, _, _ = _wall_fluid_contacts(
         i, pos, topo.particle_cell, -1, p, nbr_idx, nbr_split[i], nbr_start[i + 1]
     )
-    if p.guard and not three:
+    if p.guard and three:
+        gx, gy, gz = face_guards_on_fluid(i, pos, topo, p, nbr_idx, nbr_split[i], nbr_start[i + 1])
+        cx += gx
+        cy += gy
+        cz += gz
+    elif p.guard:
         gx, gy = _guards_on_fluid(i, pos, topo, alive, p, nbr_idx, nbr_split[i], nbr_start[i + 1])
         cx += gx
         cy += gy
@@ -261,6 +277,8 @@ def _wall_fluid_contacts(i, pos, cell, own, p, nbr_idx, first, last):
     other kind's segment of its list), N: (total x, y, z, and the part from particles
     of cell ``own``, x, y, z; pass ``own = -1`` for none). The z parts are 0 in 2D."""
     three = pos.shape[1] == 3
+    xi, yi = pos[i, 0], pos[i, 1]
+    zi = pos[i, 2] if three else 0.0
     r0wf2 = p.r0_wf * p.r0_wf
     fx = 0.0
     fy = 0.0
@@ -270,21 +288,24 @@ def _wall_fluid_contacts(i, pos, cell, own, p, nbr_idx, first, last):
     oz = 0.0
     for k in range(first, last):
         j = nbr_idx[k]
-        r2 = squared_distance(pos, i, j)
+        dx = xi - pos[j, 0]
+        dy = yi - pos[j, 1]
+        r2 = dx * dx + dy * dy
+        dz = 0.0
+        if three:
+            dz = zi - pos[j, 2]
+            r2 += dz * dz
         if r2 < r0wf2 and r2 > 0.0:
             f = lj_force_over_r(math.sqrt(r2), p.f0_wf, p.r0_wf)
-            dx = pos[i, 0] - pos[j, 0]
-            dy = pos[i, 1] - pos[j, 1]
             fx += f * dx
             fy += f * dy
-            dz = 0.0
             if three:
-                dz = pos[i, 2] - pos[j, 2]
                 fz += f * dz
             if cell[j] == own:
                 ox += f * dx
                 oy += f * dy
-                oz += f * dz
+                if three:
+                    oz += f * dz
     return fx, fy, fz, ox, oy, oz
 
 
@@ -383,6 +404,8 @@ def wall_fluid_cut(pos, topo, alive, p, cut_w, skin):
     is rebuilt (``l_max + skin`` past it), ``r0_g + (l_max + skin) / 2``: a fluid
     particle within the guard's reach ``r0_g`` is within ``r0_g + l/2`` of both the
     bond's particles, and ``l`` grows by less than the skin before the next rebuild."""
+    if pos.shape[1] == 3:
+        return shell_fluid_cut(pos, topo, p, cut_w, skin)
     if not p.guard:
         return cut_w
     l2max = 0.0
@@ -425,14 +448,14 @@ def _lamella_partner(i, topo, lam_alive):
 
 @njit(inline="always", cache=True)
 def _lamella_force(i, j, lb, pos, topo, p):
-    """Middle-lamella bond ``lb`` between ``i`` and ``j``, force on ``i`` (N)."""
-    dx = pos[i, 0] - pos[j, 0]
-    dy = pos[i, 1] - pos[j, 1]
-    d = math.sqrt(dx * dx + dy * dy)
+    """Middle-lamella bond ``lb`` between ``i`` and ``j``, force on ``i`` (N, x y z; z 0
+    in 2D)."""
+    d = math.sqrt(squared_distance(pos, i, j))
     if d == 0.0:
-        return 0.0, 0.0
+        return 0.0, 0.0, 0.0
     t = lamella_tension(d, topo.lamella_d0[lb], p.k_lamella)
-    return -t * dx / d, -t * dy / d
+    dz = pos[i, 2] - pos[j, 2] if pos.shape[1] == 3 else 0.0
+    return -t * (pos[i, 0] - pos[j, 0]) / d, -t * (pos[i, 1] - pos[j, 1]) / d, -t * dz / d
 
 
 @njit(inline="always", cache=True)
@@ -443,7 +466,6 @@ def _wall_forces(
     the midpoint guards of its bonds against the fluid, plus its two ring bonds (eq 15
     and damping) and its middle-lamella bond, whose partner is excluded from the
     wall-wall repulsion."""
-    xi, yi = pos[i, 0], pos[i, 1]
     fx, fy, _, ox, oy, _ = _wall_fluid_contacts(
         i, pos, cell, cell[i], p, nbr_idx, nbr_start[i], nbr_split[i]
     )
@@ -459,28 +481,93 @@ def _wall_forces(
     prev, nxt = topo.ring_prev[i], topo.ring_next[i]
     bprev, bnext = topo.bond_prev[i], topo.bond_next[i]
     partner, lb = _lamella_partner(i, topo, lam_alive)
+    fx, fy, _ = _wall_wall_contacts(
+        i, pos, cell, alive, topo, p, nbr_idx, nbr_split[i], nbr_start[i + 1], partner,
+        fx, fy, 0.0,
+    )  # fmt: skip
+    bx, by = _bond_force(i, nxt, bnext, pos, vel, topo, p, alive, crack)
+    cx, cy = _bond_force(i, prev, bprev, pos, vel, topo, p, alive, crack)
+    if partner >= 0:
+        lx, ly, _ = _lamella_force(i, partner, lb, pos, topo, p)
+        return fx + bx + cx + lx, fy + by + cy + ly, load
+    return fx + bx + cx, fy + by + cy, load
+
+
+@njit(inline="always", cache=True)
+def _ring_neighbours(i, alive, topo):
+    """The ring neighbours (previous, next) that an intact bond joins wall particle ``i``
+    to in 2D, -1 for none (no LJ contact acts across a bond)."""
+    prev = -1
+    nxt = -1
+    bp, bn = topo.bond_prev[i], topo.bond_next[i]
+    if bp >= 0 and alive[bp]:
+        prev = topo.ring_prev[i]
+    if bn >= 0 and alive[bn]:
+        nxt = topo.ring_next[i]
+    return prev, nxt
+
+
+@njit(inline="always", cache=True)
+def _wall_wall_contacts(i, pos, cell, alive, topo, p, nbr_idx, first, last, partner, fx, fy, fz):
+    """The running force sums ``(fx, fy, fz)`` on wall particle ``i`` (N) plus the LJ
+    contacts (eq 9) of its listed wall neighbours, entries ``first:last``: of its own
+    cell's wall at ``r0_ww, f0_ww``, of another cell's at ``r0_cc, f0_cc``; none with the
+    particles the wall joins it to (an intact ring bond in 2D, a shell edge in 3D) or
+    its lamella ``partner``."""
+    three = pos.shape[1] == 3
+    prev, nxt = -1, -1
+    if not three:
+        prev, nxt = _ring_neighbours(i, alive, topo)
     ci = cell[i]
-    for k in range(nbr_split[i], nbr_start[i + 1]):
+    for k in range(first, last):
         j = nbr_idx[k]
-        if (j == prev and alive[bprev]) or (j == nxt and alive[bnext]) or j == partner:
+        if j == prev or j == nxt or j == partner:  # noqa: SIM109 (a hot loop, kept plain)
             continue
-        dx = xi - pos[j, 0]
-        dy = yi - pos[j, 1]
-        r2 = dx * dx + dy * dy
+        if three and adjacent(i, j, topo):
+            continue
+        r2 = squared_distance(pos, i, j)
         if cell[j] == ci:
             r0, f0 = p.r0_ww, p.f0_ww
         else:
             r0, f0 = p.r0_cc, p.f0_cc
         if r2 < r0 * r0 and r2 > 0.0:
             f = lj_force_over_r(math.sqrt(r2), f0, r0)
-            fx += f * dx
-            fy += f * dy
-    bx, by = _bond_force(i, nxt, bnext, pos, vel, topo, p, alive, crack)
-    cx, cy = _bond_force(i, prev, bprev, pos, vel, topo, p, alive, crack)
+            fx += f * (pos[i, 0] - pos[j, 0])
+            fy += f * (pos[i, 1] - pos[j, 1])
+            if three:
+                fz += f * (pos[i, 2] - pos[j, 2])
+    return fx, fy, fz
+
+
+@njit(cache=True)  # not inlined: the slab's force pass stays as lean as it was
+def _node_forces(
+    i, pos, vel, cell, alive, lam_alive, topo, p, nbr_start, nbr_split, nbr_idx, tri_force,
+    tri_normal,
+):  # fmt: skip
+    """The forces on shell node ``i`` (N, x y z) and its own fluid's push along its
+    normal (N, the wall load): LJ contacts (eq 9) from its listed fluid and from wall
+    nodes it shares no edge with, its triangles' face guards against its fluid, its
+    share of their membrane forces and its edges' damping (engine/shell_pass.py), and
+    its middle-lamella bond."""
+    first, split, last = nbr_start[i], nbr_split[i], nbr_start[i + 1]
+    fx, fy, fz, ox, oy, oz = _wall_fluid_contacts(i, pos, cell, cell[i], p, nbr_idx, first, split)
+    fx, fy, fz, ox, oy, oz = node_guard_load(
+        i, pos, cell, topo, p, nbr_idx, first, split, fx, fy, fz, ox, oy, oz
+    )
+    partner, lb = _lamella_partner(i, topo, lam_alive)
+    fx, fy, fz = _wall_wall_contacts(
+        i, pos, cell, alive, topo, p, nbr_idx, split, last, partner, fx, fy, fz
+    )
+    mx, my, mz, nx, ny, nz = node_membrane(i, vel, topo, p, tri_force, tri_normal)
+    fx += mx
+    fy += my
+    fz += mz
     if partner >= 0:
-        lx, ly = _lamella_force(i, partner, lb, pos, topo, p)
-        return fx + bx + cx + lx, fy + by + cy + ly, load
-    return fx + bx + cx, fy + by + cy, load
+        lx, ly, lz = _lamella_force(i, partner, lb, pos, topo, p)
+        fx += lx
+        fy += ly
+        fz += lz
+    return fx, fy, fz, normal_load(ox, oy, oz, nx, ny, nz)
 
 
 @njit(inline="always", cache=True)
@@ -528,6 +615,8 @@ def force_kick(
     plate_push,
     wall_load,
     drho_pairs,
+    tri_force,
+    tri_normal,
 ):
     """Total force on every particle (N) and the kick into ``vel_new`` (see module), in
     two loops: the fluid pair terms, each evaluated once by the pair's lower particle
@@ -541,6 +630,7 @@ def force_kick(
     on how the threads split the loop."""
     kind, cell = topo.particle_kind, topo.particle_cell
     start, split, idx = nl.start, nl.split, nl.idx
+    dim = pos.shape[1]
     for i in prange(pos.shape[0]):
         if kind[i] == FLUID:
             _fluid_pairs(
@@ -561,9 +651,16 @@ def force_kick(
                 nl.pair_vg,
             )
         else:
-            fx, fy, wall_load[i] = _wall_forces(
-                i, pos, vel, cell, alive, crack, lam_alive, topo, p, start, split, idx
-            )
+            if dim == 3:
+                fx, fy, fz, wall_load[i] = _node_forces(
+                    i, pos, vel, cell, alive, lam_alive, topo, p, start, split, idx,
+                    tri_force, tri_normal,
+                )  # fmt: skip
+                force[i, 2] = fz
+            else:
+                fx, fy, wall_load[i] = _wall_forces(
+                    i, pos, vel, cell, alive, crack, lam_alive, topo, p, start, split, idx
+                )
             if p.plates:
                 up, down = _plate_forces(pos[i, 1], plate_y, p.plate_k)
                 fy += up - down
@@ -572,7 +669,6 @@ def force_kick(
             force[i, 0] = fx
             force[i, 1] = fy
     rev = (nl.rev_start, nl.rev_entry, nl.rev_owner)
-    dim = pos.shape[1]
     for i in prange(pos.shape[0]):
         if kind[i] == FLUID:
             fx, fy, fz, drho_pairs[i] = _fluid_forces(

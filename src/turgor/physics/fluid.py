@@ -20,6 +20,12 @@ def tait_pressure(rho: float, rho0: float, kappa: float, p0: float) -> float:
     return p0 + kappa * (x2 * x2 * x2 * x - 1.0)
 
 
+def tait_density(pressure: float, rho0: float, kappa: float, p0: float) -> float:
+    """The density (kg/m^3) at which eq (4) reads ``pressure`` (Pa): its inverse,
+    ``rho = rho0 ((P - P0)/kappa + 1)^(1/7)``."""
+    return rho0 * ((pressure - p0) / kappa + 1.0) ** (1.0 / 7.0)
+
+
 @njit(inline="always", cache=True)
 def tait_specific_energy(rho: float, rho0: float, kappa: float, p0: float) -> float:
     """Specific internal energy ``e(rho)`` in J/kg with ``de/drho = P/rho^2`` (eq 4).

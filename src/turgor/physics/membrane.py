@@ -118,23 +118,34 @@ def path_slope(lam: float, beta: float) -> float:
 @njit(cache=True)
 def path_stretch(inv_i: float, beta: float) -> float:
     """``Lambda(I)``: the stretch >= 1 at which the slab's path reaches the invariant
-    ``inv_i`` (the inverse of :func:`path_invariant`, which rises from 0 at 1), by
-    bisection to round-off; 1 for ``I <= 0``."""
+    ``inv_i`` (the inverse of :func:`path_invariant`, which rises from 0 at 1), to
+    round-off: Newton's method on ``I_path(lam) = inv_i`` with the analytic slope
+    (:func:`path_slope`), kept inside a bracket that bisection narrows whenever a Newton
+    step would leave it (six to ten evaluations instead of bisection's sixty); 1 for
+    ``I <= 0``."""
     if inv_i <= 0.0:
         return 1.0
     hi = 1.0 + math.sqrt(inv_i)  # small strains: I ~ k (lam - 1)^2 with k >= 1
     while path_invariant(hi, beta) < inv_i:
         hi = 1.0 + 2.0 * (hi - 1.0)
     lo = 1.0
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        if mid <= lo or mid >= hi:
-            break
-        if path_invariant(mid, beta) < inv_i:
-            lo = mid
+    lam = hi
+    for _ in range(100):
+        f = path_invariant(lam, beta) - inv_i
+        if f > 0.0:
+            hi = lam
         else:
-            hi = mid
-    return 0.5 * (lo + hi)
+            lo = lam
+        if f == 0.0 or hi - lo <= 4e-16 * hi:
+            break
+        step = f / path_slope(lam, beta)
+        nxt = lam - step
+        if not (lo < nxt < hi):
+            nxt = 0.5 * (lo + hi)
+        if nxt == lam:
+            break
+        lam = nxt
+    return lam
 
 
 @njit(cache=True)
@@ -162,6 +173,52 @@ def membrane_energy(inv_i: float, g: float, t0: float, a: float, b: float, beta:
     return 0.5 * t0 * half * total
 
 
+@njit(inline="always", cache=True)
+def membrane_forces(pos, n0, n1, n2, i00, i01, i11, area0, g, t0, a, b, beta):
+    """The membrane forces ``-A0 dW/dx`` (N) on the nodes ``n1`` and ``n2`` of the
+    triangle ``(n0, n1, n2)`` of ``pos`` (m, 3D; ``n0`` takes minus their sum), and its
+    principal stretches: ``(f1x, f1y, f1z, f2x, f2y, f2z, lambda_1, lambda_2)``.
+    ``i00, i01, i11`` are the inverse rest edge matrix ``E^-1`` of :func:`rest_frame`
+    (``i10 = 0``), ``area0`` its rest area (m^2). With ``F = D E^-1``, ``C = F^T F``,
+    ``S = dW/dC = (t0 / 2) Phi'(I) (1 - C^-1 / det C)`` and ``P = 2 F S``, the node
+    forces are ``-A0 P E^-T``. Scalar arithmetic, no arrays: the engine's shell pass
+    calls it for every triangle each step."""
+    d1x = pos[n1, 0] - pos[n0, 0]
+    d1y = pos[n1, 1] - pos[n0, 1]
+    d1z = pos[n1, 2] - pos[n0, 2]
+    d2x = pos[n2, 0] - pos[n0, 0]
+    d2y = pos[n2, 1] - pos[n0, 1]
+    d2z = pos[n2, 2] - pos[n0, 2]
+    # F's columns: F0 = d1 i00, F1 = d1 i01 + d2 i11
+    ax, ay, az = d1x * i00, d1y * i00, d1z * i00
+    bx, by, bz = d1x * i01 + d2x * i11, d1y * i01 + d2y * i11, d1z * i01 + d2z * i11
+    c00 = ax * ax + ay * ay + az * az
+    c01 = ax * bx + ay * by + az * bz
+    c11 = bx * bx + by * by + bz * bz
+    det = c00 * c11 - c01 * c01
+    inv_i = c00 + c11 + 1.0 / det - 3.0
+    phi1 = membrane_modulus(inv_i, g, a, b, beta)
+    k = 1.0 / (det * det)  # C^-1 / det C = adj(C) / det^2
+    h = t0 * phi1  # 2 x (t0 / 2) Phi'
+    s00 = h * (1.0 - c11 * k)
+    s11 = h * (1.0 - c00 * k)
+    s01 = h * (c01 * k)
+    # P = 2 F S (the 2 is in h); grad = P E^-T: column 0 = P0 i00 + P1 i01, column 1 = P1 i11
+    p0x, p0y, p0z = ax * s00 + bx * s01, ay * s00 + by * s01, az * s00 + bz * s01
+    p1x, p1y, p1z = ax * s01 + bx * s11, ay * s01 + by * s11, az * s01 + bz * s11
+    f1x = -area0 * (p0x * i00 + p1x * i01)
+    f1y = -area0 * (p0y * i00 + p1y * i01)
+    f1z = -area0 * (p0z * i00 + p1z * i01)
+    f2x = -area0 * p1x * i11
+    f2y = -area0 * p1y * i11
+    f2z = -area0 * p1z * i11
+    tr = c00 + c11
+    disc = math.sqrt(max(0.25 * tr * tr - det, 0.0))
+    big = 0.5 * tr + disc
+    small = max(det / big, 0.0) if big > 0.0 else 0.0
+    return f1x, f1y, f1z, f2x, f2y, f2z, math.sqrt(big), math.sqrt(small)
+
+
 @njit(cache=True)
 def triangle_forces(
     x0: np.ndarray,
@@ -176,26 +233,30 @@ def triangle_forces(
     beta: float,
 ) -> np.ndarray:
     """The membrane forces on a triangle's three nodes (3 x 3, N, one row per node),
-    ``-A0 dW/dx``: ``P = 2 F dW/dC``, ``dW/dC = (t0 / 2) Phi'(I) (1 - C^-1 / det C)``."""
-    f = deformation_gradient(x0, x1, x2, inv)
-    c = f.T @ f
-    det = c[0, 0] * c[1, 1] - c[0, 1] * c[1, 0]
-    inv_i = c[0, 0] + c[1, 1] + 1.0 / det - 3.0
-    phi1 = membrane_modulus(inv_i, g, a, b, beta)
-    # C^-1 / det C = adj(C) / det^2
-    k = 1.0 / (det * det)
-    dwdc = np.empty((2, 2))
-    dwdc[0, 0] = 0.5 * t0 * phi1 * (1.0 - c[1, 1] * k)
-    dwdc[1, 1] = 0.5 * t0 * phi1 * (1.0 - c[0, 0] * k)
-    dwdc[0, 1] = 0.5 * t0 * phi1 * (c[0, 1] * k)
-    dwdc[1, 0] = 0.5 * t0 * phi1 * (c[1, 0] * k)
-    grad = 2.0 * f @ dwdc @ inv.T  # dW/dD, 3 x 2
+    ``-A0 dW/dx`` (:func:`membrane_forces`, for three positions)."""
+    pos = np.empty((3, 3))
+    pos[0] = x0
+    pos[1] = x1
+    pos[2] = x2
+    f = membrane_forces(pos, 0, 1, 2, inv[0, 0], inv[0, 1], inv[1, 1], area0, g, t0, a, b, beta)
     out = np.empty((3, 3))
     for i in range(3):
-        out[1, i] = -area0 * grad[i, 0]
-        out[2, i] = -area0 * grad[i, 1]
-        out[0, i] = -(out[1, i] + out[2, i])
+        out[1, i] = f[i]
+        out[2, i] = f[3 + i]
+        out[0, i] = -(f[i] + f[3 + i])
     return out
+
+
+NODE_STIFFNESS = 8.0 * math.sqrt(3.0)  # of a node in its six triangles, in units of G t0
+
+
+def node_stiffness(g: float, t0: float) -> float:
+    """The in-plane stiffness of a shell node (N/m), for the time step's spring limit:
+    ``8 sqrt(3) G t0``. At small strain the membrane energy is ``2 G t0 (e1^2 + e2^2 +
+    e1 e2)``, a sheet of Lame moduli ``mu = G t0``, ``lambda = 2 G t0``; a node moved in
+    its six equilateral triangles meets ``(lambda + 2 mu) sum A |grad N|^2 = 4 G t0 x 6 /
+    sqrt(3)``. 1,400 N/m for Table 1's wall (``G t0`` = 100.8 N/m)."""
+    return NODE_STIFFNESS * g * t0
 
 
 @njit(cache=True)

@@ -1,0 +1,231 @@
+"""The 3D cell's wall in the step: a triangulated shell of wall nodes (docs/model.md 9).
+
+The fluid's passes are the slab's (engine/passes.py, written once for both dimensions);
+what a shell adds is here, called from them where ``pos`` has three columns:
+
+1. ``shell_geometry`` (serial, over the triangles): each cell's shell area (m^2, in the
+   cell's ``perimeter`` slot: the boundary's measure) and enclosed volume (m^3, in its
+   ``area`` slot: the content's measure), so that the turgor (wall load over boundary
+   x depth, depth 1) and osmosis (eq 7 with ``A_c`` the shell's area) read them as the
+   slab reads its ring's.
+2. ``shell_forces`` (parallel, over the triangles): each triangle's membrane forces on
+   its three nodes (physics/membrane.py ``membrane_forces``), its area vector and its
+   principal stretches, into per-triangle buffers, each triangle evaluated once.
+3. ``node_forces`` (per wall node, inside the force pass): the LJ contacts (eq 9) of
+   its listed fluid and of non-adjacent wall nodes, the face guards of its triangles
+   against its listed fluid, its triangles' membrane forces gathered from the buffer,
+   the damping of its edges, its lamella bond, and its own fluid's push along its
+   normal (the area vectors of its triangles, summed) for the turgor.
+4. ``face_guards_on_fluid`` (per fluid particle): the face guards of the intact
+   triangles whose first node it lists.
+
+Every loop gathers into its own particle or triangle, in a fixed order (no scatter, no
+atomics), as the slab's passes do.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit, prange
+
+from ..physics.contact import FACE_ON, face_guard_terms, guard_lj
+from ..physics.membrane import membrane_forces
+
+
+@njit(cache=True)
+def shell_geometry(pos, topo, boundary, content):
+    """Each cell's shell area (m^2) into ``boundary`` and enclosed volume (m^3, the
+    divergence theorem: ``x0 . (x1 - x0) x (x2 - x0) / 6`` per outward triangle) into
+    ``content``, serially in triangle order."""
+    boundary[:] = 0.0
+    content[:] = 0.0
+    for t in range(topo.tri_nodes.shape[0]):
+        a, b, c = topo.tri_nodes[t, 0], topo.tri_nodes[t, 1], topo.tri_nodes[t, 2]
+        nx, ny, nz = _area_vector(pos, a, b, c)
+        cell = topo.tri_cell[t]
+        boundary[cell] += 0.5 * math.sqrt(nx * nx + ny * ny + nz * nz)
+        content[cell] += (pos[a, 0] * nx + pos[a, 1] * ny + pos[a, 2] * nz) / 6.0
+
+
+@njit(inline="always", cache=True)
+def _area_vector(pos, a, b, c):
+    """``(x_b - x_a) x (x_c - x_a)``: the triangle's outward normal times twice its area
+    (m^2)."""
+    ux, uy, uz = pos[b, 0] - pos[a, 0], pos[b, 1] - pos[a, 1], pos[b, 2] - pos[a, 2]
+    vx, vy, vz = pos[c, 0] - pos[a, 0], pos[c, 1] - pos[a, 1], pos[c, 2] - pos[a, 2]
+    return uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
+
+
+@njit(parallel=True, cache=True)
+def shell_forces(pos, topo, p, tri_force, tri_normal, tri_stretch):
+    """Per triangle: the membrane forces on its nodes (N; ``tri_force[t, 3 k + d]`` on
+    its node ``k``, component ``d``), its area vector (m^2) and its principal stretches
+    ``lambda_1 >= lambda_2``."""
+    for t in prange(topo.tri_nodes.shape[0]):
+        n0, n1, n2 = topo.tri_nodes[t, 0], topo.tri_nodes[t, 1], topo.tri_nodes[t, 2]
+        r = topo.tri_rest[t]
+        f1x, f1y, f1z, f2x, f2y, f2z, l1, l2 = membrane_forces(
+            pos, n0, n1, n2, r[0], r[1], r[2], r[3], p.g, p.t0, p.a, p.b, p.beta
+        )
+        tri_force[t, 0] = -(f1x + f2x)
+        tri_force[t, 1] = -(f1y + f2y)
+        tri_force[t, 2] = -(f1z + f2z)
+        tri_force[t, 3] = f1x
+        tri_force[t, 4] = f1y
+        tri_force[t, 5] = f1z
+        tri_force[t, 6] = f2x
+        tri_force[t, 7] = f2y
+        tri_force[t, 8] = f2z
+        nx, ny, nz = _area_vector(pos, n0, n1, n2)
+        tri_normal[t, 0] = nx
+        tri_normal[t, 1] = ny
+        tri_normal[t, 2] = nz
+        tri_stretch[t, 0] = l1
+        tri_stretch[t, 1] = l2
+
+
+@njit(inline="always", cache=True)
+def adjacent(i, j, topo):
+    """Whether nodes ``i`` and ``j`` share an edge of the shell (``node_edge`` of ``i``
+    holds its edge neighbours ascending; a handful, searched in turn)."""
+    for e in range(topo.node_edge_start[i], topo.node_edge_start[i + 1]):
+        k = topo.node_edge[e]
+        if k == j:
+            return True
+        if k > j:
+            return False
+    return False
+
+
+@njit(cache=True)  # not inlined: the slab's fluid loop stays as lean as it was
+def face_guards_on_fluid(i, pos, topo, p, nbr_idx, first, last):
+    """Force on fluid ``i`` (N) from the face guards of the triangles whose first node is
+    among its listed wall neighbours, entries ``first:last`` (each triangle once)."""
+    fx = 0.0
+    fy = 0.0
+    fz = 0.0
+    xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
+    for k in range(first, last):
+        a = nbr_idx[k]
+        for e in range(topo.node_tri_start[a], topo.node_tri_start[a + 1]):
+            if topo.node_tri_slot[e] != 0:
+                continue
+            t = topo.node_tri[e]
+            _, px, py, pz, _, _, _, _ = face_guard_terms(
+                xi, yi, zi, pos, a, topo.tri_nodes[t, 1], topo.tri_nodes[t, 2], p.r0_wf, p.f0_wf
+            )
+            fx += px
+            fy += py
+            fz += pz
+    return fx, fy, fz
+
+
+@njit(inline="always", cache=True)
+def _face_guards_on_node(i, pos, cell, own, topo, p, nbr_idx, first, last):
+    """Force on node ``i`` (N) from the face guards of its triangles against its listed
+    fluid, entries ``first:last``: a third of each fluid's reaction and the spread term
+    (physics/contact.py ``face_guard_terms``). Returns (x, y, z, and the reaction from
+    fluid of cell ``own``, x, y, z)."""
+    fx = 0.0
+    fy = 0.0
+    fz = 0.0
+    ox = 0.0
+    oy = 0.0
+    oz = 0.0
+    for e in range(topo.node_tri_start[i], topo.node_tri_start[i + 1]):
+        t = topo.node_tri[e]
+        n0, n1, n2 = topo.tri_nodes[t, 0], topo.tri_nodes[t, 1], topo.tri_nodes[t, 2]
+        for k in range(first, last):
+            j = nbr_idx[k]
+            _, px, py, pz, g, cx, cy, cz = face_guard_terms(
+                pos[j, 0], pos[j, 1], pos[j, 2], pos, n0, n1, n2, p.r0_wf, p.f0_wf
+            )
+            if px == 0.0 and py == 0.0 and pz == 0.0:
+                continue
+            fx += -px / 3.0 - g * (pos[i, 0] - cx)
+            fy += -py / 3.0 - g * (pos[i, 1] - cy)
+            fz += -pz / 3.0 - g * (pos[i, 2] - cz)
+            if cell[j] == own:
+                ox -= px / 3.0
+                oy -= py / 3.0
+                oz -= pz / 3.0
+    return fx, fy, fz, ox, oy, oz
+
+
+@njit(inline="always", cache=True)
+def node_membrane(i, vel, topo, p, tri_force, tri_normal):
+    """Node ``i``'s share of its triangles' membrane forces plus the damping of its
+    edges ``-gamma (v_i - v_j)`` (N), and the sum of its triangles' area vectors
+    (m^2, along its outward normal)."""
+    fx = 0.0
+    fy = 0.0
+    fz = 0.0
+    nx = 0.0
+    ny = 0.0
+    nz = 0.0
+    for e in range(topo.node_tri_start[i], topo.node_tri_start[i + 1]):
+        t = topo.node_tri[e]
+        s = 3 * topo.node_tri_slot[e]
+        fx += tri_force[t, s]
+        fy += tri_force[t, s + 1]
+        fz += tri_force[t, s + 2]
+        nx += tri_normal[t, 0]
+        ny += tri_normal[t, 1]
+        nz += tri_normal[t, 2]
+    for e in range(topo.node_edge_start[i], topo.node_edge_start[i + 1]):
+        j = topo.node_edge[e]
+        fx -= p.gamma * (vel[i, 0] - vel[j, 0])
+        fy -= p.gamma * (vel[i, 1] - vel[j, 1])
+        fz -= p.gamma * (vel[i, 2] - vel[j, 2])
+    return fx, fy, fz, nx, ny, nz
+
+
+@njit(inline="always", cache=True)
+def node_guard_load(i, pos, cell, topo, p, nbr_idx, first, last, fx, fy, fz, ox, oy, oz):
+    """Add node ``i``'s face-guard forces to the running sums ``(fx, fy, fz)`` and their
+    own-fluid part to ``(ox, oy, oz)`` (N), when the guard is on."""
+    if p.guard:
+        gx, gy, gz, gox, goy, goz = _face_guards_on_node(
+            i, pos, cell, cell[i], topo, p, nbr_idx, first, last
+        )
+        return fx + gx, fy + gy, fz + gz, ox + gox, oy + goy, oz + goz
+    return fx, fy, fz, ox, oy, oz
+
+
+@njit(inline="always", cache=True)
+def normal_load(ox, oy, oz, nx, ny, nz):
+    """The push ``(ox, oy, oz)`` (N) along the unit normal of ``(nx, ny, nz)``."""
+    n = math.sqrt(nx * nx + ny * ny + nz * nz)
+    if n == 0.0:
+        return 0.0
+    return (ox * nx + oy * ny + oz * nz) / n
+
+
+@njit(cache=True)
+def shell_fluid_cut(pos, topo, p, cut_w, skin):
+    """How far apart a wall node and a fluid particle may be listed (m, before the skin)
+    in 3D: ``cut_w``, or, once an intact triangle's nodes may spread past the face
+    guard's onset before the list is rebuilt, ``r0_g + d_max + skin``: a fluid particle
+    within the guard's reach ``r0_g`` of a centroid is within ``r0_g + d`` of each node,
+    ``d`` its distance from the centroid, which grows by less than the skin before the
+    next rebuild."""
+    if not p.guard:
+        return cut_w
+    d_max = 0.0
+    rho_max = 0.0
+    for t in range(topo.tri_nodes.shape[0]):
+        n0, n1, n2 = topo.tri_nodes[t, 0], topo.tri_nodes[t, 1], topo.tri_nodes[t, 2]
+        total = 0.0
+        for n in (n0, n1, n2):
+            d2 = 0.0
+            for k in range(3):
+                c = (pos[n0, k] + pos[n1, k] + pos[n2, k]) / 3.0
+                d2 += (pos[n, k] - c) ** 2
+            total += d2
+            d_max = max(d_max, math.sqrt(d2))
+        rho_max = max(rho_max, math.sqrt(total / 3.0))
+    if rho_max + skin <= FACE_ON * p.r0_wf:
+        return cut_w
+    r0g, _ = guard_lj(p.r0_wf, p.f0_wf)
+    return max(cut_w, r0g + d_max + skin)
