@@ -283,3 +283,25 @@ def test_the_membrane_press_reference_balances_at_the_equator():
         assert 150e3 < curve[0].pressure < curve[1].pressure
         assert curve[0].force < curve[1].force
     assert bi[-1].force < uni[-1].force
+
+
+def test_the_membrane_press_reference_with_a_compressible_sap():
+    """With the sap's eq 4 (kappa 10 MPa) the pressed cell keeps its sap's mass: its
+    volume at each strain is the turgid one times ``sap_volume_ratio`` at its turgor, to
+    the collocation's tolerance; it still balances at the equator, and the softer sap
+    gives a lower force than the incompressible one (the turgor rises less)."""
+    from turgor.experiments.membrane_press import Wall, press_curve, sap_volume_ratio
+
+    assert sap_volume_ratio(150e3, 150e3, 10e6) == 1.0
+    assert sap_volume_ratio(0.0, 1e6, 10e6) == pytest.approx(1.1 ** (-1 / 7), rel=1e-14)
+    wall = Wall(G, T0, 0.0, 0.0)
+    stiff = press_curve(50e-6, wall, 150e3, [0.3])[0]
+    soft = press_curve(50e-6, wall, 150e3, [0.3], kappa=10e6)[0]
+    a0 = soft.h / 0.7
+    v_t = 4 / 3 * math.pi * a0**3
+    assert soft.volume == pytest.approx(
+        v_t * sap_volume_ratio(150e3, soft.pressure, 10e6), rel=1e-6
+    )
+    assert soft.volume < 0.995 * v_t
+    assert soft.force == pytest.approx(soft.equator_force(), rel=1e-6)
+    assert soft.force < stiff.force and soft.pressure < stiff.pressure

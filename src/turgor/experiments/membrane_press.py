@@ -106,10 +106,12 @@ def _rates(theta, r, z, phi, l1, wall: Wall, p: float, flat: bool):
     return l1 * cos_phi, dz, dphi, dl1, -math.pi * r * r * dz
 
 
-def solve(h: float, wall: Wall, v0: float, guess):
+def solve(h: float, wall: Wall, v0: float, guess, volume=None):
     """The pressed cell at half gap ``h`` (in ``R0``), enclosing the volume ``v0`` (in
-    ``R0^3``), by scipy's ``solve_bvp``: the contact part (``theta`` from :data:`POLE` to
-    ``theta_c``) and the free part (to the equator) each mapped onto ``t`` in [0, 1],
+    ``R0^3``; or ``volume(p)``, the sap's volume at the turgor ``p`` in ``G t0 / R0``,
+    when given: a compressible sap), by scipy's ``solve_bvp``: the contact part
+    (``theta`` from :data:`POLE` to ``theta_c``) and the free part (to the equator) each
+    mapped onto ``t`` in [0, 1],
     states ``r, lambda_1`` and ``r, z, phi, lambda_1, half volume``; parameters the
     pole's stretch, ``theta_c`` and the turgor (in ``G t0 / R0``). ``guess``: ``(t, y,
     parameters)``. Returns the ``solve_bvp`` result."""
@@ -140,7 +142,7 @@ def solve(h: float, wall: Wall, v0: float, guess):
             ya[6],
             yb[4] - 0.5 * math.pi,  # the equator: vertical, in the mid-plane
             yb[3],
-            yb[6] / (0.5 * v0) - 1.0,  # the turgid cell's volume
+            yb[6] / (0.5 * (v0 if volume is None else volume(par[2]))) - 1.0,  # the sap's
         ]
         return np.array(res)
 
@@ -158,13 +160,32 @@ def turgid_stretch(r0: float, wall: Wall, turgor: float) -> float:
     return brentq(excess, 1.0 + 1e-12, 1.5)
 
 
-def press_curve(r0: float, wall: Wall, turgor: float, strains) -> list[Pressed]:
+def sap_volume_ratio(turgor: float, pressure: float, kappa: float, p0: float = 0.0) -> float:
+    """``V(P) / V(P_t)`` of a fixed mass of sap that follows eq 4 (Tait): ``((P_t - P0) /
+    kappa + 1)^(1/7) / ((P - P0) / kappa + 1)^(1/7)``, from the turgor ``P_t`` to ``P``
+    (Pa)."""
+    return ((turgor - p0) / kappa + 1.0) ** (1.0 / 7.0) / ((pressure - p0) / kappa + 1.0) ** (
+        1.0 / 7.0
+    )
+
+
+def press_curve(
+    r0: float, wall: Wall, turgor: float, strains, kappa: float | None = None, p0: float = 0.0
+) -> list[Pressed]:
     """The cell inflated to ``turgor`` (Pa; free, a sphere of stretch ``lambda_0``: radius
     ``a0 = lambda_0 r0``) and pressed to each of ``strains`` (``1 - h / a0``) at constant
-    volume: its sap incompressible over a press (the turgor rises)."""
+    volume: its sap incompressible over a press (the turgor rises). With ``kappa`` (Pa)
+    the sap follows eq 4 with that modulus (and ``P0`` = ``p0``): its mass is kept and its
+    volume falls as the turgor rises (:func:`sap_volume_ratio`), as the model's sap does."""
     gt = wall.g * wall.t0
     lam0 = turgid_stretch(r0, wall, turgor)
     v0 = 4.0 / 3.0 * math.pi * lam0**3
+    volume = None
+    if kappa is not None:
+
+        def volume(p: float) -> float:
+            return v0 * sap_volume_ratio(turgor, p * gt / r0, kappa, p0)
+
     p0 = turgor * r0 / gt
     asked = sorted(float(e) for e in strains)
     # continuation: from a small first contact on, in steps of at most STEP, each
@@ -189,7 +210,7 @@ def press_curve(r0: float, wall: Wall, turgor: float, strains) -> list[Pressed]:
                 ]
             )
             guess = (t, y, np.array([lam0, theta_c, p0]))
-        sol = solve(h, wall, v0, guess)
+        sol = solve(h, wall, v0, guess, volume)
         if not sol.success:
             raise RuntimeError(f"strain {e:g}: the collocation did not converge ({sol.message})")
         if any(abs(e - x) < 1e-12 for x in asked):
