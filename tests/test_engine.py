@@ -258,7 +258,7 @@ def test_one_pass_density_rate_is_the_two_pass_sum_at_the_extrapolated_velocity(
     for p, vel in ((p1, w.vel_new), (p1._replace(one_pass=False), w.vel_est.copy())):
         drho, dm, dd = np.zeros(len(s.pos)), np.zeros(len(s.pos)), np.zeros(len(s.pos))
         continuity(
-            eng.nl, vel, s.mass, w.rho, w.press, s.rho_star, w.cell_surface, w.cell_turgor,
+            eng.nl, s.pos, vel, s.mass, w.rho, w.press, s.rho_star, w.cell_surface, w.cell_turgor,
             cell_rho, w.cell_drain, s.cell_open_depth, t, p, w.drho_pairs, drho, dm, dd,
         )  # fmt: skip
         out.append(drho)

@@ -171,3 +171,47 @@ def test_a_3d_wall_particle_outside_any_shell_is_refused():
     with pytest.raises(ValueError, match=r"\(N, 2\) or \(N, 3\)"):
         check_dimension(model, flat)
     assert check_dimension(model, state) == 3
+
+
+def test_a_full_list_holds_every_fluid_pair_both_ways():
+    """``full``: the fluid pairs from both ends, ascending, with no reverse list and no
+    per-entry force buffers; the wall entries as in the half list."""
+    rng = np.random.default_rng(4)
+    pos = rng.uniform(0, 60e-6, (700, 3))
+    kind = rng.integers(0, 2, len(pos)).astype(np.int8)
+    cell = rng.integers(0, 3, len(pos)).astype(np.int32)
+    nl = build_neighbour_list(pos, kind, cell, 10e-6, 3.5e-6, 3.5e-6, 1e-6, full=True)
+    half = brute_force_pairs(pos, kind, cell, 11e-6, 4.5e-6)
+    fluid = kind == 0
+    want = half | {(j, i) for i, j in half if fluid[i] and fluid[j]}
+    got = set()
+    for i in range(len(pos)):
+        seg = nl.idx[nl.start[i] : nl.start[i + 1]]
+        n_fluid = nl.split[i] - nl.start[i]
+        assert np.all(np.diff(seg[:n_fluid]) > 0) and np.all(kind[seg[:n_fluid]] == 0)
+        got |= {(i, int(j)) for j in seg}
+    assert got == want
+    assert nl.full and len(nl.rev_entry) == 0 and nl.pair_force.shape[0] == 0
+    assert nl.pair_g.shape == (len(nl.idx),)
+
+
+@pytest.mark.parametrize("integrator", ["two-pass", "one-pass"])
+def test_the_full_and_the_half_list_give_the_same_bits(integrator):
+    """The 3D step sums each fluid pair from both ends of a full list (the faster layout
+    in 3D, docs/performance.md); the half list with its per-entry buffers (the 2D
+    layout) gives the same trajectory to the last bit: the same terms, in the same
+    order."""
+    out = []
+    for full in (True, False):
+        model, state = block(mu=1e-3)
+        model = model.with_params(one_pass=integrator == "one-pass")
+        eng = Engine(model, state)
+        assert eng.full_list
+        if not full:
+            eng.full_list = False
+            eng.rebuild()
+        eng.run(200)
+        assert eng.nl.full == full
+        out.append(eng.state)
+    for name in ("pos", "vel", "rho_star"):
+        assert np.array_equal(getattr(out[0], name), getattr(out[1], name))

@@ -6,6 +6,10 @@ Cases:
          s = 5 um (comparable with other SPH codes)
   fluid3d the same fluid in 3D: a free cube of 33^3 = 35,937 particles on a 4.5 um
          simple cubic lattice, the 3D kernel, the same step
+  sphere the 3D cell: a 100 um sphere (2,252 wall nodes of the wall's own mass at 4 um,
+         6,763 fluid particles), built at the free sphere's stretch and the fluid's
+         density for 150 kPa (not inflated: the bench measures the step), its top plate
+         moving down at 5 m/s
   cells  60 square cells side by side (6 x 10, walls 2 um apart; 35,040 particles),
          inflating (osmosis on), with every term of the engine
   impact the default dense tissue (``tissue-impact``: 60 cells, 35,040 particles, 2,531
@@ -123,7 +127,7 @@ def build_list(eng: Engine):
     t = eng.model.topology
     return build_neighbour_list(
         eng.state.pos, t.particle_kind, t.particle_cell, eng.cut_ff, eng.cut_w,
-        eng.cut_wf(), eng.skin,
+        eng.cut_wf(), eng.skin, eng.pair_dtype, eng.full_list,
     )  # fmt: skip
 
 
@@ -187,6 +191,30 @@ def scale(steps: int, sizes=SCALE_SIZES) -> list[dict]:
     return out
 
 
+def sphere_engine(threads: int = 0, turgor: float = 150e3, speed: float = 5.0) -> Engine:
+    """The bench's 3D cell (``--case sphere``): the 100 um sphere at the stretch that
+    holds ``turgor`` (Pa; the bi-phasic wall's free sphere, physics/membrane.py), its
+    fluid at that turgor's Tait density, between plates touching its poles, the top one
+    moving down at ``speed`` (m/s)."""
+    from scipy.optimize import brentq
+
+    from .build import build_sphere_cell
+    from .physics.membrane import sphere_turgor
+
+    sc = Scenario()
+    w, r0 = sc.wall, 50e-6
+    g = w.youngs_modulus / 3.0
+
+    def excess(x: float) -> float:
+        return sphere_turgor(x, r0, g, w.thickness, w.A, w.B, w.beta) - turgor
+
+    model, state = build_sphere_cell(sc, r0, stretch=brentq(excess, 1.0, 1.3), pressure=turgor)
+    nodes = model.topology.particle_kind != FLUID
+    state.plate_y[:] = state.pos[nodes, 1].min(), state.pos[nodes, 1].max()
+    model = model.with_params(plates=True, plate_v=-speed, lp=0.0)
+    return Engine(model, state, skin=sc.engine.skin, threads=threads)
+
+
 def make_case(case: str, threads: int = 0, turgid: Path | None = None) -> Engine:
     if case == "impact":
         return turgid_impact(threads, turgid)
@@ -199,6 +227,8 @@ def make_case(case: str, threads: int = 0, turgid: Path | None = None) -> Engine
         model, state = build_fluid_block(sc, 190, 4.5e-6)
     elif case == "fluid3d":
         model, state = build_fluid_block(sc, 33, 4.5e-6, dim=3)
+    elif case == "sphere":
+        return sphere_engine(threads)
     elif case in ("cells", "tissue"):
         model, state = build_cell_grid(sc, 6, 10, gap=2e-6)
         model = model.with_params(lp=sc.inflation.conductivity)
@@ -256,6 +286,7 @@ def stage_times(eng: Engine, reps: int = 50) -> dict[str, float]:
         ),
         "continuity": lambda: continuity(
             nl,
+            s.pos,
             w.vel_new,
             s.mass,
             w.rho,

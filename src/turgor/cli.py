@@ -544,7 +544,7 @@ def main(argv: list[str] | None = None) -> int:
     b = sub.add_parser("bench", help="particle-steps per second of the engine")
     b.add_argument(
         "--case",
-        choices=["fluid", "fluid3d", "cells", "impact", "scale", "all"],
+        choices=["fluid", "fluid3d", "sphere", "cells", "impact", "scale", "all"],
         default="all",
         help="all: fluid, cells and impact; scale: the dense tissue at 6 x 10, 12 x 20 and "
         "24 x 40 cells, each in its own process",

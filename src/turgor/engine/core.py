@@ -331,6 +331,7 @@ def advance(
             )
         continuity(
             nl,
+            pos,
             w.vel_new,
             mass,
             w.rho,
@@ -383,6 +384,7 @@ def advance(
                 cut_wf,
                 skin,
                 nl.pair_vg.dtype,
+                nl.full,
             )
             w.pos_at_build[:] = pos
             rebuilds += 1
@@ -459,6 +461,10 @@ class Engine:
         self.dt = dt if dt is not None else model.time_step()
         self.skin = skin
         self.pair_dtype = np.float64  # of the per-entry pair terms (benchmarks/precision.py)
+        # the fluid pairs' layout (engine/neighbours.py): a half list with per-entry pair
+        # buffers in 2D, a full list without them in 3D, each the faster where it is used
+        # (docs/performance.md); both give the same results to the bit
+        self.full_list = self.dim == 3
         self.cut_ff = 2.0 * p.s
         self.cut_w = max(p.r0_wf, p.r0_ww, p.r0_cc)
         self.v_limit = v_limit if v_limit is not None else 0.5 * sound_speed(p.kappa, p.rho0)
@@ -600,7 +606,7 @@ class Engine:
         at = self.state.pos if at is None else at
         self.nl = build_neighbour_list(
             at, t.particle_kind, t.particle_cell, self.cut_ff, self.cut_w, self.cut_wf(at),
-            self.skin, self.pair_dtype,
+            self.skin, self.pair_dtype, self.full_list,
         )  # fmt: skip
         self.work.pos_at_build[:] = at
 

@@ -22,6 +22,12 @@ entries ``k`` with ``nbr_idx[k] = j`` (owners ascending), ``rev_owner`` their lo
 particle. Summing the reverse entries first and the own ones after, each particle adds
 its pair terms in the same order as a full list would, so the results are those of a
 full list to the last bit.
+
+A 3D step asks for that full list instead (``full``, engine/core.py): every fluid pair
+from both ends, no reverse list and no per-entry buffers, each particle summing its own
+pairs. In 3D the buffers' traffic (seven numbers an entry, read back in scattered order)
+costs more than evaluating each pair twice; in 2D the reverse holds
+(docs/performance.md, "The fluid in 3D").
 """
 
 from __future__ import annotations
@@ -48,6 +54,11 @@ class NeighbourList(NamedTuple):
     grad_w: np.ndarray  # (n_entries, dim) scratch: grad_i W_ij of each entry, each step
     pair_force: np.ndarray  # (n_entries, dim) scratch: SPH pair force on the owner, N
     pair_vg: np.ndarray  # (n_entries,) scratch: v_ij . grad_i W_ij (one-pass), 1/(m^2 s)
+    # a full list (every fluid pair from both ends; no reverse, no per-entry force or
+    # gradient): the 3D layout, engine/passes.py; then pair_g (n_entries,) holds each
+    # entry's dW/dr / r (1/m^5) for the continuity pass
+    full: bool
+    pair_g: np.ndarray
 
 
 @njit(inline="always", cache=True)
@@ -62,10 +73,12 @@ def pair_listed(
     cff2: float,
     cw2: float,
     cwf2: float,
+    full: bool = False,
 ) -> bool:
-    """Whether the entry (i, j) at squared distance ``r2`` belongs in ``i``'s list."""
+    """Whether the entry (i, j) at squared distance ``r2`` belongs in ``i``'s list (a
+    fluid pair once, by its lower particle, unless the list is ``full``)."""
     if ki == FLUID and kj == FLUID:
-        return j > i and ci == cj and r2 < cff2
+        return (full or j > i) and ci == cj and r2 < cff2
     if ki != kj:
         return r2 < cwf2
     return r2 < cw2
@@ -173,6 +186,7 @@ def _scan(
     first_wall,
     wall_step,
     room,
+    full,
 ):
     """Visit the 3x3 (2D) or 3x3x3 (3D) bins around particle ``i``: count its fluid and
     its wall entries, writing the k-th fluid one to ``out[first_fluid + k]`` and the k-th
@@ -200,7 +214,7 @@ def _scan(
                     if three:
                         dz = zi - pos[j, 2]
                         r2 += dz * dz
-                    if pair_listed(i, j, ki, kind[j], ci, cell[j], r2, cff2, cw2, cwf2):
+                    if pair_listed(i, j, ki, kind[j], ci, cell[j], r2, cff2, cw2, cwf2, full):
                         if kind[j] == FLUID:
                             if kf + kw < room:
                                 out[first_fluid + kf] = j
@@ -230,15 +244,26 @@ ROW = 48  # entries per particle in the one-pass build; a particle with more is 
 
 @njit(parallel=True, cache=True)
 def build_neighbour_list(
-    pos, kind, cell, cut_ff: float, cut_w: float, cut_wf: float, skin: float, pair_dtype=np.float64
+    pos,
+    kind,
+    cell,
+    cut_ff: float,
+    cut_w: float,
+    cut_wf: float,
+    skin: float,
+    pair_dtype=np.float64,
+    full: bool = False,
 ):
     """Verlet list (CSR) of the entries that can interact, with a skin. See module.
+    ``full``: every fluid pair listed from both ends, without the reverse list and the
+    per-entry pair buffers (the 3D layout, engine/passes.py).
 
     One scan per particle writes its fluid entries from the front of a scratch row of
-    ``ROW`` and its wall entries from the back; the rows are then packed, each segment
-    sorted ascending. A particle whose row overflowed is scanned again straight into
-    the packed list."""
+    ``ROW`` (twice that for a full list) and its wall entries from the back; the rows
+    are then packed, each segment sorted ascending. A particle whose row overflowed is
+    scanned again straight into the packed list."""
     n = pos.shape[0]
+    row = 2 * ROW if full else ROW
     bin_size = max(cut_ff, cut_w, cut_wf) + skin
     lo, nb, bin_start, order = bin_sort(pos, bin_size)
     cff2 = (cut_ff + skin) ** 2
@@ -246,11 +271,11 @@ def build_neighbour_list(
     cwf2 = (cut_wf + skin) ** 2
     n_fluid = np.empty(n, dtype=np.int64)
     n_wall = np.empty(n, dtype=np.int64)
-    rows = np.empty((n, ROW), dtype=np.int32)
+    rows = np.empty((n, row), dtype=np.int32)
     for i in prange(n):
         n_fluid[i], n_wall[i] = _scan(
             i, pos, kind, cell, lo, nb, bin_size, bin_start, order, cff2, cw2, cwf2, rows[i],
-            0, ROW - 1, -1, ROW,
+            0, row - 1, -1, row, full,
         )  # fmt: skip
     nbr_start = np.zeros(n + 1, dtype=np.int64)
     for i in range(n):
@@ -260,21 +285,35 @@ def build_neighbour_list(
     for i in prange(n):
         a, nf, nw = nbr_start[i], n_fluid[i], n_wall[i]
         split = a + nf
-        if nf + nw <= ROW:
+        if nf + nw <= row:
             for k in range(nf):
                 nbr_idx[a + k] = rows[i, k]
             for k in range(nw):
-                nbr_idx[split + k] = rows[i, ROW - 1 - k]
+                nbr_idx[split + k] = rows[i, row - 1 - k]
         else:
             _scan(
                 i, pos, kind, cell, lo, nb, bin_size, bin_start, order, cff2, cw2, cwf2,
-                nbr_idx, a, split, 1, nf + nw,
+                nbr_idx, a, split, 1, nf + nw, full,
             )  # fmt: skip
         _sort_segment(nbr_idx, a, split)
         _sort_segment(nbr_idx, split, nbr_start[i + 1])
         nbr_split[i] = split
-    rev_start, rev_entry, rev_owner = _reverse(nbr_start, nbr_split, nbr_idx, kind)
     m, dim = nbr_idx.shape[0], pos.shape[1]
+    if full:
+        return NeighbourList(
+            nbr_start,
+            nbr_split,
+            nbr_idx,
+            np.zeros(n + 1, dtype=np.int64),
+            np.zeros(0, dtype=np.int64),
+            np.zeros(0, dtype=np.int32),
+            np.empty((0, dim), pair_dtype),
+            np.empty((0, dim), pair_dtype),
+            np.empty(0, pair_dtype),
+            True,
+            np.empty(m, pair_dtype),  # scratch, written before it is read (engine/passes.py)
+        )
+    rev_start, rev_entry, rev_owner = _reverse(nbr_start, nbr_split, nbr_idx, kind)
     return NeighbourList(
         nbr_start,
         nbr_split,
@@ -285,6 +324,8 @@ def build_neighbour_list(
         np.empty((m, dim), pair_dtype),  # scratch, written before it is read (engine/passes.py)
         np.empty((m, dim), pair_dtype),
         np.empty(m, pair_dtype),
+        False,
+        np.empty(0, pair_dtype),
     )
 
 

@@ -226,6 +226,59 @@ def _fluid_pairs(
 
 
 @njit(inline="always", cache=True)
+def _fluid_sums(
+    i, pos, vel, vel_est, mass, rho, p_over_rho2, inv_h, p, nbr_start, nbr_split, nbr_idx,
+    pair_g,
+):  # fmt: skip
+    """Eq (3) summed over every fluid neighbour of fluid ``i`` in a full list (N, x y z),
+    each pair evaluated from this end, in ascending neighbour order; and, one-pass, the
+    pair sum of eq (6) (kg/(m^2 s) in 2D, kg/(m^3 s) in 3D; 0 otherwise). Each entry's
+    ``dW/dr / r`` goes to ``pair_g[k]`` (0 outside the support) for the continuity pass.
+    A pair's terms are the half list's to the bit (the same products of negated
+    differences), so the two layouts give the same results."""
+    three = pos.shape[1] == 3
+    xi, yi = pos[i, 0], pos[i, 1]
+    vxi, vyi = vel[i, 0], vel[i, 1]
+    zi = pos[i, 2] if three else 0.0
+    vzi = vel[i, 2] if three else 0.0
+    mi, ri, pri = mass[i], rho[i], p_over_rho2[i]
+    two_s2 = 4.0 * p.s * p.s
+    fx = 0.0
+    fy = 0.0
+    fz = 0.0
+    acc = 0.0
+    for k in range(nbr_start[i], nbr_split[i]):
+        j = nbr_idx[k]
+        dx = xi - pos[j, 0]
+        dy = yi - pos[j, 1]
+        r2 = dx * dx + dy * dy
+        dz = 0.0
+        if three:
+            dz = zi - pos[j, 2]
+            r2 += dz * dz
+        if r2 >= two_s2 or r2 == 0.0:
+            pair_g[k] = 0.0
+            continue
+        r = math.sqrt(r2)
+        g = kernel_dwdr3(r, p.s) / r if three else kernel_dwdr(r, p.s) / r
+        pair_g[k] = g
+        cp = pressure_pair_coef(mi, mass[j], pri, p_over_rho2[j], inv_h, g)
+        cv = viscous_pair_coef(mi, mass[j], p.mu, p.mu, ri, rho[j], inv_h, g)
+        fx += cp * dx + cv * (vxi - vel[j, 0])
+        fy += cp * dy + cv * (vyi - vel[j, 1])
+        if three:
+            fz += cp * dz + cv * (vzi - vel[j, 2])
+        if p.one_pass:
+            vg = (vel_est[i, 0] - vel_est[j, 0]) * (g * dx) + (vel_est[i, 1] - vel_est[j, 1]) * (
+                g * dy
+            )
+            if three:
+                vg += (vel_est[i, 2] - vel_est[j, 2]) * (g * dz)
+            acc += continuity_pair(mass[j], vg)
+    return fx, fy, fz, acc
+
+
+@njit(inline="always", cache=True)
 def _fluid_forces(
     i, pos, mass, alive, topo, p, nbr_start, nbr_split, nbr_idx, nl_rev, pair_f, pair_vg
 ):
@@ -256,10 +309,18 @@ def _fluid_forces(
             fz += pair_f[k, 2]
         if p.one_pass:
             acc += continuity_pair(mass[nbr_idx[k]], pair_vg[k])
+    cx, cy, cz = _fluid_wall_terms(i, pos, alive, topo, p, nbr_idx, nbr_split, nbr_start)
+    return fx + cx, fy + cy, fz + cz, acc
+
+
+@njit(inline="always", cache=True)
+def _fluid_wall_terms(i, pos, alive, topo, p, nbr_idx, nbr_split, nbr_start):
+    """The LJ contacts (eq 9) of the wall particles listed near fluid ``i`` and the
+    guards of their bonds (2D) or triangles (3D), N (x y z)."""
     cx, cy, cz, _, _, _ = _wall_fluid_contacts(
         i, pos, topo.particle_cell, -1, p, nbr_idx, nbr_split[i], nbr_start[i + 1]
     )
-    if p.guard and three:
+    if p.guard and pos.shape[1] == 3:
         gx, gy, gz = face_guards_on_fluid(i, pos, topo, p, nbr_idx, nbr_split[i], nbr_start[i + 1])
         cx += gx
         cy += gy
@@ -268,7 +329,7 @@ def _fluid_forces(
         gx, gy = _guards_on_fluid(i, pos, topo, alive, p, nbr_idx, nbr_split[i], nbr_start[i + 1])
         cx += gx
         cy += gy
-    return fx + cx, fy + cy, fz + cz, acc
+    return cx, cy, cz
 
 
 @njit(inline="always", cache=True)
@@ -632,6 +693,8 @@ def force_kick(
     start, split, idx = nl.start, nl.split, nl.idx
     dim = pos.shape[1]
     for i in prange(pos.shape[0]):
+        if kind[i] == FLUID and nl.full:
+            continue  # a full list: each fluid particle sums its own pairs below
         if kind[i] == FLUID:
             _fluid_pairs(
                 i,
@@ -671,9 +734,20 @@ def force_kick(
     rev = (nl.rev_start, nl.rev_entry, nl.rev_owner)
     for i in prange(pos.shape[0]):
         if kind[i] == FLUID:
-            fx, fy, fz, drho_pairs[i] = _fluid_forces(
-                i, pos, mass, alive, topo, p, start, split, idx, rev, nl.pair_force, nl.pair_vg
-            )
+            if nl.full:
+                fx, fy, fz, drho_pairs[i] = _fluid_sums(
+                    i, pos, vel, vel_est, mass, rho, p_over_rho2, 1.0 / depth[cell[i]], p,
+                    start, split, idx, nl.pair_g,
+                )  # fmt: skip
+                cx, cy, cz = _fluid_wall_terms(i, pos, alive, topo, p, idx, split, start)
+                fx += cx
+                fy += cy
+                fz += cz
+            else:
+                fx, fy, fz, drho_pairs[i] = _fluid_forces(
+                    i, pos, mass, alive, topo, p, start, split, idx, rev, nl.pair_force,
+                    nl.pair_vg,
+                )  # fmt: skip
             if p.plates:  # only fluid that has left its cell ever reaches a plate
                 up, down = _plate_forces(pos[i, 1], plate_y, p.plate_k)
                 fy += up - down
@@ -749,9 +823,31 @@ def _v_dot_grad(vel, a, b, grad_w, k):
     return vg
 
 
+@njit(inline="always", cache=True)
+def _continuity_full(i, nl, pos, vel, mass):
+    """The pair sum of eq (6) for fluid ``i`` over its full list, from the force pass's
+    ``dW/dr / r`` of each entry at the same positions: ``sum m_j (v_i - v_j) . grad_i
+    W_ij`` in ascending neighbour order (the half list's terms to the bit)."""
+    three = vel.shape[1] == 3
+    acc = 0.0
+    for k in range(nl.start[i], nl.split[i]):
+        g = nl.pair_g[k]
+        if g == 0.0:
+            continue
+        j = nl.idx[k]
+        vg = (vel[i, 0] - vel[j, 0]) * (g * (pos[i, 0] - pos[j, 0])) + (vel[i, 1] - vel[j, 1]) * (
+            g * (pos[i, 1] - pos[j, 1])
+        )
+        if three:
+            vg += (vel[i, 2] - vel[j, 2]) * (g * (pos[i, 2] - pos[j, 2]))
+        acc += continuity_pair(mass[j], vg)
+    return acc
+
+
 @njit(parallel=True, cache=True)
 def continuity(
     nl,
+    pos,
     vel_new,
     mass,
     rho,
@@ -792,6 +888,8 @@ def continuity(
             continue
         if p.one_pass:  # summed by the force pass, with the extrapolated velocity
             acc = drho_pairs[i]
+        elif nl.full:
+            acc = _continuity_full(i, nl, pos, vel_new, mass)
         else:
             acc = 0.0
             for r in range(rev_start[i], rev_start[i + 1]):
