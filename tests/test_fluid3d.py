@@ -197,19 +197,18 @@ def test_a_full_list_holds_every_fluid_pair_both_ways():
 
 @pytest.mark.parametrize("integrator", ["two-pass", "one-pass"])
 def test_the_full_and_the_half_list_give_the_same_bits(integrator):
-    """The 3D step sums each fluid pair from both ends of a full list (the faster layout
-    in 3D, docs/performance.md); the half list with its per-entry buffers (the 2D
-    layout) gives the same trajectory to the last bit: the same terms, in the same
-    order."""
+    """A large 3D system sums each fluid pair from both ends of a full list (faster once
+    the half list's per-entry buffers outgrow the cache, docs/performance.md); the half
+    list with its buffers gives the same trajectory to the last bit: the same terms, in
+    the same order."""
     out = []
     for full in (True, False):
         model, state = block(mu=1e-3)
         model = model.with_params(one_pass=integrator == "one-pass")
         eng = Engine(model, state)
-        assert eng.full_list
-        if not full:
-            eng.full_list = False
-            eng.rebuild()
+        assert not eng.full_list  # 343 particles: the half list's buffers fit in cache
+        eng.full_list = full
+        eng.rebuild()
         eng.run(200)
         assert eng.nl.full == full
         out.append(eng.state)

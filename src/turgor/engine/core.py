@@ -89,6 +89,9 @@ class Work(NamedTuple):
     tri_force: np.ndarray  # (n_tri, 9)
     tri_normal: np.ndarray  # (n_tri, 3)
     tri_stretch: np.ndarray  # (n_tri, 2)
+    # (n_tri, 6): each triangle's centroid (m), its nodes' RMS spread (m) and its face
+    # guard's weight and dw/drho (1/m) (physics/contact.py face_shape)
+    tri_face: np.ndarray
 
 
 class FailureReference(NamedTuple):
@@ -159,6 +162,7 @@ def make_work(n: int, n_cells: int, dim: int = 2, n_tri: int = 0) -> Work:
         np.zeros((n_tri, 9)),
         np.zeros((n_tri, 3)),
         np.zeros((n_tri, 2)),
+        np.zeros((n_tri, 6)),
     )
 
 
@@ -172,7 +176,7 @@ def compute_forces(
         pos, topo, p, open_depth, w.cell_perimeter, w.cell_area, w.cell_depth, w.cell_surface
     )
     if topo.tri_nodes.shape[0] > 0:
-        shell_forces(pos, topo, p, w.tri_force, w.tri_normal, w.tri_stretch)
+        shell_forces(pos, topo, p, w.tri_force, w.tri_normal, w.tri_stretch, w.tri_face)
     equation_of_state(
         rho_star,
         topo.particle_kind,
@@ -205,8 +209,7 @@ def compute_forces(
         w.plate_push,
         w.wall_load,
         w.drho_pairs,
-        w.tri_force,
-        w.tri_normal,
+        (w.tri_force, w.tri_normal, w.tri_face),
     )
     cell_turgor(
         w.wall_load,
@@ -393,6 +396,22 @@ def advance(
     return OK, n_steps, nl, rebuilds, sum_top / n, sum_bottom / n
 
 
+# bytes of per-entry pair buffers past which a 3D step lists its fluid pairs in full: this
+# VM's L3 cache (32 MiB). Measured, alternated, the same bits either way: a 100 um cell's
+# 13 MB of buffers ran 1.40x faster on the half list, the 33^3 block's 52 MB 1.48x
+# slower (docs/performance.md); the crossover between them was not located.
+FULL_LIST_BYTES = 32 * 2**20
+
+
+def pair_buffer_bytes(nl) -> int:
+    """The bytes of a half list's per-entry pair buffers and reverse list, which a step
+    writes and reads back in scattered order."""
+    return int(
+        nl.grad_w.nbytes + nl.pair_force.nbytes + nl.pair_vg.nbytes + nl.rev_entry.nbytes
+        + nl.rev_owner.nbytes
+    )  # fmt: skip
+
+
 def _point(x: np.ndarray) -> str:
     """A position for a message, ``(x, y)`` or ``(x, y, z)`` in m."""
     return "(" + ", ".join(f"{v:.4g}" for v in x) + ")"
@@ -462,9 +481,9 @@ class Engine:
         self.skin = skin
         self.pair_dtype = np.float64  # of the per-entry pair terms (benchmarks/precision.py)
         # the fluid pairs' layout (engine/neighbours.py): a half list with per-entry pair
-        # buffers in 2D, a full list without them in 3D, each the faster where it is used
-        # (docs/performance.md); both give the same results to the bit
-        self.full_list = self.dim == 3
+        # buffers, or in 3D, once those buffers outgrow the cache, a full list without
+        # them (chosen below; docs/performance.md). Both give the same results to the bit
+        self.full_list = False
         self.cut_ff = 2.0 * p.s
         self.cut_w = max(p.r0_wf, p.r0_ww, p.r0_cc)
         self.v_limit = v_limit if v_limit is not None else 0.5 * sound_speed(p.kappa, p.rho0)
@@ -483,6 +502,9 @@ class Engine:
         self.wall_time = 0.0
         self.steps_run = 0
         self._build_list()
+        if self.dim == 3 and pair_buffer_bytes(self.nl) > FULL_LIST_BYTES:
+            self.full_list = True
+            self._build_list()
         self.refresh()
         self.estimate_velocity()
         self.run(0)  # compile (or load from cache) now, so wall_time measures stepping only

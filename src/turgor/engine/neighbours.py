@@ -23,10 +23,11 @@ particle. Summing the reverse entries first and the own ones after, each particl
 its pair terms in the same order as a full list would, so the results are those of a
 full list to the last bit.
 
-A 3D step asks for that full list instead (``full``, engine/core.py): every fluid pair
-from both ends, no reverse list and no per-entry buffers, each particle summing its own
-pairs. In 3D the buffers' traffic (seven numbers an entry, read back in scattered order)
-costs more than evaluating each pair twice; in 2D the reverse holds
+A large 3D step asks for that full list instead (``full``; engine/core.py
+``FULL_LIST_BYTES``): every fluid pair from both ends, no reverse list and no per-entry
+buffers, each particle summing its own pairs. Once the buffers (seven numbers an entry
+in 3D, read back in scattered order) outgrow the cache, their traffic costs more than
+evaluating each pair twice; while they fit, and in 2D, the reverse holds
 (docs/performance.md, "The fluid in 3D").
 """
 

@@ -280,7 +280,7 @@ def _fluid_sums(
 
 @njit(inline="always", cache=True)
 def _fluid_forces(
-    i, pos, mass, alive, topo, p, nbr_start, nbr_split, nbr_idx, nl_rev, pair_f, pair_vg
+    i, pos, mass, alive, topo, p, nbr_start, nbr_split, nbr_idx, nl_rev, pair_f, pair_vg, shell
 ):
     """Total force on fluid ``i`` (N, x y z; z 0 in 2D): its pair forces, those it does
     not own (read back negated through the reverse list) first and its own after, each
@@ -309,19 +309,22 @@ def _fluid_forces(
             fz += pair_f[k, 2]
         if p.one_pass:
             acc += continuity_pair(mass[nbr_idx[k]], pair_vg[k])
-    cx, cy, cz = _fluid_wall_terms(i, pos, alive, topo, p, nbr_idx, nbr_split, nbr_start)
+    cx, cy, cz = _fluid_wall_terms(i, pos, alive, topo, p, nbr_idx, nbr_split, nbr_start, shell)
     return fx + cx, fy + cy, fz + cz, acc
 
 
 @njit(inline="always", cache=True)
-def _fluid_wall_terms(i, pos, alive, topo, p, nbr_idx, nbr_split, nbr_start):
+def _fluid_wall_terms(i, pos, alive, topo, p, nbr_idx, nbr_split, nbr_start, shell):
     """The LJ contacts (eq 9) of the wall particles listed near fluid ``i`` and the
-    guards of their bonds (2D) or triangles (3D), N (x y z)."""
+    guards of their bonds (2D) or triangles (3D; ``shell`` the step's triangle buffers,
+    :func:`force_kick`), N (x y z)."""
     cx, cy, cz, _, _, _ = _wall_fluid_contacts(
         i, pos, topo.particle_cell, -1, p, nbr_idx, nbr_split[i], nbr_start[i + 1]
     )
     if p.guard and pos.shape[1] == 3:
-        gx, gy, gz = face_guards_on_fluid(i, pos, topo, p, nbr_idx, nbr_split[i], nbr_start[i + 1])
+        gx, gy, gz = face_guards_on_fluid(
+            i, pos, topo, p, nbr_idx, nbr_split[i], nbr_start[i + 1], shell[2]
+        )
         cx += gx
         cy += gy
         cz += gz
@@ -602,18 +605,19 @@ def _wall_wall_contacts(i, pos, cell, alive, topo, p, nbr_idx, first, last, part
 
 @njit(cache=True)  # not inlined: the slab's force pass stays as lean as it was
 def _node_forces(
-    i, pos, vel, cell, alive, lam_alive, topo, p, nbr_start, nbr_split, nbr_idx, tri_force,
-    tri_normal,
-):  # fmt: skip
+    i, pos, vel, cell, alive, lam_alive, topo, p, nbr_start, nbr_split, nbr_idx, shell
+):
     """The forces on shell node ``i`` (N, x y z) and its own fluid's push along its
     normal (N, the wall load): LJ contacts (eq 9) from its listed fluid and from wall
     nodes it shares no edge with, its triangles' face guards against its fluid, its
     share of their membrane forces and its edges' damping (engine/shell_pass.py), and
-    its middle-lamella bond."""
+    its middle-lamella bond. ``shell``: the step's triangle buffers (membrane forces,
+    area vectors, face shapes; :func:`force_kick`)."""
+    tri_force, tri_normal, tri_face = shell
     first, split, last = nbr_start[i], nbr_split[i], nbr_start[i + 1]
     fx, fy, fz, ox, oy, oz = _wall_fluid_contacts(i, pos, cell, cell[i], p, nbr_idx, first, split)
     fx, fy, fz, ox, oy, oz = node_guard_load(
-        i, pos, cell, topo, p, nbr_idx, first, split, fx, fy, fz, ox, oy, oz
+        i, pos, cell, topo, p, nbr_idx, first, split, tri_face, fx, fy, fz, ox, oy, oz
     )
     partner, lb = _lamella_partner(i, topo, lam_alive)
     fx, fy, fz = _wall_wall_contacts(
@@ -676,8 +680,7 @@ def force_kick(
     plate_push,
     wall_load,
     drho_pairs,
-    tri_force,
-    tri_normal,
+    shell,
 ):
     """Total force on every particle (N) and the kick into ``vel_new`` (see module), in
     two loops: the fluid pair terms, each evaluated once by the pair's lower particle
@@ -688,7 +691,9 @@ def force_kick(
     the plates push fluid too, which only fluid that left a ruptured cell can reach;
     they are normal to y in 2D and in 3D);
     :func:`plate_totals` sums them in a fixed order, so the plate forces do not depend
-    on how the threads split the loop."""
+    on how the threads split the loop. ``shell``: a 3D cell's triangle buffers from
+    engine/shell_pass.py ``shell_forces`` (membrane forces, area vectors, face shapes;
+    empty in 2D)."""
     kind, cell = topo.particle_kind, topo.particle_cell
     start, split, idx = nl.start, nl.split, nl.idx
     dim = pos.shape[1]
@@ -716,9 +721,8 @@ def force_kick(
         else:
             if dim == 3:
                 fx, fy, fz, wall_load[i] = _node_forces(
-                    i, pos, vel, cell, alive, lam_alive, topo, p, start, split, idx,
-                    tri_force, tri_normal,
-                )  # fmt: skip
+                    i, pos, vel, cell, alive, lam_alive, topo, p, start, split, idx, shell
+                )
                 force[i, 2] = fz
             else:
                 fx, fy, wall_load[i] = _wall_forces(
@@ -739,14 +743,14 @@ def force_kick(
                     i, pos, vel, vel_est, mass, rho, p_over_rho2, 1.0 / depth[cell[i]], p,
                     start, split, idx, nl.pair_g,
                 )  # fmt: skip
-                cx, cy, cz = _fluid_wall_terms(i, pos, alive, topo, p, idx, split, start)
+                cx, cy, cz = _fluid_wall_terms(i, pos, alive, topo, p, idx, split, start, shell)
                 fx += cx
                 fy += cy
                 fz += cz
             else:
                 fx, fy, fz, drho_pairs[i] = _fluid_forces(
                     i, pos, mass, alive, topo, p, start, split, idx, rev, nl.pair_force,
-                    nl.pair_vg,
+                    nl.pair_vg, shell,
                 )  # fmt: skip
             if p.plates:  # only fluid that has left its cell ever reaches a plate
                 up, down = _plate_forces(pos[i, 1], plate_y, p.plate_k)

@@ -29,7 +29,7 @@ import math
 
 from numba import njit, prange
 
-from ..physics.contact import FACE_ON, face_guard_terms, guard_lj
+from ..physics.contact import FACE_ON, face_push, face_shape, guard_lj
 from ..physics.membrane import membrane_forces
 
 
@@ -58,10 +58,12 @@ def _area_vector(pos, a, b, c):
 
 
 @njit(parallel=True, cache=True)
-def shell_forces(pos, topo, p, tri_force, tri_normal, tri_stretch):
+def shell_forces(pos, topo, p, tri_force, tri_normal, tri_stretch, tri_face):
     """Per triangle: the membrane forces on its nodes (N; ``tri_force[t, 3 k + d]`` on
-    its node ``k``, component ``d``), its area vector (m^2) and its principal stretches
-    ``lambda_1 >= lambda_2``."""
+    its node ``k``, component ``d``), its area vector (m^2), its principal stretches
+    ``lambda_1 >= lambda_2`` and what it brings to its face guard (``tri_face[t]``:
+    physics/contact.py ``face_shape``, once a step instead of once per fluid
+    particle in reach)."""
     for t in prange(topo.tri_nodes.shape[0]):
         n0, n1, n2 = topo.tri_nodes[t, 0], topo.tri_nodes[t, 1], topo.tri_nodes[t, 2]
         r = topo.tri_rest[t]
@@ -83,6 +85,13 @@ def shell_forces(pos, topo, p, tri_force, tri_normal, tri_stretch):
         tri_normal[t, 2] = nz
         tri_stretch[t, 0] = l1
         tri_stretch[t, 1] = l2
+        cx, cy, cz, rho, w, dw = face_shape(pos, n0, n1, n2, p.r0_wf)
+        tri_face[t, 0] = cx
+        tri_face[t, 1] = cy
+        tri_face[t, 2] = cz
+        tri_face[t, 3] = rho
+        tri_face[t, 4] = w
+        tri_face[t, 5] = dw
 
 
 @njit(inline="always", cache=True)
@@ -98,8 +107,16 @@ def adjacent(i, j, topo):
     return False
 
 
+@njit(inline="always", cache=True)
+def _face(xf, yf, zf, tri_face, t, p):
+    """The face guard of triangle ``t`` (its shape from ``tri_face``) on fluid at ``(xf,
+    yf, zf)``: physics/contact.py ``face_push``."""
+    f = tri_face[t]
+    return face_push(xf, yf, zf, f[0], f[1], f[2], f[3], f[4], f[5], p.r0_wf, p.f0_wf)
+
+
 @njit(cache=True)  # not inlined: the slab's fluid loop stays as lean as it was
-def face_guards_on_fluid(i, pos, topo, p, nbr_idx, first, last):
+def face_guards_on_fluid(i, pos, topo, p, nbr_idx, first, last, tri_face):
     """Force on fluid ``i`` (N) from the face guards of the triangles whose first node is
     among its listed wall neighbours, entries ``first:last`` (each triangle once)."""
     fx = 0.0
@@ -112,9 +129,9 @@ def face_guards_on_fluid(i, pos, topo, p, nbr_idx, first, last):
             if topo.node_tri_slot[e] != 0:
                 continue
             t = topo.node_tri[e]
-            _, px, py, pz, _, _, _, _ = face_guard_terms(
-                xi, yi, zi, pos, a, topo.tri_nodes[t, 1], topo.tri_nodes[t, 2], p.r0_wf, p.f0_wf
-            )
+            if tri_face[t, 4] == 0.0:
+                continue
+            _, px, py, pz, _ = _face(xi, yi, zi, tri_face, t, p)
             fx += px
             fy += py
             fz += pz
@@ -122,10 +139,10 @@ def face_guards_on_fluid(i, pos, topo, p, nbr_idx, first, last):
 
 
 @njit(inline="always", cache=True)
-def _face_guards_on_node(i, pos, cell, own, topo, p, nbr_idx, first, last):
+def _face_guards_on_node(i, pos, cell, own, topo, p, nbr_idx, first, last, tri_face):
     """Force on node ``i`` (N) from the face guards of its triangles against its listed
     fluid, entries ``first:last``: a third of each fluid's reaction and the spread term
-    (physics/contact.py ``face_guard_terms``). Returns (x, y, z, and the reaction from
+    (physics/contact.py ``face_push``). Returns (x, y, z, and the reaction from
     fluid of cell ``own``, x, y, z)."""
     fx = 0.0
     fy = 0.0
@@ -135,12 +152,12 @@ def _face_guards_on_node(i, pos, cell, own, topo, p, nbr_idx, first, last):
     oz = 0.0
     for e in range(topo.node_tri_start[i], topo.node_tri_start[i + 1]):
         t = topo.node_tri[e]
-        n0, n1, n2 = topo.tri_nodes[t, 0], topo.tri_nodes[t, 1], topo.tri_nodes[t, 2]
+        if tri_face[t, 4] == 0.0:
+            continue
+        cx, cy, cz = tri_face[t, 0], tri_face[t, 1], tri_face[t, 2]
         for k in range(first, last):
             j = nbr_idx[k]
-            _, px, py, pz, g, cx, cy, cz = face_guard_terms(
-                pos[j, 0], pos[j, 1], pos[j, 2], pos, n0, n1, n2, p.r0_wf, p.f0_wf
-            )
+            _, px, py, pz, g = _face(pos[j, 0], pos[j, 1], pos[j, 2], tri_face, t, p)
             if px == 0.0 and py == 0.0 and pz == 0.0:
                 continue
             fx += -px / 3.0 - g * (pos[i, 0] - cx)
@@ -182,12 +199,14 @@ def node_membrane(i, vel, topo, p, tri_force, tri_normal):
 
 
 @njit(inline="always", cache=True)
-def node_guard_load(i, pos, cell, topo, p, nbr_idx, first, last, fx, fy, fz, ox, oy, oz):
+def node_guard_load(
+    i, pos, cell, topo, p, nbr_idx, first, last, tri_face, fx, fy, fz, ox, oy, oz
+):  # fmt: skip
     """Add node ``i``'s face-guard forces to the running sums ``(fx, fy, fz)`` and their
     own-fluid part to ``(ox, oy, oz)`` (N), when the guard is on."""
     if p.guard:
         gx, gy, gz, gox, goy, goz = _face_guards_on_node(
-            i, pos, cell, cell[i], topo, p, nbr_idx, first, last
+            i, pos, cell, cell[i], topo, p, nbr_idx, first, last, tri_face
         )
         return fx + gx, fy + gy, fz + gz, ox + gox, oy + goy, oz + goz
     return fx, fy, fz, ox, oy, oz

@@ -112,16 +112,10 @@ def face_weight(rho: float, r0: float) -> tuple[float, float]:
 
 
 @njit(inline="always", cache=True)
-def face_guard_terms(xf, yf, zf, pos, n0, n1, n2, r0: float, f0: float):
-    """The face guard of the intact triangle ``(n0, n1, n2)`` of ``pos`` (m) on a fluid
-    particle at ``(xf, yf, zf)`` (m), in scalars: ``(U, px, py, pz, g, cx, cy, cz)``.
-    ``U = w(rho) U_g(|x_f - c|)`` (J; ``c`` the centroid, ``rho`` the nodes' RMS distance
-    from it, ``U_g`` eq 9's potential at the guard's ``r0_g, f0_g`` of :func:`guard_lj`,
-    cut off at ``r0_g``), ``p = w f_k (x_f - c)`` the force on the fluid (N), and each
-    node ``k`` takes ``-p / 3 - g (x_k - c)`` (N), with ``g = U_g dw/drho / (3 rho)``
-    (N/m): the nodes share the centroid's reaction and carry ``-U_g dw/drho drho/dx_k``,
-    ``drho/dx_k = (x_k - c) / (3 rho)``, so the forces sum to zero and are ``-dU/dx``.
-    All zero (but ``c``) when the guard is off or out of reach."""
+def face_shape(pos, n0, n1, n2, r0: float):
+    """What a triangle ``(n0, n1, n2)`` of ``pos`` (m) brings to its face guard:
+    ``(cx, cy, cz, rho, w, dw)``, its centroid (m), its nodes' RMS distance from it (m)
+    and the guard's weight and ``dw/drho`` there (:func:`face_weight`)."""
     cx = (pos[n0, 0] + pos[n1, 0] + pos[n2, 0]) / 3.0
     cy = (pos[n0, 1] + pos[n1, 1] + pos[n2, 1]) / 3.0
     cz = (pos[n0, 2] + pos[n1, 2] + pos[n2, 2]) / 3.0
@@ -130,29 +124,43 @@ def face_guard_terms(xf, yf, zf, pos, n0, n1, n2, r0: float, f0: float):
         total += (pos[n, 0] - cx) ** 2 + (pos[n, 1] - cy) ** 2 + (pos[n, 2] - cz) ** 2
     rho = (total / 3.0) ** 0.5
     w, dw = face_weight(rho, r0)
+    return cx, cy, cz, rho, w, dw
+
+
+@njit(inline="always", cache=True)
+def face_push(xf, yf, zf, cx, cy, cz, rho, w, dw, r0: float, f0: float):
+    """The face guard of a triangle of :func:`face_shape` on a fluid particle at ``(xf,
+    yf, zf)`` (m): ``(U, px, py, pz, g)``. ``U = w(rho) U_g(|x_f - c|)`` (J; ``U_g`` eq
+    9's potential at the guard's ``r0_g, f0_g`` of :func:`guard_lj`, cut off at
+    ``r0_g``), ``p = w f_k (x_f - c)`` the force on the fluid (N), and each node ``k``
+    takes ``-p / 3 - g (x_k - c)`` (N), with ``g = U_g dw/drho / (3 rho)`` (N/m): the
+    nodes share the centroid's reaction and carry ``-U_g dw/drho drho/dx_k``,
+    ``drho/dx_k = (x_k - c) / (3 rho)``, so the forces sum to zero and are ``-dU/dx``.
+    All zero when the guard is off or out of reach."""
     if w == 0.0:
-        return 0.0, 0.0, 0.0, 0.0, 0.0, cx, cy, cz
+        return 0.0, 0.0, 0.0, 0.0, 0.0
     rg, fg = guard_lj(r0, f0)
     dx, dy, dz = xf - cx, yf - cy, zf - cz
     r = (dx * dx + dy * dy + dz * dz) ** 0.5
     if r >= rg or r == 0.0:
-        return 0.0, 0.0, 0.0, 0.0, 0.0, cx, cy, cz
+        return 0.0, 0.0, 0.0, 0.0, 0.0
     u = lj_potential(r, fg, rg, rg)
     fk = w * lj_force_over_r(r, fg, rg)
-    return w * u, fk * dx, fk * dy, fk * dz, u * dw / (3.0 * rho), cx, cy, cz
+    return w * u, fk * dx, fk * dy, fk * dz, u * dw / (3.0 * rho)
 
 
 @njit(cache=True)
 def face_guard(xf, x0, x1, x2, r0: float, f0: float):
     """The face guard of an intact triangle with nodes at ``x0, x1, x2`` on a fluid
     particle at ``xf`` (m, 3-vectors): its energy ``U`` (J) and the forces ``-dU/dx``
-    (N, 4 x 3: on the fluid particle, then on the three nodes), from
-    :func:`face_guard_terms`."""
+    (N, 4 x 3: on the fluid particle, then on the three nodes), from :func:`face_shape`
+    and :func:`face_push`."""
     pos = np.empty((3, 3))
     pos[0] = x0
     pos[1] = x1
     pos[2] = x2
-    u, px, py, pz, g, cx, cy, cz = face_guard_terms(xf[0], xf[1], xf[2], pos, 0, 1, 2, r0, f0)
+    cx, cy, cz, rho, w, dw = face_shape(pos, 0, 1, 2, r0)
+    u, px, py, pz, g = face_push(xf[0], xf[1], xf[2], cx, cy, cz, rho, w, dw, r0, f0)
     out = np.zeros((4, 3))
     push = (px, py, pz)
     c = (cx, cy, cz)
