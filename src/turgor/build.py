@@ -209,19 +209,10 @@ def shell_topology(
     both = both[np.lexsort((both[:, 1], both[:, 0]))]
     node_edge_start = np.zeros(n + 1, dtype=np.int64)
     np.add.at(node_edge_start, both[:, 0] + 1, 1)
-    none = np.full(n, -1, dtype=np.int32)
-    empty = np.zeros(0, dtype=np.int32)
     return Topology(
         particle_kind=kind.astype(np.int8),
         particle_cell=np.zeros(n, dtype=np.int32),
-        ring_prev=none,
-        ring_next=none.copy(),
-        bond_prev=none.copy(),
-        bond_next=none.copy(),
-        bond_a=empty,
-        bond_b=empty.copy(),
-        bond_l0=np.zeros(0),
-        bond_cell=empty.copy(),
+        **no_rings(n),
         cell_perimeter0=np.array([area0]),
         cell_n_fluid=np.array([float(n_fluid)]),
         **no_lamella(n),
@@ -310,23 +301,31 @@ def unbonded_topology(kind: np.ndarray) -> Topology:
     """One 'cell' of particles of the given kinds with no wall bonds (a free fluid block,
     or kinematic boundary walls around a fluid)."""
     n = len(kind)
-    none = np.full(n, -1, dtype=np.int32)
-    empty = np.zeros(0, dtype=np.int32)
     return Topology(
         particle_kind=kind.astype(np.int8),
         particle_cell=np.zeros(n, dtype=np.int32),
-        ring_prev=none,
-        ring_next=none.copy(),
-        bond_prev=none.copy(),
-        bond_next=none.copy(),
-        bond_a=empty,
-        bond_b=empty.copy(),
-        bond_l0=np.zeros(0),
-        bond_cell=empty.copy(),
+        **no_rings(n),
         cell_perimeter0=np.zeros(1),
         cell_n_fluid=np.array([float(np.sum(kind == FLUID))]),
         **no_lamella(n),
     )
+
+
+def no_rings(n: int) -> dict[str, np.ndarray]:
+    """The ring and bond fields of a :class:`Topology` of ``n`` particles without wall
+    rings (a fluid block, or a 3D cell, whose wall is a shell of triangles)."""
+    none = np.full(n, -1, dtype=np.int32)
+    empty = np.zeros(0, dtype=np.int32)
+    return {
+        "ring_prev": none,
+        "ring_next": none.copy(),
+        "bond_prev": none.copy(),
+        "bond_next": none.copy(),
+        "bond_a": empty,
+        "bond_b": empty.copy(),
+        "bond_l0": np.zeros(0),
+        "bond_cell": empty.copy(),
+    }
 
 
 def build_fluid_block(

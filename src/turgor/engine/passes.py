@@ -159,6 +159,40 @@ def _bond_force(i, j, b, pos, vel, topo, p, alive, crack):
 
 
 @njit(inline="always", cache=True)
+def _own(i, pos, vel):
+    """Particle ``i``'s position and velocity, x y z (z 0 in 2D)."""
+    if pos.shape[1] == 3:
+        return pos[i, 0], pos[i, 1], pos[i, 2], vel[i, 0], vel[i, 1], vel[i, 2]
+    return pos[i, 0], pos[i, 1], 0.0, vel[i, 0], vel[i, 1], 0.0
+
+
+@njit(inline="always", cache=True)
+def _pair_terms(
+    xi, yi, zi, vxi, vyi, vzi, mi, ri, pri, j, pos, vel, mass, rho, p_over_rho2, inv_h, p
+):
+    """Eq (3) between fluid ``i`` (its position, velocity, mass, density and ``P/rho^2``
+    given) and fluid ``j``, from ``i``'s end: ``(g, dx, dy, dz, fx, fy, fz)`` with ``g =
+    dW/dr / r`` (0 outside the support, and then no force), ``dx = x_i - x_j`` and the
+    force on ``i`` (N). The z terms and the 3D kernel where ``pos`` has three columns."""
+    three = pos.shape[1] == 3
+    dx = xi - pos[j, 0]
+    dy = yi - pos[j, 1]
+    r2 = dx * dx + dy * dy
+    dz = 0.0
+    if three:
+        dz = zi - pos[j, 2]
+        r2 += dz * dz
+    if r2 >= 4.0 * p.s * p.s or r2 == 0.0:
+        return 0.0, dx, dy, dz, 0.0, 0.0, 0.0
+    r = math.sqrt(r2)
+    g = kernel_dwdr3(r, p.s) / r if three else kernel_dwdr(r, p.s) / r
+    cp = pressure_pair_coef(mi, mass[j], pri, p_over_rho2[j], inv_h, g)
+    cv = viscous_pair_coef(mi, mass[j], p.mu, p.mu, ri, rho[j], inv_h, g)
+    fz = cp * dz + cv * (vzi - vel[j, 2]) if three else 0.0
+    return g, dx, dy, dz, cp * dx + cv * (vxi - vel[j, 0]), cp * dy + cv * (vyi - vel[j, 1]), fz
+
+
+@njit(inline="always", cache=True)
 def _fluid_pairs(
     i,
     pos,
@@ -185,44 +219,22 @@ def _fluid_pairs(
     3D (``pos.shape[1]``): the 3D kernel and the z terms in 3D, the 2D arithmetic
     otherwise unchanged."""
     three = pos.shape[1] == 3
-    xi, yi = pos[i, 0], pos[i, 1]
-    vxi, vyi = vel[i, 0], vel[i, 1]
-    zi = pos[i, 2] if three else 0.0
-    vzi = vel[i, 2] if three else 0.0
+    xi, yi, zi, vxi, vyi, vzi = _own(i, pos, vel)
     mi, ri, pri = mass[i], rho[i], p_over_rho2[i]
-    two_s2 = 4.0 * p.s * p.s
     for k in range(nbr_start[i], nbr_split[i]):
         j = nbr_idx[k]
-        dx = xi - pos[j, 0]
-        dy = yi - pos[j, 1]
-        r2 = dx * dx + dy * dy
-        dz = 0.0
-        if three:
-            dz = zi - pos[j, 2]
-            r2 += dz * dz
-        if r2 >= two_s2 or r2 == 0.0:
-            grad_w[k, 0] = 0.0
-            grad_w[k, 1] = 0.0
-            pair_f[k, 0] = 0.0
-            pair_f[k, 1] = 0.0
-            if three:
-                grad_w[k, 2] = 0.0
-                pair_f[k, 2] = 0.0
-            pair_vg[k] = 0.0
-            continue
-        r = math.sqrt(r2)
-        g = kernel_dwdr3(r, p.s) / r if three else kernel_dwdr(r, p.s) / r
+        g, dx, dy, dz, fx, fy, fz = _pair_terms(
+            xi, yi, zi, vxi, vyi, vzi, mi, ri, pri, j, pos, vel, mass, rho, p_over_rho2, inv_h, p
+        )
         grad_w[k, 0] = g * dx
         grad_w[k, 1] = g * dy
-        cp = pressure_pair_coef(mi, mass[j], pri, p_over_rho2[j], inv_h, g)
-        cv = viscous_pair_coef(mi, mass[j], p.mu, p.mu, ri, rho[j], inv_h, g)
-        pair_f[k, 0] = cp * dx + cv * (vxi - vel[j, 0])
-        pair_f[k, 1] = cp * dy + cv * (vyi - vel[j, 1])
+        pair_f[k, 0] = fx
+        pair_f[k, 1] = fy
         if three:
             grad_w[k, 2] = g * dz
-            pair_f[k, 2] = cp * dz + cv * (vzi - vel[j, 2])
-        if p.one_pass:
-            pair_vg[k] = _v_dot_grad(vel_est, i, j, grad_w, k)
+            pair_f[k, 2] = fz
+        if p.one_pass:  # read only by the one-pass scheme
+            pair_vg[k] = _v_dot_grad(vel_est, i, j, grad_w, k) if g != 0.0 else 0.0
 
 
 @njit(inline="always", cache=True)
@@ -237,37 +249,24 @@ def _fluid_sums(
     A pair's terms are the half list's to the bit (the same products of negated
     differences), so the two layouts give the same results."""
     three = pos.shape[1] == 3
-    xi, yi = pos[i, 0], pos[i, 1]
-    vxi, vyi = vel[i, 0], vel[i, 1]
-    zi = pos[i, 2] if three else 0.0
-    vzi = vel[i, 2] if three else 0.0
+    xi, yi, zi, vxi, vyi, vzi = _own(i, pos, vel)
     mi, ri, pri = mass[i], rho[i], p_over_rho2[i]
-    two_s2 = 4.0 * p.s * p.s
     fx = 0.0
     fy = 0.0
     fz = 0.0
     acc = 0.0
     for k in range(nbr_start[i], nbr_split[i]):
         j = nbr_idx[k]
-        dx = xi - pos[j, 0]
-        dy = yi - pos[j, 1]
-        r2 = dx * dx + dy * dy
-        dz = 0.0
-        if three:
-            dz = zi - pos[j, 2]
-            r2 += dz * dz
-        if r2 >= two_s2 or r2 == 0.0:
-            pair_g[k] = 0.0
-            continue
-        r = math.sqrt(r2)
-        g = kernel_dwdr3(r, p.s) / r if three else kernel_dwdr(r, p.s) / r
+        g, dx, dy, dz, px, py, pz = _pair_terms(
+            xi, yi, zi, vxi, vyi, vzi, mi, ri, pri, j, pos, vel, mass, rho, p_over_rho2, inv_h, p
+        )
         pair_g[k] = g
-        cp = pressure_pair_coef(mi, mass[j], pri, p_over_rho2[j], inv_h, g)
-        cv = viscous_pair_coef(mi, mass[j], p.mu, p.mu, ri, rho[j], inv_h, g)
-        fx += cp * dx + cv * (vxi - vel[j, 0])
-        fy += cp * dy + cv * (vyi - vel[j, 1])
+        if g == 0.0:
+            continue
+        fx += px
+        fy += py
         if three:
-            fz += cp * dz + cv * (vzi - vel[j, 2])
+            fz += pz
         if p.one_pass:
             vg = (vel_est[i, 0] - vel_est[j, 0]) * (g * dx) + (vel_est[i, 1] - vel_est[j, 1]) * (
                 g * dy
