@@ -5,6 +5,7 @@ energy. The slab's own results are held by tests/test_golden.py."""
 
 import numpy as np
 import pytest
+from test_neighbours import entries
 
 from turgor.build import build_fluid_block, unbonded_topology
 from turgor.config import Scenario, scenario_from_dict
@@ -18,18 +19,6 @@ from turgor.physics.kernel import kernel_dwdr3
 from turgor.state import State
 
 
-def listed_pairs(pos, kind, cell, cut_ff, cut_w, skin):
-    nl = build_neighbour_list(pos, kind, cell, cut_ff, cut_w, cut_w, skin)
-    pairs = set()
-    for i in range(len(pos)):
-        seg = nl.idx[nl.start[i] : nl.start[i + 1]]
-        n_fluid = nl.split[i] - nl.start[i]
-        assert np.all(kind[seg[:n_fluid]] == 0) and np.all(kind[seg[n_fluid:]] == 1)
-        assert np.all(np.diff(seg[:n_fluid]) > 0) and np.all(np.diff(seg[n_fluid:]) > 0)
-        pairs |= {(i, int(j)) for j in seg}
-    return pairs, nl
-
-
 @pytest.mark.parametrize("seed", [0, 1])
 def test_the_3d_list_is_the_brute_force_scan(seed):
     """Random points in a 60 um cube, fluid and wall of three cells mixed: the list holds
@@ -39,7 +28,8 @@ def test_the_3d_list_is_the_brute_force_scan(seed):
     pos = rng.uniform(0, 60e-6, (900, 3))
     kind = rng.integers(0, 2, len(pos)).astype(np.int8)
     cell = rng.integers(0, 3, len(pos)).astype(np.int32)
-    got, nl = listed_pairs(pos, kind, cell, 10e-6, 3.5e-6, 1e-6)
+    nl = build_neighbour_list(pos, kind, cell, 10e-6, 3.5e-6, 3.5e-6, 1e-6)
+    got = entries(nl, kind)
     assert got == brute_force_pairs(pos, kind, cell, 11e-6, 4.5e-6)
     assert nl.grad_w.shape == (len(nl.idx), 3) and nl.pair_force.shape == (len(nl.idx), 3)
 
@@ -184,13 +174,7 @@ def test_a_full_list_holds_every_fluid_pair_both_ways():
     half = brute_force_pairs(pos, kind, cell, 11e-6, 4.5e-6)
     fluid = kind == 0
     want = half | {(j, i) for i, j in half if fluid[i] and fluid[j]}
-    got = set()
-    for i in range(len(pos)):
-        seg = nl.idx[nl.start[i] : nl.start[i + 1]]
-        n_fluid = nl.split[i] - nl.start[i]
-        assert np.all(np.diff(seg[:n_fluid]) > 0) and np.all(kind[seg[:n_fluid]] == 0)
-        got |= {(i, int(j)) for j in seg}
-    assert got == want
+    assert entries(nl, kind) == want
     assert nl.full and len(nl.rev_entry) == 0 and nl.pair_force.shape[0] == 0
     assert nl.pair_g.shape == (len(nl.idx),)
 

@@ -7,16 +7,22 @@ import pytest
 from turgor.engine.neighbours import brute_force_pairs, build_neighbour_list
 
 
-def listed_pairs(pos, kind, cell, cut_ff, cut_w, skin, cut_wf=None):
-    cut_wf = cut_w if cut_wf is None else cut_wf
-    nl = build_neighbour_list(pos, kind, cell, cut_ff, cut_w, cut_wf, skin)
+def entries(nl, kind) -> set[tuple[int, int]]:
+    """The list's entries (i, j), each particle's fluid segment first, then its wall
+    one, both ascending (checked)."""
     pairs = set()
-    for i in range(len(pos)):
+    for i in range(len(kind)):
         seg = nl.idx[nl.start[i] : nl.start[i + 1]]
         n_fluid = nl.split[i] - nl.start[i]
         assert np.all(kind[seg[:n_fluid]] == 0) and np.all(kind[seg[n_fluid:]] == 1)
+        assert np.all(np.diff(seg[:n_fluid]) > 0) and np.all(np.diff(seg[n_fluid:]) > 0)
         pairs |= {(i, int(j)) for j in seg}
     return pairs
+
+
+def listed_pairs(pos, kind, cell, cut_ff, cut_w, skin, cut_wf=None):
+    cut_wf = cut_w if cut_wf is None else cut_wf
+    return entries(build_neighbour_list(pos, kind, cell, cut_ff, cut_w, cut_wf, skin), kind)
 
 
 def mixed(pos, rng, n_cells=3):

@@ -156,18 +156,23 @@ def assemble_cells(
     )
     params = params_from_scenario(sc, m_w, float(bond_l0.min()))
     model = Model(params, topo, fluid_mass=m_f, wall_mass=m_w)
-    n = len(pos)
-    state = State(
+    rho_star = np.where(kind_arr == FLUID, sc.fluid.density * sc.cell.depth, 0.0)
+    return model, at_rest(pos, rho_star, np.where(kind_arr == FLUID, m_f, m_w), len(bond_a))
+
+
+def at_rest(pos: np.ndarray, rho_star: np.ndarray, mass: np.ndarray, n_bonds: int) -> State:
+    """A builder's state at time 0: the particles at ``pos`` (m, 2D or 3D), at rest, with
+    ``rho_star`` and ``mass``, ``n_bonds`` intact wall bonds and no plates."""
+    return State(
         time=0.0,
         step=0,
         pos=pos,
-        vel=np.zeros((n, 2)),
-        rho_star=np.where(kind_arr == FLUID, sc.fluid.density * sc.cell.depth, 0.0),
-        mass=np.where(kind_arr == FLUID, m_f, m_w),
-        bond_alive=np.ones(len(bond_a), dtype=np.bool_),
+        vel=np.zeros_like(pos),
+        rho_star=rho_star,
+        mass=mass,
+        bond_alive=np.ones(n_bonds, dtype=np.bool_),
         plate_y=np.array([-np.inf, np.inf]),
     )
-    return model, state
 
 
 def perturb_fluid(pos: np.ndarray, fluid: np.ndarray, amplitude: float, seed: int) -> None:
@@ -275,18 +280,8 @@ def build_sphere_cell(
         depth_closure=False, gamma=sc.wall.damping
     )
     model = Model(params, topo, fluid_mass=m_f, wall_mass=float(m_w.min()))
-    n = len(pos)
-    state = State(
-        time=0.0,
-        step=0,
-        pos=pos,
-        vel=np.zeros((n, 3)),
-        rho_star=np.where(kind == FLUID, rho, 0.0),
-        mass=np.concatenate([m_w, np.full(n_f, m_f)]),
-        bond_alive=np.ones(0, dtype=np.bool_),
-        plate_y=np.array([-np.inf, np.inf]),
-    )
-    return model, state
+    mass = np.concatenate([m_w, np.full(n_f, m_f)])
+    return model, at_rest(pos, np.where(kind == FLUID, rho, 0.0), mass, 0)
 
 
 def build_cell_grid(sc: Scenario, nx: int, ny: int, gap: float) -> tuple[Model, State]:
@@ -347,17 +342,7 @@ def build_fluid_block(
     topo = unbonded_topology(np.full(n, FLUID, dtype=np.int8))
     params = params_from_scenario(sc, m_f, spacing)._replace(depth_closure=False, lp=0.0)
     model = Model(params, topo, fluid_mass=m_f, wall_mass=m_f)
-    state = State(
-        0.0,
-        0,
-        pos,
-        np.zeros((n, dim)),
-        np.full(n, rho_star),
-        np.full(n, m_f),
-        np.zeros(0, dtype=np.bool_),
-        np.array([-np.inf, np.inf]),
-    )
-    return model, state
+    return model, at_rest(pos, np.full(n, rho_star), np.full(n, m_f), 0)
 
 
 def build_wall_strip(sc: Scenario, n_bonds: int, spacing: float) -> tuple[Model, State]:

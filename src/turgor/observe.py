@@ -13,6 +13,7 @@ from matplotlib.path import Path as MplPath
 from numba import njit
 
 from .engine.passes import _guards_on_wall, _outward_load, _wall_fluid_contacts
+from .engine.shell_pass import adjacent
 from .geometry import clip_to_convex, convex_hull, polygon_area, polygon_centroid
 from .model import FLUID, Model
 from .physics.contact import face_guard, guard_lj, guard_weight, lj_potential
@@ -309,8 +310,7 @@ def contact_energy(model: Model, state: State) -> float:
                 total += lj_potential(d[j], p.f0_wf, p.r0_wf, p.r0_wf)
             elif j > i:
                 if three:
-                    edge = t.node_edge[t.node_edge_start[i] : t.node_edge_start[i + 1]]
-                    bonded = bool(np.any(edge == j))
+                    bonded = adjacent(i, j, t)
                 else:
                     bonded = (j == t.ring_prev[i] and state.bond_alive[t.bond_prev[i]]) or (
                         j == t.ring_next[i] and state.bond_alive[t.bond_next[i]]

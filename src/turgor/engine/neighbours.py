@@ -150,6 +150,29 @@ def _bin_coords(pos, i, lo, bin_size):
 
 
 @njit(inline="always", cache=True)
+def point(a, i):
+    """Row ``i`` of a position (or velocity) array as x, y, z; z 0 in 2D."""
+    if a.shape[1] == 3:
+        return a[i, 0], a[i, 1], a[i, 2]
+    return a[i, 0], a[i, 1], 0.0
+
+
+@njit(inline="always", cache=True)
+def separation(xi, yi, zi, pos, j):
+    """``x_i - x_j`` and its square length (m, m^2) from ``x_i = (xi, yi, zi)`` (of
+    :func:`point`, taken out of a loop over ``j``); dz 0 in 2D, where ``r2`` is ``dx^2 +
+    dy^2`` in that order."""
+    dx = xi - pos[j, 0]
+    dy = yi - pos[j, 1]
+    r2 = dx * dx + dy * dy
+    dz = 0.0
+    if pos.shape[1] == 3:
+        dz = zi - pos[j, 2]
+        r2 += dz * dz
+    return dx, dy, dz, r2
+
+
+@njit(inline="always", cache=True)
 def squared_gap(a, i, b, j):
     """``|a_i - b_j|^2`` (m^2) between rows of two position arrays, in 2D or 3D (their
     columns); in 2D the same operations, in the same order, as ``dx^2 + dy^2``."""
@@ -193,11 +216,9 @@ def _scan(
     its wall entries, writing the k-th fluid one to ``out[first_fluid + k]`` and the k-th
     wall one to ``out[first_wall + wall_step k]`` while fewer than ``room`` have been
     found."""
-    three = pos.shape[1] == 3
     bx, by, bz = _bin_coords(pos, i, lo, bin_size)
     nbx, nby, nbz = nb[0], nb[1], nb[2]
-    xi, yi = pos[i, 0], pos[i, 1]
-    zi = pos[i, 2] if three else 0.0
+    xi, yi, zi = point(pos, i)
     ki, ci = kind[i], cell[i]
     kf = 0
     kw = 0
@@ -209,12 +230,7 @@ def _scan(
                     j = order[t]
                     if j == i:
                         continue
-                    dx = xi - pos[j, 0]
-                    dy = yi - pos[j, 1]
-                    r2 = dx * dx + dy * dy
-                    if three:
-                        dz = zi - pos[j, 2]
-                        r2 += dz * dz
+                    r2 = separation(xi, yi, zi, pos, j)[3]
                     if pair_listed(i, j, ki, kind[j], ci, cell[j], r2, cff2, cw2, cwf2, full):
                         if kind[j] == FLUID:
                             if kf + kw < room:

@@ -70,7 +70,7 @@ from ..physics.fluid import (
 from ..physics.kernel import kernel_dwdr, kernel_dwdr3
 from ..physics.lamella import lamella_tension
 from ..physics.wall import cell_depth, wall_tension
-from .neighbours import squared_distance, squared_gap
+from .neighbours import point, separation, squared_distance, squared_gap
 from .shell_pass import (
     adjacent,
     face_guards_on_fluid,
@@ -159,14 +159,6 @@ def _bond_force(i, j, b, pos, vel, topo, p, alive, crack):
 
 
 @njit(inline="always", cache=True)
-def _own(i, pos, vel):
-    """Particle ``i``'s position and velocity, x y z (z 0 in 2D)."""
-    if pos.shape[1] == 3:
-        return pos[i, 0], pos[i, 1], pos[i, 2], vel[i, 0], vel[i, 1], vel[i, 2]
-    return pos[i, 0], pos[i, 1], 0.0, vel[i, 0], vel[i, 1], 0.0
-
-
-@njit(inline="always", cache=True)
 def _pair_terms(
     xi, yi, zi, vxi, vyi, vzi, mi, ri, pri, j, pos, vel, mass, rho, p_over_rho2, inv_h, p
 ):
@@ -175,13 +167,7 @@ def _pair_terms(
     dW/dr / r`` (0 outside the support, and then no force), ``dx = x_i - x_j`` and the
     force on ``i`` (N). The z terms and the 3D kernel where ``pos`` has three columns."""
     three = pos.shape[1] == 3
-    dx = xi - pos[j, 0]
-    dy = yi - pos[j, 1]
-    r2 = dx * dx + dy * dy
-    dz = 0.0
-    if three:
-        dz = zi - pos[j, 2]
-        r2 += dz * dz
+    dx, dy, dz, r2 = separation(xi, yi, zi, pos, j)
     if r2 >= 4.0 * p.s * p.s or r2 == 0.0:
         return 0.0, dx, dy, dz, 0.0, 0.0, 0.0
     r = math.sqrt(r2)
@@ -219,7 +205,8 @@ def _fluid_pairs(
     3D (``pos.shape[1]``): the 3D kernel and the z terms in 3D, the 2D arithmetic
     otherwise unchanged."""
     three = pos.shape[1] == 3
-    xi, yi, zi, vxi, vyi, vzi = _own(i, pos, vel)
+    xi, yi, zi = point(pos, i)
+    vxi, vyi, vzi = point(vel, i)
     mi, ri, pri = mass[i], rho[i], p_over_rho2[i]
     for k in range(nbr_start[i], nbr_split[i]):
         j = nbr_idx[k]
@@ -249,7 +236,8 @@ def _fluid_sums(
     A pair's terms are the half list's to the bit (the same products of negated
     differences), so the two layouts give the same results."""
     three = pos.shape[1] == 3
-    xi, yi, zi, vxi, vyi, vzi = _own(i, pos, vel)
+    xi, yi, zi = point(pos, i)
+    vxi, vyi, vzi = point(vel, i)
     mi, ri, pri = mass[i], rho[i], p_over_rho2[i]
     fx = 0.0
     fy = 0.0
@@ -340,8 +328,7 @@ def _wall_fluid_contacts(i, pos, cell, own, p, nbr_idx, first, last):
     other kind's segment of its list), N: (total x, y, z, and the part from particles
     of cell ``own``, x, y, z; pass ``own = -1`` for none). The z parts are 0 in 2D."""
     three = pos.shape[1] == 3
-    xi, yi = pos[i, 0], pos[i, 1]
-    zi = pos[i, 2] if three else 0.0
+    xi, yi, zi = point(pos, i)
     r0wf2 = p.r0_wf * p.r0_wf
     fx = 0.0
     fy = 0.0
@@ -351,13 +338,7 @@ def _wall_fluid_contacts(i, pos, cell, own, p, nbr_idx, first, last):
     oz = 0.0
     for k in range(first, last):
         j = nbr_idx[k]
-        dx = xi - pos[j, 0]
-        dy = yi - pos[j, 1]
-        r2 = dx * dx + dy * dy
-        dz = 0.0
-        if three:
-            dz = zi - pos[j, 2]
-            r2 += dz * dz
+        dx, dy, dz, r2 = separation(xi, yi, zi, pos, j)
         if r2 < r0wf2 and r2 > 0.0:
             f = lj_force_over_r(math.sqrt(r2), p.f0_wf, p.r0_wf)
             fx += f * dx
