@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from turgor.build import WALL_DENSITY, build_sphere_cell
+from turgor.build import build_sphere_cell
 from turgor.config import Scenario, scenario_from_dict
 from turgor.engine import Engine
 from turgor.observe import contact_energy, fluid_energy, shell_energy
@@ -36,7 +36,7 @@ def test_a_built_sphere_is_a_closed_outward_shell_around_its_fluid():
     assert w.cell_area[0] == pytest.approx(shell_volume(state.pos, t.tri_nodes), rel=1e-12)
     assert w.cell_area[0] > 0.99 * 4 / 3 * np.pi * (50e-6) ** 3  # outward: positive volume
     m_w = state.mass[nodes]
-    assert m_w.sum() == pytest.approx(WALL_DENSITY * sc.wall.thickness * w.cell_perimeter[0])
+    assert m_w.sum() == pytest.approx(sc.wall.density * sc.wall.thickness * w.cell_perimeter[0])
     assert np.abs(w.force).max() < 1e-15  # N, at rest
     assert np.array_equal(np.diff(t.node_tri_start)[nodes], np.bincount(t.tri_nodes.ravel()))
 
@@ -131,7 +131,7 @@ def inflated_sphere(b: float, turgor: float, radius=25e-6, spacing=3e-6, steps=1
         lambda x: sphere_turgor(x, radius, g, w.thickness, w.A, w.B, w.beta) - turgor, 1.0, 1.38
     )
     model, state = build_sphere_cell(
-        sc, radius, node_spacing=spacing, fluid_spacing=spacing, wall_density=20 * WALL_DENSITY,
+        sc, radius, node_spacing=spacing, fluid_spacing=spacing, wall_density=20 * sc.wall.density,
         stretch=lam, pressure=turgor,
     )  # fmt: skip
     model = model.with_params(lp=3e-6, osmotic_potential=-turgor, osmosis_cell_mean=True, drag=2e6)

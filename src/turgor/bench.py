@@ -196,19 +196,13 @@ def sphere_engine(threads: int = 0, turgor: float = 150e3, speed: float = 5.0) -
     holds ``turgor`` (Pa; the bi-phasic wall's free sphere, physics/membrane.py), its
     fluid at that turgor's Tait density, between plates touching its poles, the top one
     moving down at ``speed`` (m/s)."""
-    from scipy.optimize import brentq
-
     from .build import build_sphere_cell
-    from .physics.membrane import sphere_turgor
+    from .physics.membrane import sphere_stretch
 
     sc = Scenario()
     w, r0 = sc.wall, 50e-6
-    g = w.youngs_modulus / 3.0
-
-    def excess(x: float) -> float:
-        return sphere_turgor(x, r0, g, w.thickness, w.A, w.B, w.beta) - turgor
-
-    model, state = build_sphere_cell(sc, r0, stretch=brentq(excess, 1.0, 1.3), pressure=turgor)
+    lam = sphere_stretch(turgor, r0, w.youngs_modulus / 3.0, w.thickness, w.A, w.B, w.beta)
+    model, state = build_sphere_cell(sc, r0, stretch=lam, pressure=turgor)
     nodes = model.topology.particle_kind != FLUID
     state.plate_y[:] = state.pos[nodes, 1].min(), state.pos[nodes, 1].max()
     model = model.with_params(plates=True, plate_v=-speed, lp=0.0)

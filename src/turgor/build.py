@@ -16,7 +16,7 @@ from .config import Scenario
 from .geometry import polygon_area
 from .model import FLUID, WALL, Model, Topology, no_lamella, params_from_scenario
 from .physics.fluid import tait_density
-from .physics.membrane import rest_frame
+from .physics.membrane import rest_frame, sphere_stretch
 from .shell import edges as shell_edges
 from .shell import lattice_in_sphere, node_areas, shell_area, sphere_for_spacing
 from .state import State
@@ -185,14 +185,33 @@ def perturb_fluid(pos: np.ndarray, fluid: np.ndarray, amplitude: float, seed: in
 
 
 def build_single_cell(sc: Scenario) -> tuple[Model, State]:
-    """The scenario's one cell, centred at the origin."""
+    """The scenario's one cell, centred at the origin: a sphere (:func:`build_sphere`) or
+    the slab's square or circle."""
+    if sc.cell.shape == "sphere":
+        return build_sphere(sc)
     return build_cells(sc, np.zeros((1, 2)))
 
 
-# kg/m^3, the wall's own density: cell-wall substance (cellulose, hemicellulose, pectin)
-# measures about 1.5 g/cm^3 dry (Kellogg & Wangaard 1969, 1.50-1.53 for wood cell wall);
-# Table 1 gives none. A 3D node's mass is this times t0 times its share of the area.
-WALL_DENSITY = 1500.0
+def build_sphere(sc: Scenario) -> tuple[Model, State]:
+    """The scenario's 3D cell (``cell.shape = "sphere"``): :func:`build_sphere_cell` of
+    rest diameter ``cell.size`` at ``cell.node_spacing`` and ``cell.fluid_spacing``, its
+    nodes ``cell.node_mass_factor`` times the wall's own mass, started near turgid: its
+    shell at the stretch where a free sphere holds ``inflation.turgor`` (physics/
+    membrane.py ``sphere_stretch``) and its sap at that turgor's Tait density, so that
+    the inflation by osmosis only settles it (docs/model.md 9)."""
+    c, w = sc.cell, sc.wall
+    r0 = c.size / 2.0
+    turgor = sc.inflation.turgor
+    lam = sphere_stretch(turgor, r0, w.youngs_modulus / 3.0, w.thickness, w.A, w.B, w.beta)
+    return build_sphere_cell(
+        sc,
+        r0,
+        c.node_spacing,
+        c.fluid_spacing,
+        w.density * c.node_mass_factor,
+        stretch=lam,
+        pressure=turgor,
+    )
 
 
 def shell_topology(
@@ -237,14 +256,15 @@ def build_sphere_cell(
     radius: float,
     node_spacing: float = 4e-6,
     fluid_spacing: float = 4e-6,
-    wall_density: float = WALL_DENSITY,
+    wall_density: float | None = None,
     stretch: float = 1.0,
     pressure: float = 0.0,
 ) -> tuple[Model, State]:
     """A 3D cell: a geodesic shell of rest ``radius`` (m) at ``node_spacing`` (shell.py)
     around a simple cubic lattice of fluid at ``fluid_spacing``, at least
     ``r0_wall_fluid`` inside, at rest (docs/model.md 9). Each node weighs
-    ``wall_density t0`` times its share of the shell's rest area. The shell stands
+    ``wall_density t0`` (kg/m^3; default ``wall.density``) times its share of the
+    shell's rest area. The shell stands
     stretched by ``stretch`` about its centre (its rest shape is the sphere of
     ``radius``), each fluid particle holding its lattice cell ``fluid_spacing^3`` at the
     Tait density of ``pressure`` (Pa, eq 4 inverted): the fluid's volume is its
@@ -253,13 +273,9 @@ def build_sphere_cell(
     it far past turgor). ``stretch = 1, pressure = 0`` is the flaccid cell at ``rho0``; a
     stretch and a turgor on the wall's curve start it near turgid, so that its inflation
     (by osmosis, eq 7) is short. The
-    scenario gives the laws (fluid, wall, contact); its cell keys (shape, size, depth,
+    scenario gives the laws (fluid, wall, contact; the edges' damping is ``wall.damping``,
+    N s/m, and ``wall.damping_ratio`` is the slab's); its cell keys (shape, size, depth,
     particle counts) are not read."""
-    if sc.wall.damping_ratio >= 0:
-        raise ValueError(
-            "wall.damping_ratio: a 3D cell takes the wall's damping as wall.damping "
-            "(N s/m per edge); leave wall.damping_ratio unset (-1)"
-        )
     nodes, tris = sphere_for_spacing(radius, node_spacing)
     fluid = lattice_in_sphere(stretch * radius, fluid_spacing, sc.contact.r0_wall_fluid)
     n_w, n_f = len(nodes), len(fluid)
@@ -272,7 +288,8 @@ def build_sphere_cell(
         rest[t] = inv[0, 0], inv[0, 1], inv[1, 1], area
     area0 = shell_area(nodes, tris)
     topo = shell_topology(kind, tris, rest, n_f, area0)
-    m_w = wall_density * sc.wall.thickness * node_areas(nodes, tris)
+    rho_w = sc.wall.density if wall_density is None else wall_density
+    m_w = rho_w * sc.wall.thickness * node_areas(nodes, tris)
     f = sc.fluid
     rho = tait_density(pressure, f.density, f.compression_modulus, f.initial_pressure)
     m_f = rho * fluid_spacing**3

@@ -27,13 +27,17 @@ def _headline(sc_name: str, summary: dict, out: str) -> str:
     elif summary.get("inflation") == "reused":
         parts.append(f"inflation reused from {summary.get('turgid_source')}")
     if "press_steps" in summary:
+        per_depth = (  # the slab's; a 3D cell's forces are whole
+            f" (per depth {summary['peak_force_top_per_depth']:.3g}, "
+            f"{summary['peak_force_bottom_per_depth']:.3g} N/m)"
+            if "peak_force_top_per_depth" in summary
+            else ""
+        )
         parts.append(
             f"press {summary['press_steps']:,} steps ({summary['press_time'] * 1e6:.1f} us "
             f"simulated) to strain {summary['max_strain'] * 100:.1f} %, peak force top "
             f"{summary['peak_force_top'] * 1e3:.3g} mN, bottom "
-            f"{summary['peak_force_bottom'] * 1e3:.3g} mN (per depth "
-            f"{summary['peak_force_top_per_depth']:.3g}, "
-            f"{summary['peak_force_bottom_per_depth']:.3g} N/m)"
+            f"{summary['peak_force_bottom'] * 1e3:.3g} mN{per_depth}"
         )
     if _known(summary.get("opened_cells")):
         parts.append(

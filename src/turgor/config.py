@@ -57,9 +57,19 @@ def spec(
 
 @dataclass(frozen=True)
 class CellConfig:
-    shape: str = spec("square", "", "initial cell shape", choices=("square", "circle"))
+    shape: str = spec(
+        "square",
+        "",
+        "initial cell shape: a square or circle of the slab (2D), or a sphere (3D: a "
+        "triangulated shell around 3D sap, docs/model.md 9)",
+        choices=("square", "circle", "sphere"),
+    )
     size: float = spec(
-        100e-6, "m", "side of the square or diameter of the circle", gt=0, plausible=(1e-6, 1e-2)
+        100e-6,
+        "m",
+        "side of the square, or diameter of the circle or of the sphere at rest",
+        gt=0,
+        plausible=(1e-6, 1e-2),
     )
     depth: float = spec(
         100e-6, "m", "initial cell depth z0 (out of plane)", gt=0, plausible=(1e-6, 1e-2)
@@ -71,6 +81,24 @@ class CellConfig:
         500, "", "target number of fluid particles, N_f", ge=1, plausible=(1, 1_000_000)
     )
     wall_mass_fraction: float = spec(0.1, "", "share of the cell's mass in its wall", gt=0, lt=1)
+    node_spacing: float = spec(
+        4e-6,
+        "m",
+        "sphere: the shell's node spacing (the geodesic mesh nearest it)",
+        gt=0,
+        plausible=(1e-8, 1e-3),
+    )
+    fluid_spacing: float = spec(
+        4e-6, "m", "sphere: the sap's cubic lattice spacing", gt=0, plausible=(1e-8, 1e-3)
+    )
+    node_mass_factor: float = spec(
+        1.0,
+        "",
+        "sphere: the shell's nodes weigh this times the wall's own mass (wall.density t0 "
+        "per area); > 1 lengthens the time step for slow runs (docs/model.md 9)",
+        ge=1,
+        plausible=(1, 1e4),
+    )
 
 
 @dataclass(frozen=True)
@@ -84,6 +112,13 @@ class WallConfig:
         plausible=(1e5, 2e11),
     )
     thickness: float = spec(126e-9, "m", "wall thickness t0", gt=0, plausible=(1e-9, 1e-5))
+    density: float = spec(
+        1500.0,
+        "kg/m^3",
+        "sphere: the wall's own density (cell-wall substance, Kellogg & Wangaard 1969)",
+        gt=0,
+        plausible=(100, 1e4),
+    )
     beta: float = spec(0.5, "", "stress ratio sigma_z/sigma_theta, eq (12)", ge=0, le=1)
     A: float = spec(15.0, "", "yield onset steepness, eq (14)", ge=0)
     B: float = spec(0.9, "", "stiffness drop after yield, eq (14); 0 = uni-phasic", ge=0, lt=1)

@@ -26,6 +26,9 @@ SCENARIOS: dict[str, str] = {
     "tissue-compress": "2.3 min",
     "tissue-compress-rupture": "5.3 min",
     "tissue-compress-converged": "16 min",
+    "sphere-inflate": "4.6 min",
+    "sphere-compress": "28 min",
+    "sphere-impact": "33 min",
 }
 
 # wall time of `turgor figure NAME` into an empty folder: measured 2026-12-24 for the
@@ -36,6 +39,7 @@ FIGURES: dict[str, str] = {
     "fig2a": "2 s",
     "fig2b": "26 s",
     "fig7": "4 s",
+    "fig2b-3d": "10 min",
     "rate-check": "50 s",
     "fig3-4": "5.5 min",
     "fig5b": "16 min",

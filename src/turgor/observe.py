@@ -7,10 +7,11 @@ folder call these between engine chunks.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from matplotlib.path import Path as MplPath
-from numba import njit
+from numba import njit, prange
 
 from .engine.passes import _guards_on_wall, _outward_load, _wall_fluid_contacts
 from .engine.shell_pass import adjacent
@@ -21,7 +22,9 @@ from .physics.fluid import tait_specific_energy
 from .physics.membrane import (
     deformation_gradient,
     membrane_energy,
+    membrane_forces,
     principal_stretches,
+    principal_tensions,
     stretch_invariant,
 )
 from .physics.wall import wall_tension
@@ -40,6 +43,153 @@ def bond_stretch_tension(pos, topo, p):
         lam[b] = d / topo.bond_l0[b]
         ten[b] = wall_tension(lam[b], p.g, p.z0, p.t0, p.beta, p.a, p.b)
     return lam, ten
+
+
+@njit(cache=True)
+def triangle_stretch_tension(pos, topo, p):
+    """Principal stretches ``lambda_1 >= lambda_2`` and Cauchy tensions ``T_1, T_2``
+    (N/m, force per current length) of every shell triangle: (n_tri, 2) each, from its
+    deformation gradient (physics/membrane.py ``membrane_forces``, ``principal_tensions``)."""
+    nt = topo.tri_nodes.shape[0]
+    lam = np.empty((nt, 2))
+    ten = np.empty((nt, 2))
+    for t in range(nt):
+        r = topo.tri_rest[t]
+        n0, n1, n2 = topo.tri_nodes[t, 0], topo.tri_nodes[t, 1], topo.tri_nodes[t, 2]
+        f = membrane_forces(pos, n0, n1, n2, r[0], r[1], r[2], r[3], p.g, p.t0, p.a, p.b, p.beta)
+        lam[t, 0], lam[t, 1] = f[6], f[7]
+        ten[t, 0], ten[t, 1] = principal_tensions(f[6], f[7], p.g, p.t0, p.a, p.b, p.beta)
+    return lam, ten
+
+
+class WallStretch(NamedTuple):
+    """The stretch of each wall element (a 2D wall bond, a 3D shell triangle):
+    ``stretch`` (a bond's ``l / l0``; a triangle's equibiaxial ``sqrt(lambda_1
+    lambda_2)``), ``peak`` (a bond's ``l / l0``; a triangle's larger ``lambda_1``, which
+    its failure reads), ``cell`` (each element's cell) and ``intact`` (mask of the
+    elements whose stretch says how far the wall is loaded)."""
+
+    stretch: np.ndarray
+    peak: np.ndarray
+    cell: np.ndarray
+    intact: np.ndarray
+
+
+def wall_stretch(model: Model, state: State) -> WallStretch:
+    """:class:`WallStretch` of the state's wall, in 2D or 3D."""
+    t = model.topology
+    if model.n_triangles:
+        lam, _ = triangle_stretch_tension(state.pos, t, model.params)
+        mean = np.sqrt(lam[:, 0] * lam[:, 1])
+        return WallStretch(mean, lam[:, 0], t.tri_cell, np.ones(len(lam), dtype=bool))
+    lam, _ = bond_stretch_tension(state.pos, t, model.params)
+    return WallStretch(lam, lam, t.bond_cell, intact_bonds(state))
+
+
+def cell_mean_stretch(model: Model, ws: WallStretch) -> np.ndarray:
+    """Each cell's mean stretch over its intact wall elements (0 where none is left)."""
+    n = np.bincount(ws.cell[ws.intact], minlength=model.n_cells)
+    total = np.bincount(ws.cell[ws.intact], weights=ws.stretch[ws.intact], minlength=model.n_cells)
+    return total / np.maximum(n, 1)
+
+
+@njit(parallel=True, cache=True)
+def winding_numbers(points, pos, tris):
+    """How many times the closed, outward triangulated surface ``tris`` (indices into
+    ``pos``) winds around each of ``points``: 1 inside, 0 outside (the solid angles of
+    its triangles seen from the point, summed, over 4 pi; Van Oosterom & Strackee 1983)."""
+    out = np.empty(points.shape[0])
+    for k in prange(points.shape[0]):
+        total = 0.0
+        for t in range(tris.shape[0]):
+            ax = pos[tris[t, 0], 0] - points[k, 0]
+            ay = pos[tris[t, 0], 1] - points[k, 1]
+            az = pos[tris[t, 0], 2] - points[k, 2]
+            bx = pos[tris[t, 1], 0] - points[k, 0]
+            by = pos[tris[t, 1], 1] - points[k, 1]
+            bz = pos[tris[t, 1], 2] - points[k, 2]
+            cx = pos[tris[t, 2], 0] - points[k, 0]
+            cy = pos[tris[t, 2], 1] - points[k, 1]
+            cz = pos[tris[t, 2], 2] - points[k, 2]
+            la = math.sqrt(ax * ax + ay * ay + az * az)
+            lb = math.sqrt(bx * bx + by * by + bz * bz)
+            lc = math.sqrt(cx * cx + cy * cy + cz * cz)
+            triple = ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx)
+            den = (
+                la * lb * lc
+                + (ax * bx + ay * by + az * bz) * lc
+                + (ax * cx + ay * cy + az * cz) * lb
+                + (bx * cx + by * cy + bz * cz) * la
+            )
+            total += 2.0 * math.atan2(triple, den)
+        out[k] = total / (4.0 * math.pi)
+    return out
+
+
+def outside_own_shell(model: Model, state: State) -> np.ndarray:
+    """Indices of the fluid particles outside their own cell's shell (a 3D cell): those
+    farther from its nodes' centroid than its nearest node are tested by their winding
+    number (:func:`winding_numbers` < 1/2)."""
+    t, pos = model.topology, state.pos
+    out = []
+    for c in range(model.n_cells):
+        tris = t.tri_nodes[t.tri_cell == c]
+        nodes = np.unique(tris)
+        centre = pos[nodes].mean(0)
+        idx = np.flatnonzero((t.particle_kind == FLUID) & (t.particle_cell == c))
+        r_in = np.linalg.norm(pos[nodes] - centre, axis=1).min()
+        far = idx[np.linalg.norm(pos[idx] - centre, axis=1) >= r_in]
+        if len(far):
+            out.append(far[winding_numbers(pos[far], pos, tris) < 0.5])
+    return np.concatenate(out) if out else np.zeros(0, dtype=int)
+
+
+def shell_table(model: Model, state: State, work) -> dict[str, np.ndarray]:
+    """One row per 3D cell: the centroid of its nodes ``x, y, z`` (m), ``mean_radius``
+    (m, their mean distance from it), the shell's ``area`` (m^2) and enclosed ``volume``
+    (m^3), ``turgor`` (Pa, the wall load over the shell's area, averaged over the
+    engine's last run, docs/model.md 6), ``eos_pressure`` (Pa, its fluid's mean),
+    ``wall_tension`` (N/m: each triangle's mean principal Cauchy tension, weighted by
+    its rest area), ``mean_stretch`` (the shell's area stretch ``sqrt(A / A0)``),
+    ``max_stretch`` (its triangles' largest ``lambda_1``) and ``fluid_particles``."""
+    t, nc, pos = model.topology, model.n_cells, state.pos
+    lam, ten = triangle_stretch_tension(pos, t, model.params)
+    fluid = t.particle_kind == FLUID
+    n_f = np.bincount(t.particle_cell[fluid], minlength=nc)
+    p_sum = np.bincount(t.particle_cell[fluid], weights=work.press[fluid], minlength=nc)
+    a0 = t.tri_rest[:, 3]
+    weight = np.bincount(t.tri_cell, weights=a0, minlength=nc)
+    tension = np.bincount(t.tri_cell, weights=a0 * ten.mean(1), minlength=nc) / weight
+    peak = np.full(nc, -np.inf)
+    np.maximum.at(peak, t.tri_cell, lam[:, 0])
+    centre = np.zeros((nc, 3))
+    radius = np.zeros(nc)
+    for c in range(nc):
+        nodes = np.unique(t.tri_nodes[t.tri_cell == c])
+        centre[c] = pos[nodes].mean(0)
+        radius[c] = np.linalg.norm(pos[nodes] - centre[c], axis=1).mean()
+    return {
+        "cell": np.arange(nc),
+        "x": centre[:, 0],
+        "y": centre[:, 1],
+        "z": centre[:, 2],
+        "mean_radius": radius,
+        "area": work.cell_perimeter.copy(),
+        "volume": work.cell_area.copy(),
+        "turgor": work.turgor_mean.copy(),
+        "eos_pressure": p_sum / np.maximum(n_f, 1),
+        "wall_tension": tension,
+        "mean_stretch": np.sqrt(work.cell_perimeter / t.cell_perimeter0),
+        "max_stretch": peak,
+        "fluid_particles": n_f,
+    }
+
+
+def shell_laplace_error(cells: dict[str, np.ndarray], pressure: str) -> np.ndarray:
+    """Relative error of a 3D cell's Laplace law ``T = P R / 2`` (:func:`shell_table`'s
+    ``wall_tension`` against its column ``pressure`` times ``mean_radius`` over 2)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return cells["wall_tension"] / (cells[pressure] * cells["mean_radius"] / 2) - 1.0
 
 
 @njit(cache=True)
@@ -140,7 +290,10 @@ def wall_bond_states(model: Model, state: State) -> dict[str, np.ndarray]:
 
 def outside_own_cell(model: Model, state: State) -> np.ndarray:
     """Indices of the fluid particles that are not inside their own cell's wall polygon
-    (the ring of its wall particles, through any gap a separated bond left)."""
+    (the ring of its wall particles, through any gap a separated bond left), or, in 3D,
+    its shell (:func:`outside_own_shell`)."""
+    if model.n_triangles:
+        return outside_own_shell(model, state)
     t = model.topology
     out = []
     for c, poly in enumerate(ring_polygons(model, state.pos)):

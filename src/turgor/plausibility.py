@@ -14,6 +14,7 @@ import numpy as np
 
 from .config import CellConfig, ConfigError, PlatesConfig, Scenario
 from .physics.fluid import sound_speed
+from .physics.membrane import sphere_limit_point
 from .physics.wall import cell_depth, wall_tension
 
 MAX_PARTICLES = 20_000_000
@@ -55,6 +56,13 @@ def particle_estimate(sc: Scenario) -> tuple[int, str]:
         n = sc.cavity.resolution
         lid = math.ceil(sc.cavity.duration + 1) * n
         return n * n + 4 * n + lid, "cavity.resolution"
+    if sc.cell.shape == "sphere":  # nodes at ~ 0.9 s^2 of shell each, a cubic lattice inside
+        c = sc.cell
+        r = c.size / 2
+        inner = max(r - sc.contact.r0_wall_fluid, 0.0)
+        nodes = 4 * math.pi * r * r / (0.9 * c.node_spacing**2)
+        fluid = 4 / 3 * math.pi * inner**3 / c.fluid_spacing**3
+        return round(nodes + fluid), "cell.fluid_spacing"
     per_cell = sc.cell.wall_particles + sc.cell.fluid_particles
     if sc.system == "tissue":
         return per_cell * sc.tissue.rows * sc.tissue.columns, "tissue.rows"
@@ -96,7 +104,13 @@ def wall_limit_point(sc: Scenario) -> tuple[float, float] | None:
     """(turgor in Pa, stretch) at the peak of :func:`ring_turgor` over stretch 1-3: the
     most a free single cell's wall law can hold (past it the wall stretches on under a
     falling pressure, a balloon's limit point), or None where the turgor still rises at
-    stretch 3 (a stiffening law)."""
+    stretch 3 (a stiffening law). A sphere's is its 3D law's: physics/membrane.py
+    ``sphere_limit_point``, at the shell's equibiaxial stretch."""
+    if sc.cell.shape == "sphere":
+        w = sc.wall
+        return sphere_limit_point(
+            sc.cell.size / 2, w.youngs_modulus / 3, w.thickness, w.A, w.B, w.beta
+        )
     n = 2000
     best, at = -1.0, 1.0
     for i in range(n + 1):
@@ -130,14 +144,52 @@ def _check_limit_point(sc: Scenario) -> None:
     if peak is None or sc.inflation.turgor <= peak[0]:
         return
     p_max, lam = peak
+    law = "the 3D membrane" if sc.cell.shape == "sphere" else "eq 15"
     raise ConfigError(
         f"inflation.turgor = {sc.inflation.turgor:g} Pa: more than this cell's wall can "
-        f"hold, {p_max:.4g} Pa at wall stretch {lam:.3f} (the limit point of eq 15 for a "
+        f"hold, {p_max:.4g} Pa at wall stretch {lam:.3f} (the limit point of {law} for a "
         f"{sc.cell.shape} of cell.size {sc.cell.size:g} m, wall.A {sc.wall.A:g}, wall.B "
         f"{sc.wall.B:g}, wall.beta {sc.wall.beta:g}); ask for less, or a smaller cell "
         "(the limit scales as 1/size), a thicker or stiffer wall (wall.thickness, "
         "wall.youngs_modulus) or less yield (wall.B)"
     )
+
+
+def _check_sphere(sc: Scenario) -> None:
+    """A 3D cell's mesh and lattice: nodes close enough that fluid cannot pass between
+    them, room for sap inside, and a kernel with neighbours enough."""
+    c, r0 = sc.cell, sc.contact.r0_wall_fluid
+    if sc.output.movie:
+        raise ConfigError(
+            "output.movie = true: the movie draws the slab; a sphere's run writes its "
+            "sections as PNGs (output.snapshot_strains) and ParaView frames "
+            "(output.trajectory)"
+        )
+    if sc.failure.wall_rupture:
+        raise ConfigError(
+            "failure.wall_rupture = true: a 3D cell's wall failure (removed triangles) is "
+            "not in the step yet; run the sphere with failure.wall_rupture = false"
+        )
+    if c.node_spacing >= 2 * r0:
+        raise ConfigError(
+            f"cell.node_spacing = {c.node_spacing:g} m: not below 2 x contact.r0_wall_fluid "
+            f"= {2 * r0:g} m, so fluid would pass between the shell's nodes"
+        )
+    if c.size / 2 - r0 < 2 * c.fluid_spacing:
+        raise ConfigError(
+            f"cell.size = {c.size:g} m: no room for a sap lattice of cell.fluid_spacing "
+            f"{c.fluid_spacing:g} m inside the wall's contact radius (contact.r0_wall_fluid "
+            f"= {r0:g} m)"
+        )
+    ratio = sc.fluid.smoothing_length / c.fluid_spacing
+    if not MIN_SMOOTHING_RATIO <= ratio <= MAX_SMOOTHING_RATIO:
+        raise ConfigError(
+            f"cell.fluid_spacing = {c.fluid_spacing:g} m: fluid.smoothing_length / spacing "
+            f"= {ratio:.3g}, outside {MIN_SMOOTHING_RATIO}-{MAX_SMOOTHING_RATIO:g} (too few "
+            "neighbours in the kernel, or thousands); choose a spacing between "
+            f"{sc.fluid.smoothing_length / MAX_SMOOTHING_RATIO:.3g} and "
+            f"{sc.fluid.smoothing_length / MIN_SMOOTHING_RATIO:.3g} m"
+        )
 
 
 def _check_tissue(sc: Scenario) -> None:
@@ -223,6 +275,9 @@ def check_plausible(sc: Scenario) -> None:
         _check_tissue(sc)
     else:
         _check_limit_point(sc)
+    if sc.cell.shape == "sphere":
+        _check_sphere(sc)
+        return
     cell = sc.cell
     perimeter = flaccid_perimeter(cell)
     spacing = perimeter / cell.wall_particles
@@ -267,6 +322,18 @@ LAYOUT_ONLY = {  # tissue keys that only one layout reads
 }
 
 
+# keys that only the slab's cells read, and only the sphere's
+SLAB_ONLY = (
+    "cell.depth",
+    "cell.wall_particles",
+    "cell.fluid_particles",
+    "cell.wall_mass_fraction",
+    "wall.damping_ratio",
+    "engine.depth_closure",
+)
+SPHERE_ONLY = ("cell.node_spacing", "cell.fluid_spacing", "cell.node_mass_factor", "wall.density")
+
+
 def inert_keys(sc: Scenario) -> list[tuple[str, str]]:
     """``(key, why)`` of every key set away from its default that does nothing in this
     scenario: a section its protocol or system does not have (plates in an inflation,
@@ -283,7 +350,16 @@ def inert_keys(sc: Scenario) -> list[tuple[str, str]]:
     if sc.protocol == "cavity":
         for sec in ("tissue", "lamella", "inflation", "plates", "failure"):
             off[sec] = "the cavity (protocol 'cavity') has no cells, plates or tissue"
-        for k in ("shape", "size", "wall_particles", "fluid_particles", "wall_mass_fraction"):
+        for k in (
+            "shape",
+            "size",
+            "wall_particles",
+            "fluid_particles",
+            "wall_mass_fraction",
+            "node_spacing",
+            "fluid_spacing",
+            "node_mass_factor",
+        ):
             off[f"cell.{k}"] = "the cavity is sized by cavity.size and cavity.resolution"
     else:
         off["cavity"] = f"protocol {sc.protocol!r} is not the cavity"
@@ -304,6 +380,13 @@ def inert_keys(sc: Scenario) -> list[tuple[str, str]]:
                         f"tissue.{k}",
                         f"only tissue.layout = {layout!r} reads it (this is {sc.tissue.layout!r})",
                     )
+    if sc.protocol != "cavity":
+        if sc.cell.shape == "sphere":
+            for k in SLAB_ONLY:
+                off.setdefault(k, "a sphere (cell.shape = 'sphere') is 3D: the slab's key")
+        else:
+            for k in SPHERE_ONLY:
+                off.setdefault(k, "only a sphere (cell.shape = 'sphere') reads it")
     f = sc.failure
     if not f.wall_rupture:
         for k in ("critical_stretch", "rupture_law", *CRACK_KEYS):

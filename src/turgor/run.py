@@ -114,11 +114,12 @@ def plan(sc: Scenario, eng: Engine, out: Path, reuse_turgid: bool) -> Plan:
             infl = inflation_stage(sc)
             stages.append((infl, [SeriesWriter(out / series), InflationReport(out, sc)]))
         if sc.protocol in ("compress", "impact"):
+            depth = None if sc.cell.shape == "sphere" else sc.cell.depth  # 3D: forces in N
             press_writers = [
                 SeriesWriter(out / "timeseries.csv"),
                 TextureWriter(out / "texture.csv"),
                 SnapshotWriter(out, sc.output.snapshot_strains, title),
-                PressReport(out, title, sc.cell.depth, sc.plates.resolved_speed()),
+                PressReport(out, title, depth, sc.plates.resolved_speed()),
             ]
             if sc.failure.wall_rupture or sc.failure.lamella:
                 press_writers.append(

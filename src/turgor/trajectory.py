@@ -6,6 +6,11 @@ one vertex per particle, one line per intact wall bond (so ParaView draws the wa
 one line per plate. Point data: ``id`` (particle index; -1 for plate points), ``kind``
 (0 fluid, 1 wall, 2 plate), ``cell`` (-1 for plates), ``velocity`` (m/s, the stored
 half-step velocity) and ``pressure`` (Pa, fluid; 0 elsewhere).
+
+A 3D cell's frame (:func:`shell_frame_mesh`) has its particles in 3D, the shell's
+triangles as cells with cell data ``stretch`` (the larger principal stretch
+``lambda_1``) and ``state`` (1 intact; NaN and -1 on the particles' vertex cells), and
+each plate, while they act, as a square beyond the cell.
 """
 
 from __future__ import annotations
@@ -23,8 +28,56 @@ from .state import State
 PLATE_KIND = 2
 
 
+def shell_frame_mesh(model: Model, state: State, pressure: np.ndarray) -> meshio.Mesh:
+    """The mesh of one frame of a 3D cell (see module docstring)."""
+    from .observe import triangle_stretch_tension
+
+    t = model.topology
+    n = len(state.pos)
+    lam, _ = triangle_stretch_tension(state.pos, t, model.params)
+    pts, vel = [state.pos], [state.vel]
+    ids = [np.arange(n, dtype=np.int32)]
+    kind = [t.particle_kind.astype(np.int32)]
+    cell = [t.particle_cell.astype(np.int32)]
+    press = [np.asarray(pressure, dtype=float)]
+    cells = [("vertex", np.arange(n).reshape(-1, 1)), ("triangle", t.tri_nodes.astype(np.int64))]
+    stretch = [np.full(n, np.nan), lam[:, 0]]
+    tri_state = [np.full(n, -1, dtype=np.int32), np.ones(model.n_triangles, dtype=np.int32)]
+    if model.params.plates and np.all(np.isfinite(state.plate_y)):
+        lo, hi = state.pos.min(0), state.pos.max(0)
+        m = 0.1 * (hi - lo)
+        corners = [(lo[0] - m[0], lo[2] - m[2]), (hi[0] + m[0], lo[2] - m[2])]
+        corners += [(hi[0] + m[0], hi[2] + m[2]), (lo[0] - m[0], hi[2] + m[2])]
+        quads = []
+        for k, y in enumerate(state.plate_y):
+            pts.append(np.array([[x, y, z] for x, z in corners]))
+            vel.append(np.tile([0.0, model.params.plate_v * k, 0.0], (4, 1)))
+            quads.append(n + 4 * k + np.arange(4))
+        ids.append(np.full(8, -1, dtype=np.int32))
+        kind.append(np.full(8, PLATE_KIND, dtype=np.int32))
+        cell.append(np.full(8, -1, dtype=np.int32))
+        press.append(np.zeros(8))
+        cells.append(("quad", np.array(quads)))
+        stretch.append(np.full(2, np.nan))
+        tri_state.append(np.full(2, -1, dtype=np.int32))
+    return meshio.Mesh(
+        np.vstack(pts),
+        cells,
+        point_data={
+            "id": np.concatenate(ids),
+            "kind": np.concatenate(kind),
+            "cell": np.concatenate(cell),
+            "velocity": np.vstack(vel),
+            "pressure": np.concatenate(press),
+        },
+        cell_data={"stretch": stretch, "state": tri_state},
+    )
+
+
 def frame_mesh(model: Model, state: State, pressure: np.ndarray) -> meshio.Mesh:
     """The mesh of one frame (see module docstring)."""
+    if model.n_triangles:
+        return shell_frame_mesh(model, state, pressure)
     t = model.topology
     n = len(state.pos)
     pts = [np.column_stack([state.pos, np.zeros(n)])]

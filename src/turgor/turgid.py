@@ -46,6 +46,10 @@ ADDED_LATER = {
     "tissue.image": "",
     "tissue.pixel_size": 1e-6,
     "tissue.border_cells": "drop",
+    "cell.node_spacing": 4e-6,
+    "cell.fluid_spacing": 4e-6,
+    "cell.node_mass_factor": 1.0,
+    "wall.density": 1500.0,
 }
 
 

@@ -10,6 +10,11 @@ from . import bruise, cut, failure, single_cell, tissue, wall_stretch
 FIGURES: dict[str, tuple[Callable[[Path], dict], str]] = {
     "fig2a": (wall_stretch.run, "wall strip in uniaxial stretch for several A, B vs eq (15)"),
     "fig2b": (single_cell.fig2b, "single cell compressed to 45 %, uni- vs bi-phasic wall"),
+    "fig2b-3d": (
+        single_cell.fig2b_3d,
+        "a spherical cell (3D, 62 um turgid) compressed to 45 %, uni- vs bi-phasic, beside "
+        "the slab's Fig 2b",
+    ),
     "fig7": (single_cell.fig7, "fluid velocities in a cell impacted at 5 m/s, at 7 % strain"),
     "rate-check": (single_cell.rate_check, "quasi-static protocol: 0.2 vs 0.05 m/s plates"),
     "fig3-4": (tissue.fig3_4, "dense and sparse tissue inflated to turgor: void fraction, F_eq"),

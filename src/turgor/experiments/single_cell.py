@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..config import Scenario
 from ..output.files import write_csv
 from ..output.triggers import AtStrains
 from ..viz import plot_force_strain, plot_snapshot
@@ -140,3 +141,126 @@ def rate_check(
     write_curves(out / "rate_check.csv", curves, KEYS)
     write_results(out, results)
     return results
+
+
+def sphere_scenario(
+    sets: Sequence[str], turgid_diameter: float, turgor: float, wall: dict, plates: dict
+) -> Scenario:
+    """The sphere-compress scenario with ``wall`` and ``plates`` overridden, then
+    ``sets``, and its rest diameter chosen so that, free and at ``turgor`` (Pa), it is
+    ``turgid_diameter`` (m) across (the free sphere's stretch, physics/membrane.py)."""
+    from ..config import load_scenario
+    from ..physics.membrane import sphere_stretch
+
+    keys = [f"wall.{k}={v}" for k, v in wall.items()]
+    keys += [f"plates.{k}={v}" for k, v in plates.items()]
+    keys += [f"inflation.turgor={turgor!r}", *sets]
+    size = turgid_diameter
+    for _ in range(50):  # the stretch depends on the rest radius, weakly
+        sc = load_scenario("sphere-compress", [*keys, f"cell.size={size!r}"])
+        w = sc.wall
+        lam = sphere_stretch(turgor, size / 2, w.youngs_modulus / 3, w.thickness, w.A, w.B, w.beta)
+        if abs(size * lam - turgid_diameter) < 1e-12 * turgid_diameter:
+            break
+        size = turgid_diameter / lam
+    return sc
+
+
+def membrane_theory(sc: Scenario, strains) -> dict[str, list]:
+    """The pressed-membrane reference (experiments/membrane_press.py) for a sphere
+    scenario at ``strains``: the plate force (N) incompressible and with the sap's eq 4,
+    or the reason it did not converge."""
+    from .membrane_press import Wall
+    from .membrane_press import press_curve as theory
+
+    w, f = sc.wall, sc.fluid
+    wall = Wall(w.youngs_modulus / 3, w.thickness, w.A, w.B, w.beta)
+    out: dict[str, list] = {}
+    for name, kappa in (("incompressible", None), ("compressible", f.compression_modulus)):
+        try:
+            res = theory(sc.cell.size / 2, wall, sc.inflation.turgor, strains, kappa=kappa)
+            out[name] = [r.force for r in res]
+        except RuntimeError as exc:
+            out[name] = [f"not converged: {exc}"]
+    return out
+
+
+def fig2b_3d(
+    out: Path,
+    speed: float = 1.0,
+    max_strain: float = 0.45,
+    turgor: float = 200e3,
+    sets: Sequence[str] = (),
+) -> dict:
+    """Fig 2b in 3D: a spherical cell 62 um across when turgid (the slab's circle has
+    the paper's square's area; a sphere of its diameter is not that), with Table 1's
+    126 nm wall, inflated to the slab's Fig 2b turgor (200 kPa) and pressed between
+    plates at ``speed`` (m/s) to ``max_strain``, uni- (B = 0) and bi-phasic (A 15, B
+    0.9); force (N) against deformation (a fraction), beside the slab's Fig 2b (run
+    here too) and the membrane theory where it converges. ``fig2b_3d.csv``,
+    ``results.json``, ``fig2b_3d.png``."""
+    from ..viz3d import plot_beside_slab
+
+    out.mkdir(parents=True, exist_ok=True)
+    slab = fig2b(out / "slab", sets=sets)
+    slab_rows = _read_curves(out / "slab" / "fig2b.csv")
+    curves, results = {}, {"slab": slab}
+    grid = [e for e in (0.1, 0.2, 0.3, 0.4, max_strain) if e <= max_strain + 1e-12]
+    for label, wall in (
+        ("uni-phasic (B = 0)", {"B": 0.0}),
+        ("bi-phasic (A = 15, B = 0.9)", {"A": 15.0, "B": 0.9}),
+    ):
+        sc = sphere_scenario(sets, 62e-6, turgor, wall, {"speed": speed, "max_strain": max_strain})
+        eng = inflated(sc)
+        c = press_curve(eng, sc)
+        curves[label] = c
+        force = 0.5 * (c["force_top"] + c["force_bottom"])
+        results[label] = {
+            "rest_diameter_um": sc.cell.size * 1e6,
+            "particles": int(eng.model.n_particles),
+            **{
+                f"force_at_{round(e * 100)}pct_mN": float(np.interp(e, c["strain"], force)) * 1e3
+                for e in grid
+            },
+            "turgor_at_end_kPa": float(c["mean_turgor"][-1]) / 1e3,
+            "final_ke_ratio": float(c["ke_ratio"][-1]),
+            "theory_force_mN": {
+                k: [x * 1e3 if isinstance(x, float) else x for x in v]
+                for k, v in membrane_theory(sc, grid).items()
+            },
+        }
+    rows = [
+        {
+            "curve": name,
+            "deformation": float(e),
+            "force": float(0.5 * (ft + fb)),
+            "force_top": float(ft),
+            "force_bottom": float(fb),
+            "turgor": float(p),
+        }
+        for name, c in curves.items()
+        for e, ft, fb, p in zip(
+            c["strain"], c["force_top"], c["force_bottom"], c["mean_turgor"], strict=True
+        )
+    ]
+    write_csv(out / "fig2b_3d.csv", rows)
+    plot_beside_slab(
+        slab_rows,
+        {k: (c["strain"], 0.5 * (c["force_top"] + c["force_bottom"])) for k, c in curves.items()},
+        {k: (grid, v["theory_force_mN"]) for k, v in results.items() if k != "slab"},
+        out / "fig2b_3d.png",
+        speed,
+    )
+    write_results(out, results)
+    return results
+
+
+def _read_curves(path: Path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """A fig2b.csv's curves: label -> (strain, top-plate force in N)."""
+    import csv
+
+    got: dict[str, list] = {}
+    with path.open() as fh:
+        for row in csv.DictReader(fh):
+            got.setdefault(row["curve"], []).append((float(row["strain"]), float(row["force_top"])))
+    return {k: (np.array(v)[:, 0], np.array(v)[:, 1]) for k, v in got.items()}

@@ -18,6 +18,8 @@ from ..observe import (
     lamella_forces,
     laplace_error,
     ring_polygons,
+    shell_laplace_error,
+    shell_table,
     tissue_void_fraction,
 )
 from ..protocols.press import Press
@@ -27,7 +29,15 @@ from .writers import Writer
 
 
 def turgid_figures(eng, turgid_lengths: np.ndarray) -> dict:
-    """Summary entries of a turgid state: mean EOS and wall-load pressure, mean stretch."""
+    """Summary entries of a turgid state: mean EOS and wall-load pressure, mean stretch
+    (a 3D cell's: its shell's area stretch, observe.shell_table)."""
+    if eng.model.n_triangles:
+        cells = shell_table(eng.model, eng.state, eng.work)
+        return {
+            "turgid_mean_turgor": float(cells["turgor"].mean()),
+            "turgid_mean_eos_pressure": float(cells["eos_pressure"].mean()),
+            "turgid_mean_stretch": float(cells["mean_stretch"].mean()),
+        }
     cells = cell_table(eng.model, eng.state, eng.work, eng.nl)
     return {
         "turgid_mean_turgor": float(cells["turgor"].mean()),
@@ -157,9 +167,9 @@ class PressReport(Writer):
     """End of a press: ``force_strain.png`` and ``snapshot_final.png``; in the summary the
     press's rate as users quote it (nominal strain rate ``v / gap0``, 1/s; the height
     ``v^2 / (2 g)`` a free fall reaches the plate speed from, m) and the peak forces per
-    unit depth of the slab (``F / z0``, N/m)."""
+    unit depth of the slab (``F / z0``, N/m), or a 3D cell's (``depth`` None) in N."""
 
-    def __init__(self, folder: Path, title: str, depth: float, speed: float):
+    def __init__(self, folder: Path, title: str, depth: float | None, speed: float):
         self.folder, self.title = folder, title
         self.depth, self.speed = depth, speed
 
@@ -188,18 +198,28 @@ class PressReport(Writer):
             depth=self.depth,
             lost_contact=lost_contact(recs),
         )
+        rates = {
+            "strain_rate": self.speed / result.gap0,
+            "drop_height_equivalent": self.speed**2 / (2 * G),
+        }
+        final = f"{self.title}: strain {strain[-1] * 100:.1f} %"
+        if self.depth is None:  # a 3D cell
+            from ..viz3d import section_figures
+
+            section_figures(
+                eng.model, eng.state, eng.work.press, self.folder, "snapshot_final", final
+            )
+            return rates  # its peak forces, in N, are the press's own entries
         plot_snapshot(
             eng.model,
             eng.state,
             eng.work.press,
             self.folder / "snapshot_final.png",
-            title=f"{self.title}: strain {strain[-1] * 100:.1f} %",
+            title=final,
             plate_y=tuple(eng.state.plate_y),
             quiver=True,
         )
-        return {
-            "strain_rate": self.speed / result.gap0,
-            "drop_height_equivalent": self.speed**2 / (2 * G),
+        return rates | {
             "peak_force_top_per_depth": float(f_top.max()) / self.depth,
             "peak_force_bottom_per_depth": float(f_bottom.max()) / self.depth,
         }
@@ -223,6 +243,8 @@ class CellReport(Writer):
         from ..viz import plot_snapshot
         from .failure import cell_failure_columns
 
+        if eng.model.n_triangles:
+            return self.end_shell_run(eng)
         cells = cell_table(eng.model, eng.state, eng.work, eng.nl)
         rows = cell_rows(eng.model, eng.state, cells)
         f = self.sc.failure
@@ -260,6 +282,46 @@ class CellReport(Writer):
                 laplace_error(cells, n_w, "eos_pressure").mean()
             )
         return out
+
+    def end_shell_run(self, eng) -> dict:
+        """A 3D cell's end: cells.csv (observe.shell_table and the failure columns),
+        ``cell_pressure.png``, ``cell_speed.png`` (the section through its centre) and
+        ``cell_shell.png`` (the shell by stretch); in the summary the 3D cell's
+        ``turgor`` (Pa, the wall load), ``mean_radius`` (m), ``mean_stretch``,
+        ``wall_tension`` (N/m), ``volume`` (m^3) and Laplace's ``T = P R / 2`` after an
+        inflation, with the slab's ``final_*`` entries beside them."""
+        from ..viz3d import section_figures
+        from .failure import cell_failure_columns
+
+        cells = shell_table(eng.model, eng.state, eng.work)
+        rows = dict(cells)
+        f = self.sc.failure
+        rows.update(cell_failure_columns(eng, self.press, f.wall_rupture, f.lamella))
+        write_csv(self.folder / "cells.csv", rows)
+        title = (
+            f"{self.sc.name}: t = {eng.state.time * 1e6:.1f} us, turgor "
+            f"{cells['turgor'].mean() / 1e3:.1f} kPa"
+        )
+        section_figures(eng.model, eng.state, eng.work.press, self.folder, "cell", title)
+        out = {k: float(cells[k].mean()) for k in SHELL_KEYS}
+        out |= {
+            "final_mean_turgor": out["turgor"],
+            "final_mean_eos_pressure": float(cells["eos_pressure"].mean()),
+            "final_mean_stretch": out["mean_stretch"],
+            "final_max_stretch": float(cells["max_stretch"].max()),
+        }
+        if self.press is None:  # no press, so no failure law acted: none escaped (null)
+            out["escaped_fluid_fraction"] = None
+        if self.sc.protocol == "inflate":
+            out["laplace_relative_error"] = float(shell_laplace_error(cells, "turgor").mean())
+            out["laplace_relative_error_eos_pressure"] = float(
+                shell_laplace_error(cells, "eos_pressure").mean()
+            )
+        return out
+
+
+# a 3D cell's summary entries at the end of its run (CellReport.end_shell_run)
+SHELL_KEYS = ("turgor", "mean_radius", "mean_stretch", "wall_tension", "volume")
 
 
 class CavityReport(Writer):

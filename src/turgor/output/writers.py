@@ -291,7 +291,8 @@ class TextureWriter(SeriesWriter):
 
 
 class SnapshotWriter(Writer):
-    """A particle snapshot (PNG, with plates and velocity arrows) at chosen strains."""
+    """A particle snapshot (PNG, with plates and velocity arrows) at chosen strains; a
+    3D cell's section by pressure and by speed and its shell (viz3d.section_figures)."""
 
     def __init__(self, folder: Path, strains, title: str):
         self.folder = folder
@@ -300,8 +301,14 @@ class SnapshotWriter(Writer):
 
     def record(self, stage, rec, eng):
         from ..viz import plot_snapshot
+        from ..viz3d import section_figures
 
         for s in self.trigger(rec):
+            if eng.model.n_triangles:  # a 3D cell: its section and its shell
+                title = f"{self.title}: strain {s * 100:.1f} %"
+                stem = f"snapshot_{s * 100:05.1f}"
+                section_figures(eng.model, eng.state, eng.work.press, self.folder, stem, title)
+                continue
             plot_snapshot(
                 eng.model,
                 eng.state,

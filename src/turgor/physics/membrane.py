@@ -283,3 +283,49 @@ def sphere_turgor(
     :func:`principal_tensions`. Uni-phasic, the neo-Hookean balloon ``(2 G t0 / r0)
     (1/lam - 1/lam^7)``, whose limit point is at ``lam = 7^(1/6)``."""
     return 2.0 * principal_tensions(lam, lam, g, t0, a, b, beta)[0] / (lam * r0)
+
+
+def sphere_limit_point(
+    r0: float, g: float, t0: float, a: float, b: float, beta: float, top: float = 3.0
+) -> tuple[float, float] | None:
+    """(turgor in Pa, stretch) at the peak of :func:`sphere_turgor` over stretch 1 to
+    ``top``: the most a free spherical cell's wall can hold (past it the shell stretches
+    on under a falling pressure, the balloon's limit point; ``7^(1/6)`` = 1.383
+    uni-phasic), or None where the turgor still rises at ``top`` (a stiffening law). A
+    scan of 2,000 stretches refined by golden-section search."""
+    n = 2000
+    lams = 1.0 + (top - 1.0) * np.arange(1, n + 1) / n
+    p = np.array([sphere_turgor(x, r0, g, t0, a, b, beta) for x in lams])
+    k = int(np.argmax(p))
+    if k == n - 1:
+        return None
+    lo, hi = lams[max(k - 1, 0)], lams[k + 1]
+    for _ in range(60):
+        m1, m2 = lo + 0.382 * (hi - lo), lo + 0.618 * (hi - lo)
+        if sphere_turgor(m1, r0, g, t0, a, b, beta) < sphere_turgor(m2, r0, g, t0, a, b, beta):
+            lo = m1
+        else:
+            hi = m2
+    at = 0.5 * (lo + hi)
+    return float(sphere_turgor(at, r0, g, t0, a, b, beta)), float(at)
+
+
+def sphere_stretch(
+    turgor: float, r0: float, g: float, t0: float, a: float, b: float, beta: float
+) -> float:
+    """The equibiaxial stretch at which a free spherical cell of rest radius ``r0`` (m)
+    holds ``turgor`` (Pa): the root of :func:`sphere_turgor` below its limit point.
+    ValueError if the wall cannot hold it."""
+    from scipy.optimize import brentq
+
+    if turgor <= 0.0:
+        return 1.0
+    peak = sphere_limit_point(r0, g, t0, a, b, beta)
+    top = peak[1] if peak else 3.0
+    if peak is not None and turgor > peak[0]:
+        raise ValueError(
+            f"a {r0 * 2e6:g} um sphere's wall holds at most {peak[0]:.4g} Pa, not {turgor:g}"
+        )
+    return float(
+        brentq(lambda x: sphere_turgor(x, r0, g, t0, a, b, beta) - turgor, 1.0, top, xtol=1e-14)
+    )

@@ -23,7 +23,7 @@ import numpy as np
 from ..config import InflationConfig
 from ..engine import Engine, SimulationUnstable
 from ..model import FLUID
-from ..observe import bond_stretch_tension, kinetic_energy, volumetric_modulus
+from ..observe import kinetic_energy, volumetric_modulus, wall_stretch
 from ..physics.wall import damping_from_ratio
 from .base import Record, Stage
 
@@ -133,7 +133,7 @@ class Inflate(Stage):
         cnt = np.bincount(t.particle_cell[fluid], minlength=nc)
         p_cell = np.bincount(t.particle_cell[fluid], weights=eng.work.press[fluid], minlength=nc)
         p_cell = p_cell / np.maximum(cnt, 1)
-        lam, _ = bond_stretch_tension(eng.state.pos, t, eng.model.params)
+        ws = wall_stretch(eng.model, eng.state)
         turgor = eng.work.turgor_mean.copy()  # averaged over the chunk: the load is noisy
         rec = {
             "time": eng.state.time,
@@ -143,8 +143,8 @@ class Inflate(Stage):
             "max_cell_turgor": float(turgor.max()),
             "mean_eos_pressure": float(p_cell.mean()),
             "kinetic_energy": kinetic_energy(eng.state),
-            "max_stretch": float(lam.max()),
-            "mean_stretch": float(lam.mean()),
+            "max_stretch": float(ws.peak.max()),
+            "mean_stretch": float(ws.stretch.mean()),
             "v_max": float(np.sqrt((eng.state.vel**2).sum(1).max())),
         }
         area = eng.work.cell_area.copy()

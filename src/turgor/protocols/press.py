@@ -26,14 +26,14 @@ from ..engine import Engine
 from ..model import FLUID, WALL
 from ..observe import (
     CELL_STATES,
-    bond_stretch_tension,
+    cell_mean_stretch,
     cell_states,
     escaped_fluid,
-    intact_bonds,
     kinetic_energy,
     sap_ledger,
     state_counts,
     wall_bond_states,
+    wall_stretch,
 )
 from ..physics.fluid import sound_speed
 from ..plausibility import MAX_MACH, RATE_CONVERGED_SPEED
@@ -326,7 +326,10 @@ class Press(Stage):
         y_bot, y_top = pos[wall, 1].min(), pos[wall, 1].max()
         self.gap0 = float(y_top - y_bot)
         self.width0 = float(np.ptp(pos[wall, 0]))
-        self.area0 = self.width0 * eng.model.params.z0
+        if eng.model.n_triangles:  # a 3D cell: the disc of its width
+            self.area0 = math.pi * self.width0**2 / 4.0
+        else:  # the slab: its width times its depth
+            self.area0 = self.width0 * eng.model.params.z0
         eng.state.plate_y[:] = (y_bot, y_top)
         c_before, dt_before = eng.model.params.spring_limit, eng.model.time_step()
         v0 = cfg.resolved_speed()
@@ -384,12 +387,14 @@ class Press(Stage):
             self.breaks.append((time, strain_then, kind, bond, x, y))  # the state's clock
         gap = eng.state.plate_y[1] - eng.state.plate_y[0]
         strain = (self.gap0 - gap) / self.gap0
-        lam, _ = bond_stretch_tension(eng.state.pos, t, eng.model.params)
-        intact = intact_bonds(eng.state)
-        turgid = lam * t.bond_l0 / eng.failure_ref.bond_length  # l / l_turgid
-        n_b = np.bincount(t.bond_cell[intact], minlength=eng.model.n_cells)
-        lam_cell = np.bincount(t.bond_cell[intact], weights=lam[intact], minlength=n_b.size)
-        lam_cell = lam_cell / np.maximum(n_b, 1)  # each cell's mean intact-bond stretch
+        ws = wall_stretch(eng.model, eng.state)
+        intact = ws.intact
+        lam_cell = cell_mean_stretch(eng.model, ws)  # each cell's mean intact stretch
+        n_b = np.bincount(ws.cell[intact], minlength=eng.model.n_cells)
+        if eng.model.n_triangles:  # the shell's failure (and its turgid reference) is to come
+            turgid = np.full(len(ws.peak), np.nan)
+        else:
+            turgid = ws.peak * t.bond_l0 / eng.failure_ref.bond_length  # l / l_turgid
         ke = kinetic_energy(eng.state)
         nc = eng.model.n_cells
         cnt = np.bincount(t.particle_cell[fluid], minlength=nc)
@@ -413,12 +418,15 @@ class Press(Stage):
             "plate_work": self.work,
             "plate_velocity": self.v_plate,
             "ke_ratio": ke / self.work if self.work > 0 else float("nan"),
-            "max_stretch": float(lam[intact].max()) if intact.any() else float("nan"),
+            "max_stretch": float(ws.peak[intact].max()) if intact.any() else float("nan"),
             "max_turgid_stretch": float(turgid[intact].max()) if intact.any() else float("nan"),
             "v_max": float(np.sqrt((eng.state.vel**2).sum(1).max())),
             "v_max_fluid": float(np.sqrt((eng.state.vel[fluid] ** 2).sum(1).max())),
             "cells_past_limit": int(((lam_cell > self.limit_stretch) & (n_b > 0)).sum()),
         }
+        if eng.model.n_triangles:  # a 3D cell: the shell's enclosed volume and area
+            rec["volume"] = float(eng.work.cell_area.sum())
+            rec["shell_area"] = float(eng.work.cell_perimeter.sum())
         rec.update(self.damage_measures(eng))
         self.records.append(rec)
         if self.impactor_mass > 0.0:
