@@ -44,6 +44,34 @@ def test_fig2b_uniphasic_overestimates_beyond_20_percent(tmp_path):
 
 
 @pytest.mark.slow
+def test_fig2b_in_3d_is_the_sphere_beside_the_slab(tmp_path):
+    """Fig 2b in 3D (7 min): a sphere 62 um across when turgid, uni- and bi-phasic,
+    pressed to 45 %: the walls agree at 10 % and the uni-phasic cell is the stiffer
+    beyond 20 %, forces rising; the bi-phasic force lies below the membrane theory at
+    constant volume by the contact layer's shortfall (docs/model.md 9; measured 6-11 %);
+    the CSV gives deformation as a fraction and force in N. Measured 0.150 and 0.133 mN
+    at 10 %, 3.67 and 1.52 mN at 45 %."""
+    import csv
+
+    res = single_cell.fig2b_3d(tmp_path)
+    uni, bi = res["uni-phasic (B = 0)"], res["bi-phasic (A = 15, B = 0.9)"]
+    assert uni["force_at_10pct_mN"] == pytest.approx(bi["force_at_10pct_mN"], rel=0.2)
+    assert uni["force_at_45pct_mN"] > 2 * bi["force_at_45pct_mN"]
+    for r in (uni, bi):
+        forces = [r[f"force_at_{p}pct_mN"] for p in (10, 20, 30, 40, 45)]
+        assert np.all(np.diff(forces) > 0)
+    theory = bi["theory_force_mN"]["incompressible"]
+    ratio = np.array([bi[f"force_at_{p}pct_mN"] for p in (10, 20, 30, 40, 45)]) / theory
+    assert np.all((ratio > 0.85) & (ratio < 1.0))
+    rows = list(csv.DictReader((tmp_path / "fig2b_3d.csv").open()))
+    e = np.array([float(r["deformation"]) for r in rows])
+    assert 0.45 <= e.max() < 0.46 and float(rows[-1]["force"]) == pytest.approx(
+        bi["force_at_45pct_mN"] * 1e-3, rel=0.05
+    )
+    assert (tmp_path / "fig2b_3d.png").exists() and (tmp_path / "slab" / "fig2b.csv").exists()
+
+
+@pytest.mark.slow
 def test_fig7_viscosity_calms_the_impact_flow(tmp_path):
     """At 7 % strain of a 5 m/s impact the fluid flows down from the plate in both
     cases; at 100 mu0 the velocity field is smoother (lower peak and spread)."""

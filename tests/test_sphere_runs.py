@@ -47,8 +47,8 @@ def test_the_free_spheres_limit_point_is_the_balloons():
 def test_a_sphere_past_its_limit_point_and_bad_sphere_keys_are_refused():
     """Before any step: a turgor past the 3D law's limit point (not the slab's eq 15:
     the shell holds twice the ring's at one stretch), a mesh coarser than the contact,
-    a lattice too coarse for the kernel, rupture, the movie, and keys only the other
-    dimension reads."""
+    a lattice too coarse for the kernel, the movie, and keys only the other dimension
+    reads (or the slab's crack law)."""
     sc = load_scenario("sphere-inflate", ["wall.B=0"])
     p_max, lam = wall_limit_point(sc)
     assert lam == pytest.approx(7 ** (1 / 6), rel=1e-6)  # R0 = 50 um: 2.50 MPa
@@ -61,15 +61,12 @@ def test_a_sphere_past_its_limit_point_and_bad_sphere_keys_are_refused():
     for key, why in refused.items():
         with pytest.raises(ConfigError, match=why):
             check_plausible(load_scenario("sphere-inflate", ["wall.B=0", key]))
-    with pytest.raises(ConfigError, match="removed triangles"):
-        check_plausible(load_scenario("sphere-inflate", ["protocol=compress"] + [
-            "failure.wall_rupture=true"
-        ]))  # fmt: skip
     for name, key in (
         ("sphere-inflate", "cell.wall_particles=200"),
         ("sphere-inflate", "engine.depth_closure=false"),
         ("cell-inflate", "cell.node_spacing=3e-6"),
         ("cell-inflate", "wall.density=1000"),
+        ("sphere-burst", "failure.flaw_size=1e-6"),  # a shell's rupture has no crack
     ):
         with pytest.raises(ConfigError, match="does nothing in this scenario"):
             check_keys_used(load_scenario(name, [key]))

@@ -257,6 +257,7 @@ def stage_times(eng: Engine, reps: int = 50) -> dict[str, float]:
             s.pos,
             t,
             p,
+            eng.wall_alive,
             s.cell_open_depth,
             w.cell_perimeter,
             w.cell_area,

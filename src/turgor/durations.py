@@ -29,6 +29,7 @@ SCENARIOS: dict[str, str] = {
     "sphere-inflate": "4.6 min",
     "sphere-compress": "28 min",
     "sphere-impact": "33 min",
+    "sphere-burst": "30 min",
 }
 
 # wall time of `turgor figure NAME` into an empty folder: measured 2026-12-24 for the
@@ -39,7 +40,7 @@ FIGURES: dict[str, str] = {
     "fig2a": "2 s",
     "fig2b": "26 s",
     "fig7": "4 s",
-    "fig2b-3d": "10 min",
+    "fig2b-3d": "7 min",
     "rate-check": "50 s",
     "fig3-4": "5.5 min",
     "fig5b": "16 min",

@@ -81,7 +81,7 @@ def wall_stretch(model: Model, state: State) -> WallStretch:
     if model.n_triangles:
         lam, _ = triangle_stretch_tension(state.pos, t, model.params)
         mean = np.sqrt(lam[:, 0] * lam[:, 1])
-        return WallStretch(mean, lam[:, 0], t.tri_cell, np.ones(len(lam), dtype=bool))
+        return WallStretch(mean, lam[:, 0], t.tri_cell, state.tri_alive.copy())
     lam, _ = bond_stretch_tension(state.pos, t, model.params)
     return WallStretch(lam, lam, t.bond_cell, intact_bonds(state))
 
@@ -151,17 +151,20 @@ def shell_table(model: Model, state: State, work) -> dict[str, np.ndarray]:
     engine's last run, docs/model.md 6), ``eos_pressure`` (Pa, its fluid's mean),
     ``wall_tension`` (N/m: each triangle's mean principal Cauchy tension, weighted by
     its rest area), ``mean_stretch`` (the shell's area stretch ``sqrt(A / A0)``),
-    ``max_stretch`` (its triangles' largest ``lambda_1``) and ``fluid_particles``."""
+    ``max_stretch`` (its triangles' largest ``lambda_1``), each over its intact
+    triangles, ``fluid_particles`` and ``removed_triangles``."""
     t, nc, pos = model.topology, model.n_cells, state.pos
     lam, ten = triangle_stretch_tension(pos, t, model.params)
     fluid = t.particle_kind == FLUID
     n_f = np.bincount(t.particle_cell[fluid], minlength=nc)
     p_sum = np.bincount(t.particle_cell[fluid], weights=work.press[fluid], minlength=nc)
-    a0 = t.tri_rest[:, 3]
-    weight = np.bincount(t.tri_cell, weights=a0, minlength=nc)
-    tension = np.bincount(t.tri_cell, weights=a0 * ten.mean(1), minlength=nc) / weight
+    on = state.tri_alive
+    a0 = t.tri_rest[on, 3]
+    weight = np.bincount(t.tri_cell[on], weights=a0, minlength=nc)
+    tension = np.bincount(t.tri_cell[on], weights=a0 * ten[on].mean(1), minlength=nc)
+    tension = tension / np.maximum(weight, 1e-300)
     peak = np.full(nc, -np.inf)
-    np.maximum.at(peak, t.tri_cell, lam[:, 0])
+    np.maximum.at(peak, t.tri_cell[on], lam[on, 0])
     centre = np.zeros((nc, 3))
     radius = np.zeros(nc)
     for c in range(nc):
@@ -182,6 +185,7 @@ def shell_table(model: Model, state: State, work) -> dict[str, np.ndarray]:
         "mean_stretch": np.sqrt(work.cell_perimeter / t.cell_perimeter0),
         "max_stretch": peak,
         "fluid_particles": n_f,
+        "removed_triangles": removed_triangles(model, state),
     }
 
 
@@ -222,16 +226,37 @@ def ring_polygons(model: Model, pos: np.ndarray) -> list[np.ndarray]:
     return [pos[t.bond_a[t.bond_cell == c]] for c in range(model.n_cells)]
 
 
+def removed_triangles(model: Model, state: State) -> np.ndarray:
+    """Per cell, the triangles removed from its shell (a 3D cell; int, n_cells)."""
+    t = model.topology
+    return np.bincount(t.tri_cell[~state.tri_alive], minlength=model.n_cells)
+
+
+def freed_nodes(model: Model, state: State) -> int:
+    """The shell nodes left with no intact triangle (a 3D cell): free particles now."""
+    t = model.topology
+    held = np.zeros(model.n_particles, dtype=bool)
+    held[t.tri_nodes[state.tri_alive].ravel()] = True
+    nodes = np.zeros(model.n_particles, dtype=bool)
+    nodes[t.tri_nodes.ravel()] = True
+    return int((nodes & ~held).sum())
+
+
 def ruptured_cells(model: Model, state: State) -> np.ndarray:
     """Bool per cell: at least one of its wall bonds has ruptured (cracked or separated;
-    NRC counts these cells)."""
+    NRC counts these cells), or, in 3D, a triangle of its shell has been removed."""
+    if model.n_triangles:
+        return removed_triangles(model, state) > 0
     t = model.topology
     return np.bincount(t.bond_cell, weights=state.bond_crack > 0.0, minlength=model.n_cells) > 0
 
 
 def opened_cells(model: Model, state: State) -> np.ndarray:
     """Bool per cell: a wall bond has separated, so its wall is no longer a closed ring
-    and its polygon (area, centroid) means nothing."""
+    and its polygon (area, centroid) means nothing; in 3D, a triangle has been removed
+    (a hole)."""
+    if model.n_triangles:
+        return removed_triangles(model, state) > 0
     t = model.topology
     return np.bincount(t.bond_cell, weights=~state.bond_alive, minlength=model.n_cells) > 0
 
@@ -320,7 +345,7 @@ def escaped_fluid(model: Model, state: State, outside: np.ndarray | None = None)
     the other cells."""
     outside = outside_own_cell(model, state) if outside is None else outside
     outside = outside[state.open_cells()[model.topology.particle_cell[outside]]]
-    if len(outside) == 0:
+    if len(outside) == 0 or model.n_triangles:  # a 3D cell: out of its own shell (one cell)
         return outside
     pts = state.pos[outside]
     free = np.ones(len(outside), dtype=bool)

@@ -165,11 +165,6 @@ def _check_sphere(sc: Scenario) -> None:
             "sections as PNGs (output.snapshot_strains) and ParaView frames "
             "(output.trajectory)"
         )
-    if sc.failure.wall_rupture:
-        raise ConfigError(
-            "failure.wall_rupture = true: a 3D cell's wall failure (removed triangles) is "
-            "not in the step yet; run the sphere with failure.wall_rupture = false"
-        )
     if c.node_spacing >= 2 * r0:
         raise ConfigError(
             f"cell.node_spacing = {c.node_spacing:g} m: not below 2 x contact.r0_wall_fluid "
@@ -388,6 +383,11 @@ def inert_keys(sc: Scenario) -> list[tuple[str, str]]:
             for k in SPHERE_ONLY:
                 off.setdefault(k, "only a sphere (cell.shape = 'sphere') reads it")
     f = sc.failure
+    if sc.cell.shape == "sphere":  # a shell's triangle is removed: no crack, no drain law
+        for k in ("rupture_law", *CRACK_KEYS):
+            off.setdefault(
+                f"failure.{k}", "a sphere's wall rupture removes triangles: it has no crack"
+            )
     if not f.wall_rupture:
         for k in ("critical_stretch", "rupture_law", *CRACK_KEYS):
             off.setdefault(f"failure.{k}", "failure.wall_rupture is off")

@@ -121,7 +121,7 @@ def plan(sc: Scenario, eng: Engine, out: Path, reuse_turgid: bool) -> Plan:
                 SnapshotWriter(out, sc.output.snapshot_strains, title),
                 PressReport(out, title, depth, sc.plates.resolved_speed()),
             ]
-            if sc.failure.wall_rupture or sc.failure.lamella:
+            if (sc.failure.wall_rupture or sc.failure.lamella) and depth is not None:  # 2D maps
                 press_writers.append(
                     DamageReport(
                         out,

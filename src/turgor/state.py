@@ -43,9 +43,12 @@ class State:
     # the mass it lost through cracks
     sap_osmotic: np.ndarray = field(default_factory=_empty)
     sap_drained: np.ndarray = field(default_factory=_empty)
+    # (n_tri,) bool: a 3D shell's triangles intact (False once removed: a hole)
+    tri_alive: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.bool_))
 
     def open_cells(self) -> np.ndarray:
-        """Bool per cell: at least one of its wall bonds has separated."""
+        """Bool per cell: at least one of its wall bonds has separated (a 3D cell: a
+        triangle of its shell has been removed)."""
         return self.cell_open_depth > 0.0
 
     def copy(self) -> State:

@@ -9,7 +9,8 @@ half-step velocity) and ``pressure`` (Pa, fluid; 0 elsewhere).
 
 A 3D cell's frame (:func:`shell_frame_mesh`) has its particles in 3D, the shell's
 triangles as cells with cell data ``stretch`` (the larger principal stretch
-``lambda_1``) and ``state`` (1 intact; NaN and -1 on the particles' vertex cells), and
+``lambda_1``) and ``state`` (1 intact, 0 removed; NaN and -1 on the particles' vertex
+cells), and
 each plate, while they act, as a square beyond the cell.
 """
 
@@ -42,7 +43,7 @@ def shell_frame_mesh(model: Model, state: State, pressure: np.ndarray) -> meshio
     press = [np.asarray(pressure, dtype=float)]
     cells = [("vertex", np.arange(n).reshape(-1, 1)), ("triangle", t.tri_nodes.astype(np.int64))]
     stretch = [np.full(n, np.nan), lam[:, 0]]
-    tri_state = [np.full(n, -1, dtype=np.int32), np.ones(model.n_triangles, dtype=np.int32)]
+    tri_state = [np.full(n, -1, dtype=np.int32), state.tri_alive.astype(np.int32)]
     if model.params.plates and np.all(np.isfinite(state.plate_y)):
         lo, hi = state.pos.min(0), state.pos.max(0)
         m = 0.1 * (hi - lo)
@@ -60,18 +61,9 @@ def shell_frame_mesh(model: Model, state: State, pressure: np.ndarray) -> meshio
         cells.append(("quad", np.array(quads)))
         stretch.append(np.full(2, np.nan))
         tri_state.append(np.full(2, -1, dtype=np.int32))
-    return meshio.Mesh(
-        np.vstack(pts),
-        cells,
-        point_data={
-            "id": np.concatenate(ids),
-            "kind": np.concatenate(kind),
-            "cell": np.concatenate(cell),
-            "velocity": np.vstack(vel),
-            "pressure": np.concatenate(press),
-        },
-        cell_data={"stretch": stretch, "state": tri_state},
-    )
+    mesh = _mesh(pts, cells, ids, kind, cell, vel, press)
+    mesh.cell_data.update(stretch=stretch, state=tri_state)
+    return mesh
 
 
 def frame_mesh(model: Model, state: State, pressure: np.ndarray) -> meshio.Mesh:
@@ -104,6 +96,12 @@ def frame_mesh(model: Model, state: State, pressure: np.ndarray) -> meshio.Mesh:
         vel.append(np.array([[0.0, 0.0, 0.0], [0.0, model.params.plate_v, 0.0]] * 2))
         press.append(np.zeros(4))
         cells.append(("line", np.array([[n, n + 2], [n + 1, n + 3]])))
+    return _mesh(pts, cells, ids, kind, cell, vel, press)
+
+
+def _mesh(pts, cells, ids, kind, cell, vel, press) -> meshio.Mesh:
+    """A frame's mesh from its blocks of points and their point data (lists of arrays,
+    particles first)."""
     return meshio.Mesh(
         np.vstack(pts),
         cells,

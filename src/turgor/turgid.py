@@ -141,6 +141,7 @@ def save_turgid(
         lamella_alive=s.lamella_alive,
         sap_osmotic=s.sap_osmotic,
         sap_drained=s.sap_drained,
+        tri_alive=s.tri_alive,
         turgid_lengths=turgid_lengths,
         lamella_f_eq=np.zeros(0) if lamella_f_eq is None else lamella_f_eq,
         volumetric_modulus=np.zeros(0) if volumetric_modulus is None else volumetric_modulus,
@@ -206,6 +207,7 @@ def load_turgid(path: Path, sc: Scenario, eng) -> np.ndarray:
     s.lamella_alive[:] = data["lamella_alive"]
     for k in ("sap_osmotic", "sap_drained"):  # the sap ledger since the tissue was built
         getattr(s, k)[:] = data.get(k, 0.0)
+    s.tri_alive[:] = data.get("tri_alive", True)  # a 3D shell's triangles
     s.time, s.step = float(data["time"]), int(data["step"])
     eng.model = eng.model.with_params(lp=sc.fluid.conductivity)
     eng.rebuild()

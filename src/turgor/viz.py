@@ -108,22 +108,7 @@ def plot_snapshot(
         for y in plate_y:
             ax.axhline(y * um, color="0.4", lw=2.5)
     if quiver:
-        v = state.vel[fluid]
-        speed = np.hypot(v[:, 0], v[:, 1])
-        ref = float(np.percentile(speed, 95)) or 1.0
-        every = max(1, int(np.ceil(len(v) / MAX_ARROWS)))  # one arrow per `every` particles
-        q = ax.quiver(
-            state.pos[fluid, 0][::every] * um,
-            state.pos[fluid, 1][::every] * um,
-            v[::every, 0],
-            v[::every, 1],
-            angles="xy",
-            scale_units="xy",
-            scale=ref / 8.0,
-            width=0.003,
-            color="k",
-        )
-        ax.quiverkey(q, 0.8, 1.02, ref, f"{ref:.2g} m/s", labelpos="E", fontproperties={"size": 8})
+        velocity_arrows(ax, state.pos[fluid] * um, state.vel[fluid])
     reach = 2.0 * model.params.s * um
     label = (
         f"fluid pressure (kPa): 2-98 % of the particles\nover {reach:.3g} um (the kernel's "
@@ -133,6 +118,27 @@ def plot_snapshot(
         label += f";\n{n_over} of the layer at the walls above it"
     fig.colorbar(sc, ax=ax, label=label, extend="both")
     _finish_map(fig, ax, path, title)
+
+
+def velocity_arrows(ax, xy: np.ndarray, v: np.ndarray) -> None:
+    """The in-plane velocities ``v`` (m/s, x and y columns) as arrows at ``xy`` (in the
+    axes' units), at most :data:`MAX_ARROWS` of them, scaled so that the 95th percentile
+    speed spans 8 units of x, with its key above the axes."""
+    speed = np.hypot(v[:, 0], v[:, 1])
+    ref = float(np.percentile(speed, 95)) or 1.0
+    every = max(1, int(np.ceil(len(v) / MAX_ARROWS)))  # one arrow per `every` particles
+    q = ax.quiver(
+        xy[::every, 0],
+        xy[::every, 1],
+        v[::every, 0],
+        v[::every, 1],
+        angles="xy",
+        scale_units="xy",
+        scale=ref / 8.0,
+        width=0.003,
+        color="k",
+    )
+    ax.quiverkey(q, 0.8, 1.02, ref, f"{ref:.2g} m/s", labelpos="E", fontproperties={"size": 8})
 
 
 def interior_range(model: Model, state: State, pressure: np.ndarray) -> tuple[float, float, int]:

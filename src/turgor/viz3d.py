@@ -15,6 +15,7 @@ import numpy as np  # noqa: E402
 from .model import FLUID, Model  # noqa: E402
 from .observe import triangle_stretch_tension  # noqa: E402
 from .state import State  # noqa: E402
+from .viz import velocity_arrows  # noqa: E402
 
 UM = 1e6
 
@@ -75,26 +76,13 @@ def plot_section(
         vmax=hi if hi > lo else lo + 1e-12,
         linewidths=0,
     )
-    segs = shell_cut(state.pos, t.tri_nodes, z0) * UM
+    segs = shell_cut(state.pos, t.tri_nodes[state.tri_alive], z0) * UM
     ax.add_collection(LineCollection(segs, colors="forestgreen", linewidths=1.2))
     if plate_y is not None:
         for y in plate_y:
             ax.axhline(y * UM, color="0.4", lw=2.5)
     if quiver and near.any():
-        v = state.vel[near]
-        ref = float(np.percentile(np.hypot(v[:, 0], v[:, 1]), 95)) or 1.0
-        q = ax.quiver(
-            state.pos[near, 0] * UM,
-            state.pos[near, 1] * UM,
-            v[:, 0],
-            v[:, 1],
-            angles="xy",
-            scale_units="xy",
-            scale=ref / 6.0,
-            width=0.003,
-            color="k",
-        )
-        ax.quiverkey(q, 0.8, 1.02, ref, f"{ref:.2g} m/s", labelpos="E", fontproperties={"size": 8})
+        velocity_arrows(ax, state.pos[near, :2] * UM, state.vel[near, :2])
     fig.colorbar(sc, ax=ax, label=label, extend="both")
     ax.set_aspect("equal")
     ax.autoscale_view()
@@ -108,13 +96,16 @@ def plot_section(
 
 
 def plot_shell(model: Model, state: State, path: Path, title: str = "") -> None:
-    """The shell's surface seen from above the x-z plane, each triangle coloured by its
-    larger principal stretch ``lambda_1`` (the one its failure reads), in um."""
+    """The shell's surface seen from above the x-z plane, each intact triangle coloured
+    by its larger principal stretch ``lambda_1`` (the one its failure reads; a removed
+    one leaves a hole), in um."""
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
     t = model.topology
     lam, _ = triangle_stretch_tension(state.pos, t, model.params)
-    tri = state.pos[t.tri_nodes] * UM
+    on = state.tri_alive
+    lam = lam[on]
+    tri = state.pos[t.tri_nodes[on]] * UM
     fig = plt.figure(figsize=(6.0, 5.2), dpi=150)
     ax = fig.add_subplot(projection="3d")
     norm = plt.Normalize(float(lam[:, 0].min()), float(lam[:, 0].max()) + 1e-12)
@@ -131,6 +122,9 @@ def plot_shell(model: Model, state: State, path: Path, title: str = "") -> None:
     ax.set_zlabel("z (um)")
     mappable = plt.cm.ScalarMappable(norm=norm, cmap="magma")
     fig.colorbar(mappable, ax=ax, shrink=0.7, label="larger principal stretch lambda_1")
+    removed = int((~on).sum())
+    if removed:
+        title = f"{title}\n{removed} triangles removed (holes)"
     if title:
         ax.set_title(title, fontsize=8, loc="left")
     fig.savefig(path)

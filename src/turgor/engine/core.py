@@ -31,6 +31,7 @@ from .passes import (
     BREAK_CRACK,
     BREAK_LAMELLA,
     BREAK_SEPARATION,
+    BREAK_TRIANGLE,
     cell_geometry,
     cell_means,
     cell_turgor,
@@ -50,7 +51,12 @@ from .threads import choose_threads
 OK = 0
 UNSTABLE = 1
 # the break log's kinds by name (engine/passes.py)
-BREAK_KINDS = {BREAK_SEPARATION: "separation", BREAK_LAMELLA: "lamella", BREAK_CRACK: "crack"}
+BREAK_KINDS = {
+    BREAK_SEPARATION: "separation",
+    BREAK_LAMELLA: "lamella",
+    BREAK_CRACK: "crack",
+    BREAK_TRIANGLE: "triangle",
+}
 
 
 class SimulationUnstable(RuntimeError):
@@ -101,6 +107,7 @@ class FailureReference(NamedTuple):
 
     bond_length: np.ndarray  # (n_bonds,) m, l_turgid
     lamella_tension: np.ndarray  # (n_lamella,) N, F_eq
+    tri_stretch: np.ndarray  # (n_tri,) a 3D shell's triangles' lambda_1 at turgor
 
 
 class BreakLog(NamedTuple):
@@ -112,9 +119,10 @@ class BreakLog(NamedTuple):
     step: np.ndarray  # (cap,) int64: the step of the run() call, from 0
     kind: np.ndarray  # (cap,) int8: engine/passes.py BREAK_SEPARATION, _LAMELLA, _CRACK
     bond: np.ndarray  # (cap,) int64: the bond's index among its kind
-    x: np.ndarray  # (cap,) m: the bond's midpoint
+    x: np.ndarray  # (cap,) m: the bond's midpoint (a triangle's centroid)
     y: np.ndarray  # (cap,) m
     gap: np.ndarray  # (cap,) m: plate gap at that step
+    z: np.ndarray  # (cap,) m (3D; 0 in the slab)
 
 
 def make_break_log(capacity: int) -> BreakLog:
@@ -123,6 +131,7 @@ def make_break_log(capacity: int) -> BreakLog:
         np.zeros(capacity, dtype=np.int64),
         np.zeros(capacity, dtype=np.int8),
         np.zeros(capacity, dtype=np.int64),
+        np.zeros(capacity),
         np.zeros(capacity),
         np.zeros(capacity),
         np.zeros(capacity),
@@ -173,10 +182,18 @@ def compute_forces(
     """Stages 1-3: geometry, EOS, forces and kick (``w.force``, ``w.vel_new``).
     Returns the compressive force on the (top, bottom) plate, N."""
     cell_geometry(
-        pos, topo, p, open_depth, w.cell_perimeter, w.cell_area, w.cell_depth, w.cell_surface
+        pos,
+        topo,
+        p,
+        alive,
+        open_depth,
+        w.cell_perimeter,
+        w.cell_area,
+        w.cell_depth,
+        w.cell_surface,
     )
     if topo.tri_nodes.shape[0] > 0:
-        shell_forces(pos, topo, p, w.tri_force, w.tri_normal, w.tri_stretch, w.tri_face)
+        shell_forces(pos, topo, p, alive, w.tri_force, w.tri_normal, w.tri_stretch, w.tri_face)
     equation_of_state(
         rho_star,
         topo.particle_kind,
@@ -436,10 +453,10 @@ def check_dimension(model: Model, state: State) -> int:
                 f"a 3D state with {int(stray.sum())} wall particle(s) in no shell triangle "
                 f"(first: {int(np.flatnonzero(stray)[0])}): a 3D wall is a triangulated shell"
             )
-        if model.n_bonds or p.rupture or p.debond:
+        if model.n_bonds or p.debond:
             raise ValueError(
-                "a 3D state with ring bonds or a failure law on: in 3D the wall is a shell "
-                "of triangles, and its failure laws are not in the step yet"
+                "a 3D state with ring bonds or debonding on: in 3D the wall is a shell of "
+                "triangles, and its lamella's debonding is not in the step yet"
             )
     elif model.n_triangles:
         raise ValueError(f"a 2D state with {model.n_triangles} shell triangles")
@@ -475,6 +492,8 @@ class Engine:
         for name, n in sizes.items():  # a builder's state: all intact, nothing exchanged
             if len(getattr(state, name)) != n:
                 setattr(state, name, np.zeros(n))
+        if len(state.tri_alive) != model.n_triangles:
+            state.tri_alive = np.ones(model.n_triangles, dtype=np.bool_)
         self.state = state
         p = model.params
         self.dt = dt if dt is not None else model.time_step()
@@ -490,8 +509,10 @@ class Engine:
         self.threads = choose_threads(model.n_particles, threads)
         self.work = make_work(model.n_particles, model.n_cells, self.dim, model.n_triangles)
         t = model.topology
-        self.failure_ref = FailureReference(t.bond_l0.copy(), np.zeros(model.n_lamella))
-        self.break_log = make_break_log(2 * model.n_bonds + model.n_lamella)
+        self.failure_ref = FailureReference(
+            t.bond_l0.copy(), np.zeros(model.n_lamella), np.ones(model.n_triangles)
+        )
+        self.break_log = make_break_log(2 * model.n_bonds + model.n_lamella + model.n_triangles)
         self.breaks: list[tuple] = []  # (step, time, kind, bond, x, y, gap), not yet taken
         lo, hi = state.pos.min(axis=0), state.pos.max(axis=0)
         # a particle this far from the start box has escaped (checked after each run)
@@ -522,6 +543,7 @@ class Engine:
         "bond_crack",
         "sap_osmotic",
         "sap_drained",
+        "tri_alive",
     )
 
     def estimate_velocity(self) -> None:
@@ -533,14 +555,24 @@ class Engine:
         w.vel_est[:] = s.vel + self.dt * w.force / s.mass[:, None] - self.dt * p.drag * s.vel
         w.force_prev[:] = w.force
 
+    @property
+    def wall_alive(self) -> np.ndarray:
+        """The wall elements' intact flags, as the step reads them (its ``alive``): the
+        slab's wall bonds', a 3D shell's triangles'."""
+        return self.state.tri_alive if self.dim == 3 else self.state.bond_alive
+
     def set_failure_reference(self) -> None:
         """Take the state now as the turgid reference of the failure laws: each wall
-        bond's length (m) and each lamella bond's tension (N)."""
-        from ..observe import lamella_forces
+        bond's length (m), each lamella bond's tension (N) and each shell triangle's
+        larger principal stretch ``lambda_1``."""
+        from ..observe import lamella_forces, triangle_stretch_tension
 
         s, t = self.state, self.model.topology
         length = np.linalg.norm(s.pos[t.bond_b] - s.pos[t.bond_a], axis=1)
-        self.failure_ref = FailureReference(length, lamella_forces(self.model, s))
+        lam, _ = triangle_stretch_tension(s.pos, t, self.model.params)
+        self.failure_ref = FailureReference(
+            length, lamella_forces(self.model, s), np.ascontiguousarray(lam[:, 0])
+        )
 
     def rupture_wall_bond(self, bond: int, crack: float | None = None) -> None:
         """Rupture wall bond ``bond`` by hand (a cut), as the failure laws would: a crack
@@ -561,8 +593,9 @@ class Engine:
 
     def take_breaks(self) -> list[tuple]:
         """The failure events since the last call: (step, time s, kind 'crack' |
-        'separation' | 'lamella', bond, midpoint x, y m, plate gap m) each, in the order
-        they happened."""
+        'separation' | 'lamella' | 'triangle', bond (or triangle), midpoint (a
+        triangle's centroid) x, y m, plate gap m, z m) each, in the order they
+        happened."""
         out, self.breaks = self.breaks, []
         return out
 
@@ -577,6 +610,7 @@ class Engine:
         out["engine.force_prev"] = self.work.force_prev.copy()
         out["engine.failure_bond_length"] = self.failure_ref.bond_length.copy()
         out["engine.failure_lamella_tension"] = self.failure_ref.lamella_tension.copy()
+        out["engine.failure_tri_stretch"] = self.failure_ref.tri_stretch.copy()
         out["scalars"] = {
             "time": s.time,
             "step": s.step,
@@ -590,6 +624,8 @@ class Engine:
         """Continue from :meth:`checkpoint` output (of an engine on the same model)."""
         s = self.state
         for k in self.STATE_ARRAYS:
+            if k == "tri_alive" and f"state.{k}" not in data:  # written before 3D failure
+                continue
             a = np.asarray(data[f"state.{k}"])
             if a.shape != getattr(s, k).shape:
                 raise ValueError(
@@ -600,6 +636,10 @@ class Engine:
             self.failure_ref = FailureReference(
                 np.array(data["engine.failure_bond_length"], dtype=float),
                 np.array(data["engine.failure_lamella_tension"], dtype=float),
+                np.array(
+                    data.get("engine.failure_tri_stretch", np.ones(self.model.n_triangles)),
+                    dtype=float,
+                ),
             )
         sc = data["scalars"]
         s.time, s.step = float(sc["time"]), int(sc["step"])
@@ -636,8 +676,8 @@ class Engine:
         """The wall-fluid list reach for positions ``at`` (m; engine/passes.py
         ``wall_fluid_cut``)."""
         at = self.state.pos if at is None else at
-        s, m = self.state, self.model
-        return wall_fluid_cut(at, m.topology, s.bond_alive, m.params, self.cut_w, self.skin)
+        m = self.model
+        return wall_fluid_cut(at, m.topology, self.wall_alive, m.params, self.cut_w, self.skin)
 
     def refresh(self) -> None:
         """Bring the derived buffers (geometry, rho, P, forces) up to date with the state:
@@ -650,7 +690,7 @@ class Engine:
             s.vel,
             s.rho_star,
             s.mass,
-            s.bond_alive,
+            self.wall_alive,
             s.bond_crack,
             s.lamella_alive,
             s.cell_open_depth,
@@ -673,7 +713,7 @@ class Engine:
             s.vel,
             s.rho_star,
             s.mass,
-            s.bond_alive,
+            self.wall_alive,
             s.bond_crack,
             s.lamella_alive,
             s.cell_open_depth,
@@ -725,6 +765,7 @@ class Engine:
                     float(log.x[k]),
                     float(log.y[k]),
                     float(log.gap[k]),
+                    float(log.z[k]),
                 )
             )
         log.count[0] = 0

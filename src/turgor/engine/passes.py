@@ -58,6 +58,7 @@ from ..physics.failure import (
     open_cell_pressure,
     slit_half_width,
     slit_outflow,
+    triangle_ruptures,
     wall_bond_ruptures,
 )
 from ..physics.fluid import (
@@ -69,6 +70,7 @@ from ..physics.fluid import (
 )
 from ..physics.kernel import kernel_dwdr, kernel_dwdr3
 from ..physics.lamella import lamella_tension
+from ..physics.membrane import triangle_stretches
 from ..physics.wall import cell_depth, wall_tension
 from .neighbours import point, separation, squared_distance, squared_gap
 from .shell_pass import (
@@ -85,11 +87,12 @@ FLUID = 0
 WALL = 1
 BREAK_SEPARATION = 0  # kinds in the break log: a wall bond separated,
 BREAK_LAMELLA = 1  # a lamella bond broke,
-BREAK_CRACK = 2  # a wall bond cracked (the crack law)
+BREAK_CRACK = 2  # a wall bond cracked (the crack law),
+BREAK_TRIANGLE = 3  # a 3D shell's triangle was removed
 
 
 @njit(cache=True)
-def cell_geometry(pos, topo, p, open_depth, perimeter, area, depth, surface):
+def cell_geometry(pos, topo, p, alive, open_depth, perimeter, area, depth, surface):
     """Per-cell perimeter (m), area (m^2, shoelace), depth h_c (m) and surface A_c =
     perimeter h_c + 2 area (m^2), from the wall rings. A ruptured cell keeps the depth
     it had when its wall first broke (``open_depth > 0``): its wall no longer closes
@@ -100,7 +103,7 @@ def cell_geometry(pos, topo, p, open_depth, perimeter, area, depth, surface):
     perimeter[:] = 0.0
     area[:] = 0.0
     if pos.shape[1] == 3:  # the shell's area and volume in the boundary and content slots
-        shell_geometry(pos, topo, perimeter, area)
+        shell_geometry(pos, topo, alive, perimeter, area)
         depth[:] = 1.0
         surface[:] = perimeter
         return
@@ -567,7 +570,7 @@ def _wall_wall_contacts(i, pos, cell, alive, topo, p, nbr_idx, first, last, part
         j = nbr_idx[k]
         if j == prev or j == nxt or j == partner:  # noqa: SIM109 (a hot loop, kept plain)
             continue
-        if three and adjacent(i, j, topo):
+        if three and adjacent(i, j, topo):  # even once its triangles are gone (module doc)
             continue
         r2 = squared_distance(pos, i, j)
         if cell[j] == ci:
@@ -603,7 +606,7 @@ def _node_forces(
     fx, fy, fz = _wall_wall_contacts(
         i, pos, cell, alive, topo, p, nbr_idx, split, last, partner, fx, fy, fz
     )
-    mx, my, mz, nx, ny, nz = node_membrane(i, vel, topo, p, tri_force, tri_normal)
+    mx, my, mz, nx, ny, nz = node_membrane(i, vel, topo, p, alive, tri_force, tri_normal)
     fx += mx
     fy += my
     fz += mz
@@ -983,6 +986,28 @@ def _log_break(log, step, kind, bond, pos, i, j, gap):
     log.bond[k] = bond
     log.x[k] = pos[i, 0] + 0.5 * (pos[j, 0] - pos[i, 0])
     log.y[k] = pos[i, 1] + 0.5 * (pos[j, 1] - pos[i, 1])
+    log.z[k] = 0.0
+    log.gap[k] = gap
+    log.count[0] = k + 1
+
+
+@njit(inline="always", cache=True)
+def _remove_triangle(t, step, pos, alive, open_depth, topo, log, gap):
+    """Triangle ``t`` of a 3D shell is removed: no force, no guard, no area; its cell
+    opens (``open_depth`` takes the 3D depth, 1) if it is its first; logged
+    (BREAK_TRIANGLE, its centroid)."""
+    alive[t] = False
+    c = topo.tri_cell[t]
+    if open_depth[c] == 0.0:
+        open_depth[c] = 1.0
+    k = log.count[0]
+    log.step[k] = step
+    log.kind[k] = BREAK_TRIANGLE
+    log.bond[k] = t
+    n0, n1, n2 = topo.tri_nodes[t, 0], topo.tri_nodes[t, 1], topo.tri_nodes[t, 2]
+    log.x[k] = (pos[n0, 0] + pos[n1, 0] + pos[n2, 0]) / 3.0
+    log.y[k] = (pos[n0, 1] + pos[n1, 1] + pos[n2, 1]) / 3.0
+    log.z[k] = (pos[n0, 2] + pos[n1, 2] + pos[n2, 2]) / 3.0
     log.gap[k] = gap
     log.count[0] = k + 1
 
@@ -1047,6 +1072,15 @@ def fail_bonds(
                 _log_break(log, step, BREAK_SEPARATION, b, pos, i, j, gap)
             else:
                 cracked += 1
+    if p.rupture:  # a 3D shell's triangles (none in the slab)
+        for t in range(topo.tri_nodes.shape[0]):
+            if not alive[t]:
+                continue
+            r = topo.tri_rest[t]
+            n0, n1, n2 = topo.tri_nodes[t, 0], topo.tri_nodes[t, 1], topo.tri_nodes[t, 2]
+            l1, _ = triangle_stretches(pos, n0, n1, n2, r[0], r[1], r[2])
+            if triangle_ruptures(l1, ref.tri_stretch[t], p.critical_stretch):
+                _remove_triangle(t, step, pos, alive, open_depth, topo, log, gap)
     if p.debond:
         for lb in range(topo.lamella_a.shape[0]):
             i, j = topo.lamella_a[lb], topo.lamella_b[lb]

@@ -12,10 +12,14 @@ what a shell adds is here, called from them where ``pos`` has three columns:
    its three nodes (physics/membrane.py ``membrane_forces``), its area vector and its
    principal stretches, into per-triangle buffers, each triangle evaluated once.
 3. ``node_forces`` (per wall node, inside the force pass): the LJ contacts (eq 9) of
-   its listed fluid and of non-adjacent wall nodes, the face guards of its triangles
-   against its listed fluid, its triangles' membrane forces gathered from the buffer,
-   the damping of its edges, its lamella bond, and its own fluid's push along its
-   normal (the area vectors of its triangles, summed) for the turgor.
+   its listed fluid and of wall nodes it shares no mesh edge with, the face guards of
+   its triangles against its listed fluid, its triangles' membrane forces gathered
+   from the buffer, the damping of its edges, its lamella bond, and its own fluid's
+   push along its normal (the area vectors of its triangles, summed) for the turgor.
+   Two nodes of one mesh edge never meet by contact, even once the edge's triangles
+   are removed: they stand a mesh spacing apart, below ``r0_ww``, and the contact would
+   throw them apart at once (a 30 um cell at 3 um burst at 5 m/s sent a node off at
+   137 m/s when it did).
 4. ``face_guards_on_fluid`` (per fluid particle): the face guards of the intact
    triangles whose first node it lists.
 
@@ -30,17 +34,21 @@ import math
 from numba import njit, prange
 
 from ..physics.contact import FACE_ON, face_push, face_shape, guard_lj
-from ..physics.membrane import membrane_forces
+from ..physics.membrane import membrane_forces, triangle_stretches
 
 
 @njit(cache=True)
-def shell_geometry(pos, topo, boundary, content):
+def shell_geometry(pos, topo, alive, boundary, content):
     """Each cell's shell area (m^2) into ``boundary`` and enclosed volume (m^3, the
     divergence theorem: ``x0 . (x1 - x0) x (x2 - x0) / 6`` per outward triangle) into
-    ``content``, serially in triangle order."""
+    ``content``, serially in triangle order, over its intact triangles (``alive``): a
+    shell with a hole has the area of what is left, and its "volume" is that part's
+    divergence sum, no longer an enclosed volume."""
     boundary[:] = 0.0
     content[:] = 0.0
     for t in range(topo.tri_nodes.shape[0]):
+        if not alive[t]:
+            continue
         a, b, c = topo.tri_nodes[t, 0], topo.tri_nodes[t, 1], topo.tri_nodes[t, 2]
         nx, ny, nz = _area_vector(pos, a, b, c)
         cell = topo.tri_cell[t]
@@ -58,14 +66,26 @@ def _area_vector(pos, a, b, c):
 
 
 @njit(parallel=True, cache=True)
-def shell_forces(pos, topo, p, tri_force, tri_normal, tri_stretch, tri_face):
+def shell_forces(pos, topo, p, alive, tri_force, tri_normal, tri_stretch, tri_face):
     """Per triangle: the membrane forces on its nodes (N; ``tri_force[t, 3 k + d]`` on
     its node ``k``, component ``d``), its area vector (m^2), its principal stretches
     ``lambda_1 >= lambda_2`` and what it brings to its face guard (``tri_face[t]``:
     physics/contact.py ``face_shape``, once a step instead of once per fluid
-    particle in reach)."""
+    particle in reach). A removed triangle (``alive`` False) brings nothing: no force,
+    no area to its nodes' normals, no guard (its stretches are still measured)."""
     for t in prange(topo.tri_nodes.shape[0]):
         n0, n1, n2 = topo.tri_nodes[t, 0], topo.tri_nodes[t, 1], topo.tri_nodes[t, 2]
+        if not alive[t]:
+            for k in range(9):
+                tri_force[t, k] = 0.0
+            for k in range(3):
+                tri_normal[t, k] = 0.0
+            for k in range(6):
+                tri_face[t, k] = 0.0
+            tri_stretch[t, 0], tri_stretch[t, 1] = triangle_stretches(
+                pos, n0, n1, n2, topo.tri_rest[t, 0], topo.tri_rest[t, 1], topo.tri_rest[t, 2]
+            )
+            continue
         r = topo.tri_rest[t]
         f1x, f1y, f1z, f2x, f2y, f2z, l1, l2 = membrane_forces(
             pos, n0, n1, n2, r[0], r[1], r[2], r[3], p.g, p.t0, p.a, p.b, p.beta
@@ -92,6 +112,19 @@ def shell_forces(pos, topo, p, tri_force, tri_normal, tri_stretch, tri_face):
         tri_face[t, 3] = rho
         tri_face[t, 4] = w
         tri_face[t, 5] = dw
+
+
+@njit(inline="always", cache=True)
+def edge_intact(i, j, topo, alive):
+    """Whether an intact triangle of node ``i`` has node ``j`` (the edge ``i-j`` is
+    held)."""
+    for e in range(topo.node_tri_start[i], topo.node_tri_start[i + 1]):
+        t = topo.node_tri[e]
+        if alive[t] and (
+            topo.tri_nodes[t, 0] == j or topo.tri_nodes[t, 1] == j or topo.tri_nodes[t, 2] == j
+        ):
+            return True
+    return False
 
 
 @njit(inline="always", cache=True)
@@ -171,10 +204,11 @@ def _face_guards_on_node(i, pos, cell, own, topo, p, nbr_idx, first, last, tri_f
 
 
 @njit(inline="always", cache=True)
-def node_membrane(i, vel, topo, p, tri_force, tri_normal):
+def node_membrane(i, vel, topo, p, alive, tri_force, tri_normal):
     """Node ``i``'s share of its triangles' membrane forces plus the damping of its
-    edges ``-gamma (v_i - v_j)`` (N), and the sum of its triangles' area vectors
-    (m^2, along its outward normal)."""
+    edges ``-gamma (v_i - v_j)`` (N; with rupture on, only of the edges an intact
+    triangle holds), and the sum of its triangles' area vectors (m^2, along its outward
+    normal). A removed triangle's buffers hold zeros."""
     fx = 0.0
     fy = 0.0
     fz = 0.0
@@ -192,6 +226,8 @@ def node_membrane(i, vel, topo, p, tri_force, tri_normal):
         nz += tri_normal[t, 2]
     for e in range(topo.node_edge_start[i], topo.node_edge_start[i + 1]):
         j = topo.node_edge[e]
+        if p.rupture and not edge_intact(i, j, topo, alive):
+            continue
         fx -= p.gamma * (vel[i, 0] - vel[j, 0])
         fy -= p.gamma * (vel[i, 1] - vel[j, 1])
         fz -= p.gamma * (vel[i, 2] - vel[j, 2])

@@ -57,6 +57,16 @@ BREAK_COLUMNS = (
     "x",
     "y",
 )
+# a 3D shell's: a removed triangle's three nodes and its centroid
+TRIANGLE_COLUMNS = (
+    *BREAK_COLUMNS[:7],
+    "particle_c",
+    "cell_a",
+    "cell_b",
+    "x",
+    "y",
+    "z",
+)
 
 
 class BreakWriter(Writer):
@@ -66,7 +76,9 @@ class BreakWriter(Writer):
     crack; ``separation``: a wall bond separated, its crack through the depth or, under
     the literal law, at rupture; ``lamella``: a lamella bond broke), the bond's index
     among the wall or the lamella bonds, its two particles and their cells, and its
-    midpoint x, y (m). Written with every run (only the header where nothing broke)."""
+    midpoint x, y (m); a 3D shell's removed triangle (``triangle``) gives its index, its
+    three nodes, its cell and its centroid x, y, z. Written with every run (only the
+    header where nothing broke)."""
 
     def __init__(self, path: Path):
         self.path = path
@@ -77,13 +89,20 @@ class BreakWriter(Writer):
         if not isinstance(stage, Press):
             return
         t = eng.model.topology
-        for time, strain, kind, bond, x, y in stage.breaks[self.written :]:
+        for time, strain, kind, bond, x, y, *z in stage.breaks[self.written :]:
+            row = {"time": time, "press_time": time - stage.t0, "strain": strain}
+            row.update(kind=kind, bond=bond)
+            if kind == "triangle":  # a 3D shell's: its nodes and centroid
+                a, b, c = (int(n) for n in t.tri_nodes[bond])
+                cell = int(t.tri_cell[bond])
+                row.update(particle_a=a, particle_b=b, particle_c=c, cell_a=cell, cell_b=cell)
+                row.update(x=x, y=y, z=z[0])
+                self.csv.append(row)
+                continue
             if kind in WALL_KINDS:
                 a, b = int(t.bond_a[bond]), int(t.bond_b[bond])
             else:
                 a, b = int(t.lamella_a[bond]), int(t.lamella_b[bond])
-            row = {"time": time, "press_time": time - stage.t0, "strain": strain}
-            row.update(kind=kind, bond=bond)
             row.update(particle_a=a, particle_b=b)
             row.update(cell_a=int(t.particle_cell[a]), cell_b=int(t.particle_cell[b]), x=x, y=y)
             self.csv.append(row)
@@ -92,7 +111,8 @@ class BreakWriter(Writer):
     def end_run(self, eng):
         if self.csv.fields is None:
             self.csv.close()
-            self.path.write_text(",".join(BREAK_COLUMNS) + "\n")
+            columns = TRIANGLE_COLUMNS if eng.model.n_triangles else BREAK_COLUMNS
+            self.path.write_text(",".join(columns) + "\n")
         return None
 
     def close(self):
@@ -390,8 +410,10 @@ def first_failure_strains(model, breaks: list[tuple]) -> tuple[np.ndarray, np.nd
     a press's ``breaks`` (in the order they happened)."""
     t, n = model.topology, model.n_cells
     wall, lamella = np.full(n, np.nan), np.full(n, np.nan)
-    for _time, e, kind, bond, _x, _y in breaks:
-        if kind in WALL_KINDS:
+    for _time, e, kind, bond, *_ in breaks:
+        if kind == "triangle":
+            cells, into = (int(t.tri_cell[bond]),), wall
+        elif kind in WALL_KINDS:
             cells, into = (int(t.bond_cell[bond]),), wall
         else:
             a, b = t.lamella_a[bond], t.lamella_b[bond]

@@ -183,15 +183,7 @@ def membrane_forces(pos, n0, n1, n2, i00, i01, i11, area0, g, t0, a, b, beta):
     ``S = dW/dC = (t0 / 2) Phi'(I) (1 - C^-1 / det C)`` and ``P = 2 F S``, the node
     forces are ``-A0 P E^-T``. Scalar arithmetic, no arrays: the engine's shell pass
     calls it for every triangle each step."""
-    d1x = pos[n1, 0] - pos[n0, 0]
-    d1y = pos[n1, 1] - pos[n0, 1]
-    d1z = pos[n1, 2] - pos[n0, 2]
-    d2x = pos[n2, 0] - pos[n0, 0]
-    d2y = pos[n2, 1] - pos[n0, 1]
-    d2z = pos[n2, 2] - pos[n0, 2]
-    # F's columns: F0 = d1 i00, F1 = d1 i01 + d2 i11
-    ax, ay, az = d1x * i00, d1y * i00, d1z * i00
-    bx, by, bz = d1x * i01 + d2x * i11, d1y * i01 + d2y * i11, d1z * i01 + d2z * i11
+    ax, ay, az, bx, by, bz = _gradient_columns(pos, n0, n1, n2, i00, i01, i11)
     c00 = ax * ax + ay * ay + az * az
     c01 = ax * bx + ay * by + az * bz
     c11 = bx * bx + by * by + bz * bz
@@ -212,11 +204,46 @@ def membrane_forces(pos, n0, n1, n2, i00, i01, i11, area0, g, t0, a, b, beta):
     f2x = -area0 * p1x * i11
     f2y = -area0 * p1y * i11
     f2z = -area0 * p1z * i11
+    l1, l2 = _principal(c00, c11, det)
+    return f1x, f1y, f1z, f2x, f2y, f2z, l1, l2
+
+
+@njit(inline="always", cache=True)
+def _gradient_columns(pos, n0, n1, n2, i00, i01, i11):
+    """The columns of a triangle's in-plane deformation gradient ``F = D E^-1`` (3 x 2):
+    ``F0 = d1 i00``, ``F1 = d1 i01 + d2 i11`` with ``d_k = x_k - x_0``."""
+    d1x = pos[n1, 0] - pos[n0, 0]
+    d1y = pos[n1, 1] - pos[n0, 1]
+    d1z = pos[n1, 2] - pos[n0, 2]
+    d2x = pos[n2, 0] - pos[n0, 0]
+    d2y = pos[n2, 1] - pos[n0, 1]
+    d2z = pos[n2, 2] - pos[n0, 2]
+    ax, ay, az = d1x * i00, d1y * i00, d1z * i00
+    bx, by, bz = d1x * i01 + d2x * i11, d1y * i01 + d2y * i11, d1z * i01 + d2z * i11
+    return ax, ay, az, bx, by, bz
+
+
+@njit(inline="always", cache=True)
+def _principal(c00, c11, det):
+    """``lambda_1 >= lambda_2``: the square roots of the eigenvalues of ``C`` (its
+    diagonal and determinant)."""
     tr = c00 + c11
     disc = math.sqrt(max(0.25 * tr * tr - det, 0.0))
     big = 0.5 * tr + disc
     small = max(det / big, 0.0) if big > 0.0 else 0.0
-    return f1x, f1y, f1z, f2x, f2y, f2z, math.sqrt(big), math.sqrt(small)
+    return math.sqrt(big), math.sqrt(small)
+
+
+@njit(inline="always", cache=True)
+def triangle_stretches(pos, n0, n1, n2, i00, i01, i11):
+    """The principal stretches ``lambda_1 >= lambda_2`` of the triangle ``(n0, n1, n2)``
+    of ``pos`` (m, 3D) against its rest frame ``E^-1`` (:func:`rest_frame`): those of
+    :func:`membrane_forces`, without its forces (for the failure test)."""
+    ax, ay, az, bx, by, bz = _gradient_columns(pos, n0, n1, n2, i00, i01, i11)
+    c00 = ax * ax + ay * ay + az * az
+    c01 = ax * bx + ay * by + az * bz
+    c11 = bx * bx + by * by + bz * bz
+    return _principal(c00, c11, c00 * c11 - c01 * c01)
 
 
 @njit(cache=True)

@@ -29,12 +29,14 @@ from ..observe import (
     cell_mean_stretch,
     cell_states,
     escaped_fluid,
+    freed_nodes,
     kinetic_energy,
     sap_ledger,
     state_counts,
     wall_bond_states,
     wall_stretch,
 )
+from ..physics.failure import slit_outflow
 from ..physics.fluid import sound_speed
 from ..plausibility import MAX_MACH, RATE_CONVERGED_SPEED
 from .base import Record, Stage
@@ -54,6 +56,8 @@ SAP_KEYS = (
 # in the summary at the press's end
 STATE_KEYS = tuple(f"{name}_cells" for name in CELL_STATES)
 # a record's measures that only wall rupture makes (NaN while it is off) ...
+# a 3D shell's failure, in its records and summary (with wall rupture on)
+SHELL_FAILURE_KEYS = ("removed_triangles", "freed_nodes", "hole_area")
 WALL_MEASURES = (
     "drained_sap_fraction",
     "escaped_fluid_fraction",
@@ -98,9 +102,29 @@ class PressResult:
             "final_max_turgid_stretch": recs[-1]["max_turgid_stretch"],
             "fluid_mass_change": self.fluid_mass_change,
             **{k: recs[-1][k] for k in (*SAP_KEYS, *STATE_KEYS)},
+            **{k: recs[-1][k] for k in SHELL_FAILURE_KEYS if k in recs[-1]},
+            **hole_outflow(recs),
             **self.impact,
             "notes": self.notes,
         }
+
+
+def hole_outflow(recs: list[dict]) -> dict[str, float]:
+    """A 3D burst's outflow, measured against the crack law's: from the first record
+    with a hole to the last, the sap's mean escape rate (m^3/s: the escaped fraction's
+    rise times the sap's volume at ``rho0`` when the press began, ``sap_volume0``) and
+    the mean of
+    ``hole_outflow_predicted`` over those records; nothing without a hole."""
+    holed = [r for r in recs if r.get("hole_area", 0.0) > 0.0]
+    if len(holed) < 2:
+        return {}
+    first, last = holed[0], holed[-1]
+    span = last["press_time"] - first["press_time"]
+    rise = last["escaped_fluid_fraction"] - first["escaped_fluid_fraction"]
+    return {
+        "hole_outflow_measured": rise * first["sap_volume0"] / span,
+        "hole_outflow_predicted_mean": float(np.mean([r["hole_outflow_predicted"] for r in holed])),
+    }
 
 
 def gap_records(strain: np.ndarray, force: np.ndarray, after: float) -> list[tuple[int, int]]:
@@ -382,17 +406,18 @@ class Press(Stage):
         self.v_plate, self.work = (float(x) for x in eng.work.plate_motion)
         if self.impactor_mass == 0.0:
             self.v_plate = eng.model.params.plate_v
-        for _step, time, kind, bond, x, y, gap_then in eng.take_breaks():
+        for _step, time, kind, bond, x, y, gap_then, z in eng.take_breaks():
             strain_then = (self.gap0 - gap_then) / self.gap0
-            self.breaks.append((time, strain_then, kind, bond, x, y))  # the state's clock
+            event = (time, strain_then, kind, bond, x, y)  # the state's clock
+            self.breaks.append(event + (z,) if kind == "triangle" else event)
         gap = eng.state.plate_y[1] - eng.state.plate_y[0]
         strain = (self.gap0 - gap) / self.gap0
         ws = wall_stretch(eng.model, eng.state)
         intact = ws.intact
         lam_cell = cell_mean_stretch(eng.model, ws)  # each cell's mean intact stretch
         n_b = np.bincount(ws.cell[intact], minlength=eng.model.n_cells)
-        if eng.model.n_triangles:  # the shell's failure (and its turgid reference) is to come
-            turgid = np.full(len(ws.peak), np.nan)
+        if eng.model.n_triangles:  # lambda_1 / lambda_1,turgid
+            turgid = ws.peak / eng.failure_ref.tri_stretch
         else:
             turgid = ws.peak * t.bond_l0 / eng.failure_ref.bond_length  # l / l_turgid
         ke = kinetic_energy(eng.state)
@@ -427,6 +452,12 @@ class Press(Stage):
         if eng.model.n_triangles:  # a 3D cell: the shell's enclosed volume and area
             rec["volume"] = float(eng.work.cell_area.sum())
             rec["shell_area"] = float(eng.work.cell_perimeter.sum())
+            # m^3, the sap's own volume, sum m / rho: less than the shell's by the layer
+            # the wall contacts hold between them
+            rec["sap_volume"] = float((eng.state.mass[fluid] / eng.work.rho[fluid]).sum())
+            if self.failure.wall_rupture:
+                rec.update(self.hole_measures(eng, rec["mean_turgor"]))
+                rec["sap_volume0"] = self.fluid_mass0 / eng.model.params.rho0
         rec.update(self.damage_measures(eng))
         self.records.append(rec)
         if self.impactor_mass > 0.0:
@@ -436,6 +467,28 @@ class Press(Stage):
         if strain >= self.cfg.max_strain or self.left_tissue:
             self.done = True
         return rec
+
+    @staticmethod
+    def hole_measures(eng: Engine, turgor: float) -> dict[str, float]:
+        """A 3D cell's holes now: ``removed_triangles``, ``freed_nodes``, ``hole_area``
+        (m^2, the removed triangles' area at their nodes' positions now) and
+        ``hole_outflow_predicted`` (m^3/s: the crack law's outflow, physics/failure.py
+        ``slit_outflow``, through one circular hole of that area at the cell's turgor,
+        for comparison with the sap the run sees escape)."""
+        m, s = eng.model, eng.state
+        dead = m.topology.tri_nodes[~s.tri_alive]
+        x = s.pos[dead]
+        area = 0.5 * float(
+            np.linalg.norm(np.cross(x[:, 1] - x[:, 0], x[:, 2] - x[:, 0]), axis=1).sum()
+        )
+        r = math.sqrt(area / math.pi)
+        p = m.params
+        return {
+            "removed_triangles": len(dead),
+            "freed_nodes": freed_nodes(m, s),
+            "hole_area": area,
+            "hole_outflow_predicted": slit_outflow(turgor, r, r, p.mu, p.rho0),
+        }
 
     def cell_sap(self, eng: Engine) -> dict[str, np.ndarray]:
         """Per cell since the press began (n_cells arrays, kg): ``initial`` fluid mass,
