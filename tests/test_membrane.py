@@ -305,3 +305,27 @@ def test_the_membrane_press_reference_with_a_compressible_sap():
     assert soft.volume < 0.995 * v_t
     assert soft.force == pytest.approx(soft.equator_force(), rel=1e-6)
     assert soft.force < stiff.force and soft.pressure < stiff.pressure
+
+
+def test_the_membrane_press_reference_tries_another_first_contact():
+    """A 62 um cell at 200 kPa uni-phasic (stretch 1.003, fig2b-3d's) finds no first
+    solution from the sphere flattened by 1 %; the reference then starts its ladder from
+    another first strain, and those give the same forces (to 1e-6), balanced at the
+    equator."""
+    from turgor.experiments.membrane_press import (
+        FIRST,
+        Wall,
+        _ladder,
+        press_curve,
+        turgid_stretch,
+    )
+
+    wall, r0, p = Wall(G, T0, 0.0, 0.0), 30.839e-6, 200e3
+    lam0 = turgid_stretch(r0, wall, p)
+    v0, p0 = 4 / 3 * math.pi * lam0**3, p * r0 / (G * T0)
+    with pytest.raises(RuntimeError, match="did not converge"), np.errstate(all="ignore"):
+        _ladder(FIRST, [0.2], lam0, v0, p0, wall, None, r0)
+    got = press_curve(r0, wall, p, [0.2])[0]
+    other = _ladder(0.03, [0.2], lam0, v0, p0, wall, None, r0)[0]
+    assert got.force == pytest.approx(other.force, rel=1e-6)
+    assert got.force == pytest.approx(got.equator_force(), rel=1e-6)

@@ -452,7 +452,7 @@ def wall_fluid_cut(pos, topo, alive, p, cut_w, skin):
     particle within the guard's reach ``r0_g`` is within ``r0_g + l/2`` of both the
     bond's particles, and ``l`` grows by less than the skin before the next rebuild."""
     if pos.shape[1] == 3:
-        return shell_fluid_cut(pos, topo, p, cut_w, skin)
+        return shell_fluid_cut(pos, topo, p, alive, cut_w, skin)
     if not p.guard:
         return cut_w
     l2max = 0.0

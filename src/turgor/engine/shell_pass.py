@@ -258,7 +258,7 @@ def normal_load(ox, oy, oz, nx, ny, nz):
 
 
 @njit(cache=True)
-def shell_fluid_cut(pos, topo, p, cut_w, skin):
+def shell_fluid_cut(pos, topo, p, alive, cut_w, skin):
     """How far apart a wall node and a fluid particle may be listed (m, before the skin)
     in 3D: ``cut_w``, or, once an intact triangle's nodes may spread past the face
     guard's onset before the list is rebuilt, ``r0_g + d_max + skin``: a fluid particle
@@ -270,6 +270,8 @@ def shell_fluid_cut(pos, topo, p, cut_w, skin):
     d_max = 0.0
     rho_max = 0.0
     for t in range(topo.tri_nodes.shape[0]):
+        if not alive[t]:  # a removed triangle guards nothing (its nodes may be far apart)
+            continue
         n0, n1, n2 = topo.tri_nodes[t, 0], topo.tri_nodes[t, 1], topo.tri_nodes[t, 2]
         total = 0.0
         for n in (n0, n1, n2):

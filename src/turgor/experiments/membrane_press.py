@@ -38,6 +38,7 @@ from ..physics.membrane import principal_tensions, sphere_turgor
 
 POLE = 1e-3  # rad: the contact part starts this near the pole (lambda_1 = lambda_2 there)
 FIRST, STEP = 0.01, 0.025  # the continuation's first strain and its largest step
+FIRSTS = (FIRST, 0.02, 0.005, 0.03)  # first strains tried in turn (press_curve)
 
 
 @dataclass(frozen=True)
@@ -188,9 +189,25 @@ def press_curve(
 
     p0 = turgor * r0 / gt
     asked = sorted(float(e) for e in strains)
+    # the continuation's first contact: the sphere flattened by its first strain is only
+    # a guess, and at some (a 62 um cell at stretch 1.003: FIRST) the collocation finds
+    # no solution from it; the same ladder from another first strain gives the same
+    # forces to the digits printed (0.005, 0.02 and 0.03 there)
+    failure = None
+    for first in FIRSTS:
+        try:
+            with np.errstate(divide="ignore", invalid="ignore"):  # a failing try's steps
+                return _ladder(first, asked, lam0, v0, p0, wall, volume, r0)
+        except RuntimeError as exc:
+            failure = failure or exc
+    raise failure
+
+
+def _ladder(first, asked, lam0, v0, p0, wall: Wall, volume, r0: float) -> list[Pressed]:
+    """:func:`press_curve`'s continuation from the strain ``first`` (its docstring)."""
     # continuation: from a small first contact on, in steps of at most STEP, each
     # solution the next one's start (the asked strains are among them)
-    ladder = np.unique(np.concatenate([np.arange(FIRST, asked[-1], STEP), asked]))
+    ladder = np.unique(np.concatenate([np.arange(first, asked[-1], STEP), asked]))
     out, guess = [], None
     for e in ladder:
         h = (1.0 - e) * lam0
