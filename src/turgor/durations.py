@@ -29,7 +29,7 @@ SCENARIOS: dict[str, str] = {
     "sphere-inflate": "4.6 min",
     "sphere-compress": "28 min",
     "sphere-impact": "33 min",
-    "sphere-burst": "30 min",
+    "sphere-burst": "25 min",
 }
 
 # wall time of `turgor figure NAME` into an empty folder: measured 2026-12-24 for the
