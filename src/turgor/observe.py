@@ -126,6 +126,12 @@ def winding_numbers(points, pos, tris):
     return out
 
 
+def shell_nodes(model: Model, cell: int) -> np.ndarray:
+    """The nodes of ``cell``'s shell (a 3D cell), ascending."""
+    t = model.topology
+    return np.unique(t.tri_nodes[t.tri_cell == cell])
+
+
 def outside_own_shell(model: Model, state: State) -> np.ndarray:
     """Indices of the fluid particles outside their own cell's shell (a 3D cell): those
     farther from its nodes' centroid than its nearest node are tested by their winding
@@ -134,7 +140,7 @@ def outside_own_shell(model: Model, state: State) -> np.ndarray:
     out = []
     for c in range(model.n_cells):
         tris = t.tri_nodes[t.tri_cell == c]
-        nodes = np.unique(tris)
+        nodes = shell_nodes(model, c)
         centre = pos[nodes].mean(0)
         idx = np.flatnonzero((t.particle_kind == FLUID) & (t.particle_cell == c))
         r_in = np.linalg.norm(pos[nodes] - centre, axis=1).min()
@@ -168,7 +174,7 @@ def shell_table(model: Model, state: State, work) -> dict[str, np.ndarray]:
     centre = np.zeros((nc, 3))
     radius = np.zeros(nc)
     for c in range(nc):
-        nodes = np.unique(t.tri_nodes[t.tri_cell == c])
+        nodes = shell_nodes(model, c)
         centre[c] = pos[nodes].mean(0)
         radius[c] = np.linalg.norm(pos[nodes] - centre[c], axis=1).mean()
     return {

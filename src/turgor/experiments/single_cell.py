@@ -18,12 +18,25 @@ from .common import circle_scenario, fork, inflated, press_curve, write_curves, 
 KEYS = ["strain", "force_top", "force_bottom", "stress", "mean_turgor", "ke_ratio", "max_stretch"]
 
 
+FIG2B_SPEED, FIG2B_STRAIN = 0.2, 0.45  # m/s, and the last strain: the slab's Fig 2b
+
+
 def fig2b(
-    out: Path, speed: float = 0.2, max_strain: float = 0.45, sets: Sequence[str] = ()
+    out: Path,
+    speed: float = FIG2B_SPEED,
+    max_strain: float = FIG2B_STRAIN,
+    sets: Sequence[str] = (),
 ) -> dict:
     """Compress a circular cell (112.8 um, 200 kPa) to 45 % with a uni-phasic (B = 0)
     and a bi-phasic (A = 15, B = 0.9) wall; force against fractional deformation.
     ``sets``: overrides of every run's keys (as for all experiments here)."""
+    return _fig2b_runs(out, speed, max_strain, sets)[1]
+
+
+def _fig2b_runs(
+    out: Path, speed: float, max_strain: float, sets: Sequence[str]
+) -> tuple[dict[str, dict[str, np.ndarray]], dict]:
+    """:func:`fig2b`'s runs and files; returns (each curve's records, the results)."""
     out.mkdir(parents=True, exist_ok=True)
     curves, results = {}, {}
     for label, wall in (
@@ -50,7 +63,7 @@ def fig2b(
     )
     write_curves(out / "fig2b.csv", curves, KEYS)
     write_results(out, results)
-    return results
+    return curves, results
 
 
 def fig7(out: Path, strain: float = 0.07, speed: float = 5.0, sets: Sequence[str] = ()) -> dict:
@@ -155,15 +168,14 @@ def sphere_scenario(
     keys = [f"wall.{k}={v}" for k, v in wall.items()]
     keys += [f"plates.{k}={v}" for k, v in plates.items()]
     keys += [f"inflation.turgor={turgor!r}", *sets]
+    w = load_scenario("sphere-compress", keys).wall
     size = turgid_diameter
     for _ in range(50):  # the stretch depends on the rest radius, weakly
-        sc = load_scenario("sphere-compress", [*keys, f"cell.size={size!r}"])
-        w = sc.wall
         lam = sphere_stretch(turgor, size / 2, w.youngs_modulus / 3, w.thickness, w.A, w.B, w.beta)
         if abs(size * lam - turgid_diameter) < 1e-12 * turgid_diameter:
             break
         size = turgid_diameter / lam
-    return sc
+    return load_scenario("sphere-compress", [*keys, f"cell.size={size!r}"])
 
 
 def membrane_theory(sc: Scenario, strains) -> dict[str, list]:
@@ -202,8 +214,8 @@ def fig2b_3d(
     from ..viz3d import plot_beside_slab
 
     out.mkdir(parents=True, exist_ok=True)
-    slab = fig2b(out / "slab", sets=sets)
-    slab_rows = _read_curves(out / "slab" / "fig2b.csv")
+    slab_curves, slab = _fig2b_runs(out / "slab", FIG2B_SPEED, FIG2B_STRAIN, sets)
+    slab_rows = {k: (c["strain"], c["force_top"]) for k, c in slab_curves.items()}
     curves, results = {}, {"slab": slab}
     grid = [e for e in (0.1, 0.2, 0.3, 0.4, max_strain) if e <= max_strain + 1e-12]
     for label, wall in (
@@ -253,14 +265,3 @@ def fig2b_3d(
     )
     write_results(out, results)
     return results
-
-
-def _read_curves(path: Path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """A fig2b.csv's curves: label -> (strain, top-plate force in N)."""
-    import csv
-
-    got: dict[str, list] = {}
-    with path.open() as fh:
-        for row in csv.DictReader(fh):
-            got.setdefault(row["curve"], []).append((float(row["strain"]), float(row["force_top"])))
-    return {k: (np.array(v)[:, 0], np.array(v)[:, 1]) for k, v in got.items()}

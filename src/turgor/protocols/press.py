@@ -82,6 +82,7 @@ class PressResult:
     fluid_mass_change: float = 0.0  # relative change of the total fluid mass
     dt_limits: dict = field(default_factory=dict)  # s, the press's time-step limits
     impact: dict = field(default_factory=dict)  # an impactor's measures (impact_summary)
+    hole: dict = field(default_factory=dict)  # a 3D burst's outflow (hole_outflow)
 
     def summary(self) -> dict:
         recs = self.records
@@ -103,18 +104,17 @@ class PressResult:
             "fluid_mass_change": self.fluid_mass_change,
             **{k: recs[-1][k] for k in (*SAP_KEYS, *STATE_KEYS)},
             **{k: recs[-1][k] for k in SHELL_FAILURE_KEYS if k in recs[-1]},
-            **hole_outflow(recs),
+            **self.hole,
             **self.impact,
             "notes": self.notes,
         }
 
 
-def hole_outflow(recs: list[dict]) -> dict[str, float]:
+def hole_outflow(recs: list[dict], sap_volume0: float) -> dict[str, float]:
     """A 3D burst's outflow, measured against the crack law's: from the first record
     with a hole to the last, the sap's mean escape rate (m^3/s: the escaped fraction's
-    rise times the sap's volume at ``rho0`` when the press began, ``sap_volume0``) and
-    the mean of
-    ``hole_outflow_predicted`` over those records; nothing without a hole."""
+    rise times ``sap_volume0``, the sap's volume at ``rho0`` when the press began) and
+    the mean of ``hole_outflow_predicted`` over those records; nothing without a hole."""
     holed = [r for r in recs if r.get("hole_area", 0.0) > 0.0]
     if len(holed) < 2:
         return {}
@@ -122,7 +122,7 @@ def hole_outflow(recs: list[dict]) -> dict[str, float]:
     span = last["press_time"] - first["press_time"]
     rise = last["escaped_fluid_fraction"] - first["escaped_fluid_fraction"]
     return {
-        "hole_outflow_measured": rise * first["sap_volume0"] / span,
+        "hole_outflow_measured": rise * sap_volume0 / span,
         "hole_outflow_predicted_mean": float(np.mean([r["hole_outflow_predicted"] for r in holed])),
     }
 
@@ -304,6 +304,7 @@ class Press(Stage):
         "notes",
         "lamella0",
         "fluid_mass0",
+        "sap_volume0",
         "fluid_mass_end",
         "breaks",
         "ledger0",
@@ -326,6 +327,7 @@ class Press(Stage):
         self.limit_stretch = limit_stretch
         self.lamella0 = 0  # intact lamella bonds when the press began
         self.fluid_mass0 = 0.0  # kg, total fluid mass when the press began
+        self.sap_volume0 = 0.0  # m^3, its volume at rho0
         self.fluid_mass_end = 0.0
         # per cell, kg, when the press began: fluid mass, osmotic gain and drained mass
         self.ledger0: dict[str, np.ndarray] = {}
@@ -371,6 +373,7 @@ class Press(Stage):
         eng.set_failure_reference()  # the turgid state: l_turgid and F_eq
         self.lamella0 = int(eng.state.lamella_alive.sum())
         self.fluid_mass0 = float(eng.state.mass[t.particle_kind == FLUID].sum())
+        self.sap_volume0 = self.fluid_mass0 / eng.model.params.rho0  # m^3, at rho0
         led = sap_ledger(eng.model, eng.state)
         self.ledger0 = {k: led[k] for k in ("fluid", "osmotic", "drained")}
         if cfg.spring_limit == c_before:
@@ -457,7 +460,6 @@ class Press(Stage):
             rec["sap_volume"] = float((eng.state.mass[fluid] / eng.work.rho[fluid]).sum())
             if self.failure.wall_rupture:
                 rec.update(self.hole_measures(eng, rec["mean_turgor"]))
-                rec["sap_volume0"] = self.fluid_mass0 / eng.model.params.rho0
         rec.update(self.damage_measures(eng))
         self.records.append(rec)
         if self.impactor_mass > 0.0:
@@ -600,4 +602,5 @@ class Press(Stage):
             )
             if self.impactor_mass > 0.0
             else {},
+            hole=hole_outflow(self.records, self.sap_volume0),
         )
