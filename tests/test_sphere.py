@@ -11,7 +11,7 @@ from scipy.optimize import brentq
 from turgor.build import build_sphere_cell
 from turgor.config import Scenario, scenario_from_dict
 from turgor.engine import Engine
-from turgor.observe import contact_energy, fluid_energy, shell_energy
+from turgor.experiments.sphere import balloon_turgor, ringing_energy
 from turgor.physics.contact import face_guard
 from turgor.physics.membrane import principal_tensions, sphere_turgor, triangle_forces
 from turgor.shell import shell_area, shell_volume
@@ -190,29 +190,23 @@ def test_an_undamped_inviscid_sphere_keeps_its_energy():
     guards' (eq 9) and the sap's (sum m e(rho)) stays within 0.5 % of the peak kinetic
     energy (measured 0.07 %) and does not drift, as the slab's ringing cell does (the
     forces derive from these energies; leapfrog is symplectic)."""
-    sc = scenario_from_dict({"wall": {"B": 0.9, "damping": 0.0}})
-    model, state = build_sphere_cell(
-        sc, 15e-6, node_spacing=3e-6, fluid_spacing=3e-6, stretch=1.0018, pressure=400e3
-    )
-    model = model.with_params(lp=0.0, mu=0.0, gamma=0.0)
-    state.pos[model.topology.particle_kind != WALL] *= 1.025
-    eng = Engine(model, state)
+    e = ringing_energy()  # experiments/sphere.py, which validation reports
+    assert e["peak_ke_J"] > 0 and e["peak_load_Pa"] > 10e3  # the sap pressed on the wall
+    assert e["max_error_over_peak_ke"] < 0.005
+    assert e["late_error_over_peak_ke"] < 1.5 * e["early_error_over_peak_ke"] + 1e-3
 
-    def energy():
-        m, s = eng.model, eng.state
-        v = eng.synchronized_velocity()
-        ke = 0.5 * float(np.sum(s.mass * (v**2).sum(1)))
-        pot = shell_energy(m, s) + contact_energy(m, s)
-        return ke, ke + pot + fluid_energy(m, s, eng.work.cell_depth)
 
-    _, e0 = energy()
-    ke_max, err, load = 0.0, [], []
-    for _ in range(20):
-        eng.run(400)
-        ke, e = energy()
-        ke_max = max(ke_max, ke)
-        err.append(abs(e - e0))
-        load.append(float(eng.work.turgor_mean[0]))
-    assert ke_max > 0 and max(load) > 10e3  # Pa: the sap pressed on the wall
-    assert max(err) < 0.005 * ke_max
-    assert max(err[-5:]) < 1.5 * max(err[:5]) + 1e-3 * ke_max
+def test_the_balloon_reference_is_the_uni_phasic_sphere_law():
+    """The balloon the validation measures against, ``(2 G t0 / R0)(1/lambda -
+    1/lambda^7)`` (experiments/sphere.py), is physics/membrane.py's free sphere at B = 0
+    to 1e-12, and peaks at ``7^(1/6)`` with 2.50 MPa for R0 = 50 um and Table 1's wall."""
+    sc = scenario_from_dict({})
+    w = sc.wall
+    g = w.youngs_modulus / 3
+    for lam in (1.01, 1.1, 1.2, 1.383, 1.6):
+        want = sphere_turgor(lam, 50e-6, g, w.thickness, w.A, 0.0, w.beta)
+        assert balloon_turgor(lam, 50e-6, g, w.thickness) == pytest.approx(want, rel=1e-12)
+    peak = balloon_turgor(7 ** (1 / 6), 50e-6, g, w.thickness)
+    assert peak == pytest.approx(2.50e6, rel=2e-3)
+    assert peak > balloon_turgor(1.38, 50e-6, g, w.thickness)
+    assert peak > balloon_turgor(1.386, 50e-6, g, w.thickness)

@@ -13,18 +13,13 @@ import pytest
 from turgor.build import build_sphere
 from turgor.cli import main
 from turgor.config import ConfigError, load_scenario
+from turgor.experiments import sphere
 from turgor.observe import outside_own_cell, shell_table, winding_numbers
 from turgor.physics.membrane import sphere_limit_point, sphere_stretch, sphere_turgor
 from turgor.plausibility import check_keys_used, check_plausible, wall_limit_point
 
 # a 30 um sphere at 3 um (613 particles), its nodes 20x heavier, settling over 2 us windows
-SMALL = [
-    "cell.size=30e-6",
-    "cell.node_spacing=3e-6",
-    "cell.fluid_spacing=3e-6",
-    "cell.node_mass_factor=20",
-    "inflation.window=2e-6",
-]
+SMALL = list(sphere.SMALL)
 
 
 def test_the_free_spheres_limit_point_is_the_balloons():

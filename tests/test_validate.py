@@ -123,3 +123,29 @@ def test_set_is_checked_before_running_and_never_writes_the_docs(tmp_path, capsy
     assert main([*args, "--set", "seed=1", "--docs", str(DOCS)]) == 2
     assert "--docs" in capsys.readouterr().err
     assert not out.exists()
+
+
+@pytest.mark.slow
+def test_the_sphere_section_renders_from_its_runs(tmp_path, monkeypatch):
+    """The 3D cell's section on small cells (a 30 um balloon at half its limit, one
+    Laplace turgor, a 36 um pressed cell): every check runs and its table is made from
+    what it returns, the balloon and Laplace within their bounds."""
+    from turgor.experiments import sphere
+
+    monkeypatch.setattr(sphere, "BALLOON_SHARES", (0.5,))
+    monkeypatch.setattr(sphere, "BALLOON_SPACINGS", (4e-6,))
+    monkeypatch.setattr(sphere, "BALLOON_SIZE", 30e-6)
+    monkeypatch.setattr(sphere, "LAPLACE_TURGORS", (150e3,))
+    monkeypatch.setattr(sphere, "FLAGSHIP", False)
+    monkeypatch.setattr(sphere, "PRESS_DIAMETER", 36e-6)
+    monkeypatch.setattr(sphere, "PRESS_TO", 0.42)
+    md, res = validate.sphere(tmp_path, ())
+    assert abs(res["balloon"][0]["error"]) < 0.02
+    assert abs(res["laplace"][0]["laplace"]) < 0.01
+    assert res["energy"]["max_error_over_peak_ke"] < 0.005
+    c = res["compression"]
+    assert all(c[k]["leaked"] == 0 for k in c if k.startswith("bi "))
+    for heading in ("Balloon", "Laplace", "Energy", "Pressed", "Convergence", "Containment"):
+        assert f"**{heading}" in md, heading
+    assert "nan" not in md
+    assert (tmp_path / "compression.csv").exists()

@@ -323,10 +323,10 @@ def _cmd_validate(args: argparse.Namespace) -> int:
             return 2
     store = Path(args.store) if args.store else None
     if store is not None:
-        if not set(only or []) & validate.LONG:
+        if not set(only or []) & validate.STORED:
             print(
                 f"turgor: error: --store {args.store!r}: only the sections "
-                + ", ".join(sorted(validate.LONG))
+                + ", ".join(sorted(validate.STORED))
                 + " keep runs in a store; name one with --only",
                 file=sys.stderr,
             )

@@ -15,6 +15,8 @@ import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
+import numpy as np
+
 from ..output.files import write_json
 
 Section = Callable[..., tuple[str, dict]]  # (out, **options) -> (table, results)
@@ -719,6 +721,88 @@ def resolution(out: Path, sets: Sequence[str] = ()) -> tuple[str, dict]:
     return limits.table(rows), {"cases": rows}
 
 
+def _mn(x) -> str:
+    return f"{x * 1e3:.3f}" if isinstance(x, float) else "not converged"
+
+
+def sphere(out: Path, sets: Sequence[str] = ()) -> tuple[str, dict]:
+    """The 3D cell (experiments/sphere.py): the balloon, Laplace, the ringing cell's
+    energy, the pressed cell against membrane theory, rate, resolution, containment."""
+    from . import sphere as sx
+
+    res = sx.run(out, sets)
+    b, c = res["balloon"], res["compression"]
+    md = [
+        "**Balloon** (B = 0, 50 um across at rest, fluid 3 um): the sampled turgor "
+        "against `(2 G t0 / R0)(1/lambda - 1/lambda^7)` at the shell's area stretch",
+        "",
+    ]
+    md += [_table(
+        ["node spacing", "share of the limit", "turgor", "stretch", "balloon", "error", "leaked"],
+        [[_um(r["node_spacing"]), f"{r['share']:.0%}", f"{r['turgor'] / 1e6:.3f} MPa",
+          f"{r['stretch']:.4f}", f"{r['balloon_turgor'] / 1e6:.3f} MPa",
+          f"**{_pct(r['error'])}**", str(r["leaked"])] for r in b],
+    ), ""]  # fmt: skip
+    md += ["**Laplace** (bi-phasic): the mean membrane tension against `P R / 2`, 8 samples", ""]
+    md += [_table(
+        ["cell", "particles", "turgor", "mean radius", "tension", "P R / 2", "error", "leaked"],
+        [[r["case"], f"{r['particles']:,}", f"{r['turgor'] / 1e3:.1f} kPa",
+          f"{r['radius'] * 1e6:.2f} um", f"{r['tension']:.4f} N/m",
+          f"{r['turgor'] * r['radius'] / 2:.4f} N/m", f"**{_pct(r['laplace'])}**",
+          str(r["leaked"])] for r in res["laplace"]],
+    ), ""]  # fmt: skip
+    e = res["energy"]
+    md += [f"**Energy** (undamped, inviscid, {e['particles']} particles, {e['steps']:,} steps, "
+           f"the sap at up to {e['peak_load_Pa'] / 1e3:.0f} kPa on the wall): the total "
+           f"energy's largest change **{e['max_error_over_peak_ke'] * 100:.2f} %** of the "
+           f"peak kinetic energy; over the last five samples "
+           f"{e['late_error_over_peak_ke'] * 100:.2f} %, the first five "
+           f"{e['early_error_over_peak_ke'] * 100:.2f} %", ""]  # fmt: skip
+    strains = c["strains"]
+    rows = []
+    for i, s in enumerate(strains):
+        row = [f"{s:.0%}"]
+        for w in ("uni", "bi"):
+            run, th = c[f"{w} 1 m/s"]["force_N"][i], c[f"theory-{w}"]
+            inc, com = (
+                th[k][i] if len(th[k]) > i else th[k][0] for k in ("incompressible", "compressible")
+            )
+            ratio = f"{run / com:.3f}" if isinstance(com, float) else "-"
+            row += [_mn(run), _mn(inc), _mn(com), f"**{ratio}**"]
+        rows.append(row)
+    md += [
+        "**Pressed between plates** (62 um across when turgid at 200 kPa, fluid and "
+        "nodes 4 um, 1 m/s): the plates' mean force (mN) against the axisymmetric "
+        "membrane's, incompressible and with the sap's eq 4",
+        "",
+    ]
+    md += [_table(
+        ["strain", "uni run", "uni theory, incompressible", "compressible", "run / compressible",
+         "bi run", "bi theory, incompressible", "compressible", "run / compressible"], rows
+    ), ""]  # fmt: skip
+    f = {k: np.array(v["force_N"]) for k, v in c.items() if isinstance(v, dict) and "force_N" in v}
+    rate = f["bi 1 m/s"] / f["bi 0.5 m/s"] - 1
+    fine = f["bi 1 m/s"] / f["bi 1 m/s, 3 um"] - 1
+    k20, k40 = strains.index(0.2), strains.index(0.4)
+    conv = [
+        ["rate: 1 against 0.5 m/s, bi-phasic", _pct(rate[k20]), _pct(rate[k40]),
+         f"{np.abs(rate[1:]).max() * 100:.2f} %"],
+        ["resolution: fluid 4 against 3 um", _pct(fine[k20]), _pct(fine[k40]),
+         f"{np.abs(fine[1:]).max() * 100:.2f} %"],
+    ]  # fmt: skip
+    md += ["**Convergence** (bi-phasic, relative force difference)", ""]
+    md += [_table(["check", "at 20 %", "at 40 %", "largest, 10-40 %"], conv), ""]
+    cont = [["inflation, uni / bi / bi at 3 um", "-",
+             f"{c['inflate-uni']['leaked']} / {c['inflate-bi']['leaked']} / "
+             f"{c['inflate-bi-fine']['leaked']}"]]  # fmt: skip
+    for k in ("uni 1 m/s", "bi 1 m/s", "bi 0.5 m/s", "bi 1 m/s, 3 um", "bi 1 m/s, 1000 mu0",
+              "bi 5 m/s, mu0", "bi 5 m/s, 1000 mu0"):  # fmt: skip
+        cont.append([k, f"{c[k]['max_strain']:.1%}", str(c[k]["leaked"])])
+    md += ["**Containment**: fluid particles outside the shell at the end", ""]
+    md += [_table(["run", "pressed to", "leaked"], cont)]
+    return "\n".join(md), res
+
+
 SECTIONS: dict[str, Section] = {
     "inflation": inflation,
     "laplace-limit": laplace_limit,
@@ -729,8 +813,11 @@ SECTIONS: dict[str, Section] = {
     "tissue": tissue,
     "failure": failure,
     "cut": cut,
+    "sphere": sphere,
 }
-LONG = {"tissue", "failure", "cut"}  # hours on 2 cores: run only when named (--only tissue)
+# hours on 2 cores (the sphere: about 40 min): run only when named (--only tissue)
+LONG = {"tissue", "failure", "cut", "sphere"}
+STORED = {"tissue", "failure", "cut"}  # the sections that keep their runs in a store
 
 
 def replace_blocks(text: str, tables: dict[str, str]) -> str:
@@ -771,7 +858,7 @@ def run(
     tables, results = {}, {"sets": list(sets)}
     for name in only or default_sections():
         t0 = time.perf_counter()
-        kwargs = {"store": store} if name in LONG and store is not None else {}
+        kwargs = {"store": store} if name in STORED and store is not None else {}
         tables[name], results[name] = SECTIONS[name](out / name, sets=sets, **kwargs)
         results[name + "_wall_time_s"] = time.perf_counter() - t0
     text = "\n\n".join(

@@ -1,0 +1,283 @@
+"""The 3D cell's checks (``turgor validate --only sphere``, docs/validation.md): the
+balloon at two node spacings, Laplace's law bi-phasic, the ringing cell's energy, the
+pressed cell against membrane theory, its rate and resolution convergence, and
+containment in inflation, compression and impact at mu0 and 1000 mu0.
+
+Each check runs the sphere scenarios' cells through the engine (inflated by osmosis as
+``turgor run`` does, experiments/common.py) and returns its rows; :func:`tables` makes
+the Markdown. Sizes are chosen for a 2-core machine: the balloon and Laplace cells are
+50 and 30 um across, the pressed cell is Fig 2b-3D's (62 um turgid, 200 kPa)."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from ..config import Scenario, load_scenario
+from ..engine import Engine
+from ..observe import outside_own_shell, shell_table
+from .common import inflated, press_curve, write_results
+
+# a 30 um cell at 3 um, its nodes 20x the wall's mass, settling over 2 us windows
+SMALL = (
+    "cell.size=30e-6",
+    "cell.node_spacing=3e-6",
+    "cell.fluid_spacing=3e-6",
+    "cell.node_mass_factor=20",
+    "inflation.window=2e-6",
+)
+BALLOON_SHARES = (0.25, 0.5, 0.75, 0.9)  # of the balloon's limit-point turgor
+BALLOON_SPACINGS = (4e-6, 3e-6)  # m, node spacing
+BALLOON_SIZE = 50e-6  # m, rest diameter: at 30 um the 90 % turgor (7.5 MPa) blows up
+LAPLACE_TURGORS = (50e3, 150e3, 300e3)  # Pa
+FLAGSHIP = True  # the 100 um sphere-inflate among the Laplace rows (5 minutes)
+PRESS_DIAMETER, PRESS_TURGOR = 62e-6, 200e3  # m turgid, Pa: Fig 2b in 3D
+PRESS_STRAINS = (0.05, 0.1, 0.2, 0.3, 0.4)
+PRESS_SPEED, PRESS_SLOW, PRESS_TO = 1.0, 0.5, 0.5  # m/s, m/s, strain
+FINE_FLUID = 3e-6  # m: the resolution check's finer lattice (the default is 4 um)
+IMPACT_SPEED, IMPACT_TO = 5.0, 0.25
+VISCOUS = 1.0  # Pa s: 1000 mu0
+
+
+def sampled(eng: Engine, n: int = 8, every: int = 250) -> dict[str, float]:
+    """The one cell's means over ``n`` samples ``every`` steps apart (observe.shell_table):
+    ``turgor`` (Pa, wall load over area), ``stretch`` (area stretch), ``radius`` (m),
+    ``tension`` (N/m), with ``laplace`` the relative error of the mean tension against
+    the mean ``P R / 2``, ``scatter`` the turgor's relative spread, and the fluid
+    particles outside the shell at the end."""
+    rows = []
+    for _ in range(n):
+        eng.run(every)
+        c = shell_table(eng.model, eng.state, eng.work)
+        rows.append([c[k][0] for k in ("turgor", "mean_stretch", "mean_radius", "wall_tension")])
+    p, lam, r, t = np.array(rows).T
+    return {
+        "turgor": float(p.mean()),
+        "stretch": float(lam.mean()),
+        "radius": float(r.mean()),
+        "tension": float(t.mean()),
+        "laplace": float(t.mean() / (p.mean() * r.mean() / 2) - 1),
+        "scatter": float(p.std() / p.mean()),
+        "leaked": leaked(eng),
+        "particles": int(eng.model.n_particles),
+    }
+
+
+def inflated_sampled(sc: Scenario) -> dict[str, float]:
+    """:func:`sampled` of ``sc``'s cell inflated, with the wall time (s) of both."""
+    t0 = time.perf_counter()
+    m = sampled(inflated(sc))
+    return {**m, "wall_time_s": time.perf_counter() - t0}
+
+
+def leaked(eng: Engine) -> int:
+    """Fluid particles outside their own shell (observe.outside_own_shell)."""
+    return int(len(outside_own_shell(eng.model, eng.state)))
+
+
+def balloon_turgor(lam: float, r0: float, g: float, t0: float) -> float:
+    """The neo-Hookean balloon (Pa): ``P = (2 G t0 / R0)(1/lambda - 1/lambda^7)``, written
+    here apart from physics/membrane.py's general law."""
+    return 2.0 * g * t0 / r0 * (1.0 / lam - lam**-7)
+
+
+def balloon(sets: Sequence[str] = ()) -> list[dict]:
+    """B = 0: a 50 um cell inflated to 25-90 % of the balloon's limit point at two node
+    spacings (fluid 3 um); its sampled turgor against the balloon's at its stretch."""
+    rows = []
+    for spacing in BALLOON_SPACINGS:
+        keys = [*SMALL, f"cell.size={BALLOON_SIZE!r}", "wall.B=0", f"cell.node_spacing={spacing!r}"]
+        w = load_scenario("sphere-inflate", [*keys, *sets]).wall
+        g, r0 = w.youngs_modulus / 3, BALLOON_SIZE / 2
+        p_max = 2 * g * w.thickness / r0 * (7 ** (-1 / 6) - 7 ** (-7 / 6))
+        for share in BALLOON_SHARES:
+            sc = load_scenario(
+                "sphere-inflate", [*keys, f"inflation.turgor={share * p_max!r}", *sets]
+            )
+            m = inflated_sampled(sc)
+            want = balloon_turgor(m["stretch"], r0, g, w.thickness)
+            rows.append(
+                {"node_spacing": spacing, "share": share, "limit_turgor": p_max, **m,
+                 "balloon_turgor": want, "error": m["turgor"] / want - 1}
+            )  # fmt: skip
+    return rows
+
+
+def laplace(sets: Sequence[str] = ()) -> list[dict]:
+    """Bi-phasic: the 30 um cell at 50, 150 and 300 kPa, and (:data:`FLAGSHIP`) the
+    100 um sphere-inflate at 150 kPa; the sampled mean tension against ``P R / 2``."""
+    cases = [
+        (f"30 um, 3 um, {p / 1e3:g} kPa", [*SMALL, f"inflation.turgor={p!r}"])
+        for p in LAPLACE_TURGORS
+    ]
+    if FLAGSHIP:
+        cases.append(("100 um, 4 um, 150 kPa (sphere-inflate)", []))
+    rows = []
+    for label, keys in cases:
+        sc = load_scenario("sphere-inflate", [*keys, *sets])
+        rows.append({"case": label, "target": sc.inflation.turgor, **inflated_sampled(sc)})
+    return rows
+
+
+def ringing_energy(steps: int = 8000, every: int = 400) -> dict[str, float]:
+    """No damping, viscosity or osmosis: a 30 um cell (3 um) whose sap starts at 400 kPa,
+    moved 2.5 % out towards a wall stretched for 130 kPa, rings for ``steps``. Returns the
+    largest change of kinetic + shell (sum A0 W) + contact and guard (eq 9) + sap (sum m
+    e(rho)) energy over the peak kinetic energy, the same over the last and the first
+    five samples, and the peak wall load (Pa)."""
+    from ..build import build_sphere_cell
+    from ..config import scenario_from_dict
+    from ..model import WALL
+    from ..observe import contact_energy, fluid_energy, shell_energy
+
+    sc = scenario_from_dict({"wall": {"B": 0.9, "damping": 0.0}})
+    model, state = build_sphere_cell(
+        sc, 15e-6, node_spacing=3e-6, fluid_spacing=3e-6, stretch=1.0018, pressure=400e3
+    )
+    model = model.with_params(lp=0.0, mu=0.0, gamma=0.0)
+    state.pos[model.topology.particle_kind != WALL] *= 1.025
+    eng = Engine(model, state)
+
+    def energy() -> tuple[float, float]:
+        m, s = eng.model, eng.state
+        v = eng.synchronized_velocity()
+        ke = 0.5 * float(np.sum(s.mass * (v**2).sum(1)))
+        pot = shell_energy(m, s) + contact_energy(m, s)
+        return ke, ke + pot + fluid_energy(m, s, eng.work.cell_depth)
+
+    _, e0 = energy()
+    ke_max, err, load = 0.0, [], []
+    for _ in range(steps // every):
+        eng.run(every)
+        ke, e = energy()
+        ke_max = max(ke_max, ke)
+        err.append(abs(e - e0))
+        load.append(float(eng.work.turgor_mean[0]))
+    return {
+        "steps": steps,
+        "particles": int(model.n_particles),
+        "peak_ke_J": ke_max,
+        "max_error_over_peak_ke": max(err) / ke_max,
+        "late_error_over_peak_ke": max(err[-5:]) / ke_max,
+        "early_error_over_peak_ke": max(err[:5]) / ke_max,
+        "peak_load_Pa": max(load),
+    }
+
+
+def press_scenario(wall: dict, plates: dict, sets: Sequence[str] = ()) -> Scenario:
+    """Fig 2b-3D's cell (62 um turgid at 200 kPa) with ``wall`` and ``plates`` keys."""
+    from .single_cell import sphere_scenario
+
+    return sphere_scenario(sets, PRESS_DIAMETER, PRESS_TURGOR, wall, plates)
+
+
+def fork_sphere(eng: Engine, sc: Scenario) -> Engine:
+    """A new engine on ``eng``'s turgid state with ``sc``'s model: its dissipation and
+    its nodes' masses (the static turgid state does not depend on them; the sap's
+    masses, which osmosis set, are kept)."""
+    from ..build import build_single_cell
+    from ..model import WALL
+
+    model, fresh = build_single_cell(sc)
+    model = model.with_params(lp=sc.fluid.conductivity)
+    state = eng.state.copy()
+    nodes = model.topology.particle_kind == WALL
+    state.mass[nodes] = fresh.mass[nodes]
+    return Engine(model, state, skin=sc.engine.skin, threads=sc.engine.threads)
+
+
+def _force(c: dict, strains) -> list[float]:
+    """The mean of the two plates' forces (N) at ``strains``."""
+    return [
+        float(x)
+        for x in np.interp(strains, c["strain"], 0.5 * (c["force_top"] + c["force_bottom"]))
+    ]
+
+
+def compression(out: Path, sets: Sequence[str] = ()) -> dict:
+    """The pressed cell: uni- and bi-phasic at 1 m/s to 50 % against membrane theory; the
+    bi-phasic again at 0.5 m/s (rate), with a 3 um lattice (resolution) and at 1000 mu0;
+    the 5 m/s impact to 25 % at mu0 and 1000 mu0 with the wall's own mass; fluid
+    particles outside the shell after each. Curves in ``out/compression.csv``."""
+    from ..output.files import write_csv
+    from .single_cell import membrane_theory
+
+    press = {"speed": PRESS_SPEED, "max_strain": PRESS_TO}
+    walls = {"uni": {"B": 0.0}, "bi": {"A": 15.0, "B": 0.9}}
+    res: dict = {"strains": list(PRESS_STRAINS)}
+    curves = {}
+
+    def record(name: str, eng: Engine, sc: Scenario) -> None:
+        t0 = time.perf_counter()
+        c = press_curve(eng, sc)
+        curves[name] = c
+        res[name] = {
+            "force_N": _force(c, PRESS_STRAINS),
+            "max_strain": float(c["strain"][-1]),
+            "leaked": leaked(eng),
+            "particles": int(eng.model.n_particles),
+            "wall_time_s": time.perf_counter() - t0,
+        }
+
+    turgid = {}
+    for name, wall in walls.items():
+        sc = press_scenario(wall, press, sets)
+        t0 = time.perf_counter()
+        turgid[name] = eng = inflated(sc)
+        res[f"inflate-{name}"] = {
+            "leaked": leaked(eng),
+            "turgor": float(eng.work.turgor_mean[0]),
+            "wall_time_s": time.perf_counter() - t0,
+        }
+        res[f"theory-{name}"] = membrane_theory(sc, PRESS_STRAINS)
+        record(f"{name} 1 m/s", fork_sphere(eng, sc), sc)
+    bi = walls["bi"]
+    sc = press_scenario(bi, {**press, "speed": PRESS_SLOW}, sets)
+    record("bi 0.5 m/s", fork_sphere(turgid["bi"], sc), sc)
+    sc = press_scenario(bi, press, [*sets, f"cell.fluid_spacing={FINE_FLUID!r}"])
+    t0 = time.perf_counter()
+    fine = inflated(sc)
+    res["inflate-bi-fine"] = {
+        "leaked": leaked(fine),
+        "turgor": float(fine.work.turgor_mean[0]),
+        "wall_time_s": time.perf_counter() - t0,
+    }
+    record("bi 1 m/s, 3 um", fine, sc)
+    sc = press_scenario(bi, press, [*sets, f"fluid.viscosity={VISCOUS!r}"])
+    record("bi 1 m/s, 1000 mu0", fork_sphere(turgid["bi"], sc), sc)
+    hit = {
+        "speed": IMPACT_SPEED,
+        "max_strain": IMPACT_TO,
+        "record_strain": 0.0025,
+        "ramp_strain": 0.0,
+    }
+    for label, mu in (("mu0", 1e-3), ("1000 mu0", VISCOUS)):
+        keys = [*sets, "cell.node_mass_factor=1", f"fluid.viscosity={mu!r}"]
+        sc = press_scenario(bi, hit, keys)
+        record(f"bi 5 m/s, {label}", fork_sphere(turgid["bi"], sc), sc)
+    out.mkdir(parents=True, exist_ok=True)
+    write_csv(
+        out / "compression.csv",
+        [
+            {"curve": k, "strain": float(e), "force_top": float(a), "force_bottom": float(b)}
+            for k, c in curves.items()
+            for e, a, b in zip(c["strain"], c["force_top"], c["force_bottom"], strict=True)
+        ],
+    )
+    write_results(out, res)
+    return res
+
+
+def run(out: Path, sets: Sequence[str] = ()) -> dict:
+    """All the checks; their results (also ``out/results.json``)."""
+    res = {
+        "balloon": balloon(sets),
+        "laplace": laplace(sets),
+        "energy": ringing_energy(),
+        "compression": compression(out, sets),
+    }
+    write_results(out, res)
+    return res
