@@ -12,7 +12,7 @@ from conftest import TINY_TISSUE as SMALL
 from scipy.special import ellipe
 from test_engine import assert_minus_energy_gradient, small_cell
 
-from turgor.build import build_single_cell
+from turgor import construct
 from turgor.config import ConfigError, load_scenario, scenario_from_dict
 from turgor.engine import Engine
 from turgor.engine.passes import crack_outflow
@@ -155,7 +155,7 @@ def turgid_circle():
     sc = scenario_from_dict(
         {"cell": {"shape": "circle", "size": 112.8e-6}, "inflation": {"damping_ratio": 1.0}}
     )
-    model, state = build_single_cell(sc)
+    model, state = construct.build(sc)
     built = state.mass[model.topology.particle_kind == FLUID].sum()
     eng = Engine(model, state)
     assert Inflate(sc.inflation, sc.fluid.conductivity, 0.5e-6).run(eng).status == "converged"
@@ -178,7 +178,7 @@ def test_a_cracked_cell_drains_as_the_law_predicts(turgid_circle):
             "failure": {"crack_opening_scale": 1000.0},
         }
     )
-    model, _ = build_single_cell(sc)
+    model, _ = construct.build(sc)
     eng = Engine(model, state0.copy())
     eng.work.turgor_mean[:] = p0
     t = model.topology
@@ -239,9 +239,7 @@ def test_a_crack_made_by_hand_drains_whichever_failure_law_is_on(turgid_circle):
     """The drain needs a crack, not wall rupture: with no failure law on, or only
     debonding, a crack cut by hand in the turgid cell drains all the same."""
     state0 = turgid_circle[0]
-    model, _ = build_single_cell(
-        scenario_from_dict({"cell": {"shape": "circle", "size": 112.8e-6}})
-    )
+    model, _ = construct.build(scenario_from_dict({"cell": {"shape": "circle", "size": 112.8e-6}}))
     for changes in ({}, {"debond": True}):
         eng = Engine(model.with_params(opening_scale=100.0, **changes), state0.copy())
         eng.rupture_wall_bond(0)
@@ -251,7 +249,7 @@ def test_a_crack_made_by_hand_drains_whichever_failure_law_is_on(turgid_circle):
 
 def test_the_ring_is_in_laplace_balance_and_its_cracked_bond_carries_the_ring_tension():
     sc = scenario_from_dict({"cell": {"shape": "circle", "size": 112.8e-6}})
-    p = build_single_cell(sc)[0].params
+    p = construct.build(sc)[0].params
     ring = Ring(100, math.pi * 112.8e-6 / 100, 8e-6, p)
     g = ring.geometry(1.04)
     f = wall_tension.py_func(1.04, p.g, p.z0, p.t0, p.beta, p.a, p.b)
@@ -264,7 +262,7 @@ def test_a_freed_face_bulges_by_the_fixed_chord_balance():
     """The face's arc over its chord is in Laplace balance with the neighbour's turgor;
     two walls stretch less than one, a falling turgor less than a held one; small
     pressures give the shallow-arc limit ``lambda/lambda_t - 1 = (L dP h / n F)^2 / 24``."""
-    p = build_single_cell(scenario_from_dict({}))[0].params
+    p = construct.build(scenario_from_dict({}))[0].params
     chord, lam_t, h = 105.4e-6, 1.054, 100e-6
     one = freed_face_stretch(p, chord, lam_t, 150e3, h, walls=1)
     two = freed_face_stretch(p, chord, lam_t, 150e3, h, walls=2)

@@ -4,7 +4,7 @@ antisymmetric (momentum), the integrator keeps energy, and the run stops on inst
 import numpy as np
 import pytest
 
-from turgor.build import build_single_cell
+from turgor import construct
 from turgor.engine import Engine, SimulationUnstable
 from turgor.observe import contact_energy, fluid_energy, kinetic_energy, wall_energy
 
@@ -20,7 +20,7 @@ def small_cell(scenario, **extra):
     cfg["cell"] = {"shape": "circle", "size": 40e-6, "wall_particles": 32, "fluid_particles": 60}
     for k, v in extra.items():
         cfg.setdefault(k, {}).update(v)
-    return build_single_cell(scenario(**cfg))
+    return construct.build(scenario(**cfg))
 
 
 def potential(model, state):
@@ -160,7 +160,7 @@ def test_unstable_run_stops_with_diagnosis(scenario):
 
 
 def test_time_step_limits_are_computed(scenario):
-    model, _ = build_single_cell(scenario())
+    model, _ = construct.build(scenario())
     lim = model.time_step_limits()
     assert lim["acoustic"] == pytest.approx(0.25 * 5e-6 / 264.575, rel=1e-4)
     k_w = 4 * 800e6 * 100e-6 * 126e-9 / model.topology.bond_l0.min()
@@ -168,7 +168,7 @@ def test_time_step_limits_are_computed(scenario):
     assert model.time_step() == min(lim.values())
     # at 1000 mu0 the viscous limit (3.1 ns) does not bind; at 10 Pa s it does
     assert lim["wall"] < 0.125 * 25e-12 * 1000 / 1.0
-    model2, _ = build_single_cell(scenario(fluid={"viscosity": 10.0}))
+    model2, _ = construct.build(scenario(fluid={"viscosity": 10.0}))
     assert model2.time_step_limits()["viscous"] == pytest.approx(0.125 * 25e-12 * 1000 / 10.0)
     assert model2.time_step() == model2.time_step_limits()["viscous"]
 
@@ -176,7 +176,7 @@ def test_time_step_limits_are_computed(scenario):
 def test_spring_limit_scales_the_spring_limits_only(scenario):
     """``spring_limit`` is the c of every ``c sqrt(m/k)`` limit (docs/model.md 8);
     the acoustic and viscous limits do not depend on it."""
-    model = build_single_cell(scenario())[0]
+    model = construct.build(scenario())[0]
     base = model.time_step_limits()
     lim = model.with_params(spring_limit=0.4).time_step_limits()
     springs = {"wall", "contact_wall_fluid", "contact_wall_wall", "contact_cross_cell", "plate"}

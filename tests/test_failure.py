@@ -9,12 +9,11 @@ import numpy as np
 import pytest
 from conftest import TINY_TISSUE as SMALL
 
-from turgor import damage
+from turgor import construct, damage
 from turgor.config import load_scenario
 from turgor.physics.failure import lamella_debonds, open_cell_pressure, wall_bond_ruptures
 from turgor.protocols.press import LAMELLA_MEASURES, WALL_MEASURES
 from turgor.run import run_scenario
-from turgor.tissue import build_tissue
 
 
 def test_wall_rupture_law_is_stretch_over_turgid_length_past_lambda_c():
@@ -238,7 +237,7 @@ def test_junctions_of_a_brick_tissue_lie_where_three_cells_meet():
     sc = load_scenario(
         "tissue-inflate", [*SMALL, "tissue.rows=2", "tissue.columns=3", "tissue.jitter=0"]
     )
-    model, state = build_tissue(sc)
+    model, state = construct.build(sc)
     pts = damage.junction_points(model, state.pos)
     assert len(pts) >= 3
     t = model.topology
@@ -301,7 +300,7 @@ def test_failure_claims_read_the_measures():
 def test_peeling_counts_breaks_next_to_a_broken_lamella_bond():
     from turgor.output.failure import peeling_share
 
-    model, _ = build_tissue(load_scenario("tissue-inflate", [*SMALL, "tissue.jitter=0"]))
+    model, _ = construct.build(load_scenario("tissue-inflate", [*SMALL, "tissue.jitter=0"]))
     t = model.topology
     first = 0
     a = t.lamella_a[first]
@@ -324,7 +323,7 @@ def test_peeling_counts_breaks_next_to_a_broken_lamella_bond():
 def test_movie_frames_leave_broken_wall_bonds_out():
     from turgor.viz import MovieRenderer
 
-    model, state = build_tissue(load_scenario("tissue-inflate", SMALL))
+    model, state = construct.build(load_scenario("tissue-inflate", SMALL))
     t = model.topology
     r = MovieRenderer(t.particle_kind == 0, t.bond_a, t.bond_b, 3e5, state.pos)
     alive = np.ones(model.n_bonds, dtype=bool)

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from turgor.build import build_single_cell
+from turgor import construct
 from turgor.engine import Engine
 from turgor.observe import cell_table, laplace_error, leaked_fluid
 from turgor.protocols import Inflate
@@ -16,7 +16,7 @@ def inflated_circle():
     from turgor.config import scenario_from_dict
 
     sc = scenario_from_dict({"cell": {"shape": "circle", "size": 112.8e-6}})
-    model, state = build_single_cell(sc)
+    model, state = construct.build(sc)
     eng = Engine(model, state)
     leaks = []
     proto = Inflate(sc.inflation, sc.fluid.conductivity, sc.engine.output_interval)

@@ -603,12 +603,12 @@ def test_an_edited_kernel_source_is_compiled_afresh(tmp_path):
     pkg = _copy_package(tmp_path)
     code = (
         "import numpy as np, turgor, numba\n"
-        "from turgor.build import build_single_cell\n"
+        "from turgor import construct\n"
         "from turgor.config import scenario_from_dict\n"
         "from turgor.observe import bond_stretch_tension\n"
         "sc = scenario_from_dict({'cell': {'shape': 'circle', 'size': 40e-6, "
         "'wall_particles': 32, 'fluid_particles': 60}})\n"
-        "m, s = build_single_cell(sc)\n"
+        "m, s = construct.build(sc)\n"
         "lam, ten = bond_stretch_tension(s.pos * 1.1, m.topology, m.params)\n"
         "print(repr(float(ten.sum())), numba.config.CACHE_DIR)\n"
     )
@@ -647,12 +647,12 @@ def test_an_edited_pass_reaches_the_running_engine(tmp_path):
     pkg = _copy_package(tmp_path)
     code = (
         "import numpy as np, turgor\n"
-        "from turgor.build import build_single_cell\n"
+        "from turgor import construct\n"
         "from turgor.config import scenario_from_dict\n"
         "from turgor.engine import Engine\n"
         "sc = scenario_from_dict({'cell': {'shape': 'circle', 'size': 40e-6, "
         "'wall_particles': 32, 'fluid_particles': 60}})\n"
-        "m, s = build_single_cell(sc)\n"
+        "m, s = construct.build(sc)\n"
         "s.vel[:, 0] = 1.0\n"
         "x0 = s.pos[:, 0].mean()\n"
         "e = Engine(m, s)\n"

@@ -39,9 +39,10 @@ def test_cells_from_labels_keep_their_areas_and_neighbours(tmp_path):
     cell's spacings, the fluid inside its wall."""
     from matplotlib.path import Path
 
+    from turgor import construct
     from turgor.micrograph import image_layout
     from turgor.model import FLUID
-    from turgor.tissue import build_tissue, spacings
+    from turgor.tissue import spacings
 
     sc = scenario(draw(tmp_path / "l.png"))
     img = image_layout(sc, *spacings(sc))
@@ -50,7 +51,7 @@ def test_cells_from_labels_keep_their_areas_and_neighbours(tmp_path):
     assert np.allclose(img.label_areas, counts * 1e-12)
     assert np.all(np.abs(img.outline_areas / img.label_areas - 1) < 0.05)
     assert img.neighbours[0] == {1, 3} and img.neighbours[4] == {1, 3, 5}
-    model, state = build_tissue(sc)
+    model, state = construct.build(sc)
     t = model.topology
     pairs = {
         tuple(sorted(p))
@@ -103,11 +104,11 @@ def test_the_turgid_cache_keys_on_the_images_contents_not_its_path(tmp_path):
 def test_the_installed_example_builds():
     """tissue-image-inflate's label image (python -m turgor.micrograph draws it): 40
     cells, each bonded to a neighbour."""
+    from turgor import construct
     from turgor.micrograph import EXAMPLE, example_labels, read_labels
-    from turgor.tissue import build_tissue
 
     assert np.array_equal(read_labels(EXAMPLE), example_labels())
-    model, _ = build_tissue(load_scenario("tissue-image-inflate"))
+    model, _ = construct.build(load_scenario("tissue-image-inflate"))
     t = model.topology
     bonded = set(t.particle_cell[t.lamella_a]) | set(t.particle_cell[t.lamella_b])
     assert model.n_cells == 40 and bonded == set(range(40))
@@ -137,19 +138,19 @@ def test_labels_a_wall_line_apart_are_bonded_as_if_they_touched(tmp_path, width)
     """With wall lines of 1 or 2 pixels between the labels, tissue.wall_line_width at
     the line's width gives the neighbours and lamella bonds of the touching labels; left
     at 0 the build is refused, naming the labels and the width that would bond them."""
+    from turgor import construct
     from turgor.micrograph import line_width, read_labels
-    from turgor.tissue import build_tissue
 
-    touching = build_tissue(scenario(draw(tmp_path / "t.png")))[0]
+    touching = construct.build(scenario(draw(tmp_path / "t.png")))[0]
     path = draw_lines(tmp_path / f"w{width}.png", width)
     assert line_width(read_labels(str(path))) == width
     with pytest.raises(ConfigError) as exc:
-        build_tissue(scenario(path))
+        construct.build(scenario(path))
     msg = str(exc.value)
     assert "6 of 6 cells lie next to others but get no middle-lamella bond" in msg
     assert "labels 1 (next to 2, 4)" in msg
     assert f"tissue.wall_line_width = {width * 1e-6:g}" in msg
-    model, _ = build_tissue(scenario(path, f"tissue.wall_line_width={width * 1e-6}"))
+    model, _ = construct.build(scenario(path, f"tissue.wall_line_width={width * 1e-6}"))
     assert _pairs(model) == _pairs(touching)
     assert model.n_lamella == pytest.approx(touching.n_lamella, rel=0.1)
 
@@ -160,8 +161,8 @@ def test_an_irregular_segmentation_with_wall_lines_builds_bonded(tmp_path):
     of neighbours: refused as they are, every cell bonded once the width is given."""
     from skimage.segmentation import find_boundaries
 
+    from turgor import construct
     from turgor.micrograph import example_labels
-    from turgor.tissue import build_tissue
 
     lab = example_labels(seed=3, columns=4, rows=3)[::2, ::2].astype(np.uint16)  # 2 um px
     lab[find_boundaries(lab, mode="inner") & (lab > 0)] = 0
@@ -169,8 +170,8 @@ def test_an_irregular_segmentation_with_wall_lines_builds_bonded(tmp_path):
     Image.fromarray(lab).save(path)
     sets = ["tissue.pixel_size=2e-6", "tissue.border_cells=keep"]
     with pytest.raises(ConfigError, match="tissue.wall_line_width = "):
-        build_tissue(scenario(path, *sets))
-    model, _ = build_tissue(scenario(path, *sets, "tissue.wall_line_width=4e-6"))
+        construct.build(scenario(path, *sets))
+    model, _ = construct.build(scenario(path, *sets, "tissue.wall_line_width=4e-6"))
     t = model.topology
     bonded = set(t.particle_cell[t.lamella_a]) | set(t.particle_cell[t.lamella_b])
     assert model.n_cells == 12 and bonded == set(range(12))

@@ -57,11 +57,12 @@ def test_the_voronoi_tissue_as_built():
     """60 cells with the asked area spread, the brick tissue's particle masses and wall
     spacing, every lamella bond between two cells that share a face and about a gap long;
     reproducible from the seed."""
+    from turgor import construct
     from turgor.build import particle_masses
-    from turgor.tissue import build_tissue, spacings
+    from turgor.tissue import spacings
 
     sc = load_scenario("tissue-inflate", ["tissue.layout=voronoi"])
-    model, state = build_tissue(sc)
+    model, state = construct.build(sc)
     t = model.topology
     area = np.array([polygon_area(state.pos[t.bond_a[t.bond_cell == c]]) for c in range(60)])
     assert model.n_cells == 60 and area.std() / area.mean() == pytest.approx(0.25, abs=0.05)
@@ -70,23 +71,23 @@ def test_the_voronoi_tissue_as_built():
     d = np.hypot(*(state.pos[t.lamella_a] - state.pos[t.lamella_b]).T)
     assert model.n_lamella > 1000 and d.max() < 2e-6 + spacings(sc)[0]
     assert np.all(t.particle_cell[t.lamella_a] != t.particle_cell[t.lamella_b])
-    _, again = build_tissue(sc)
+    _, again = construct.build(sc)
     assert np.array_equal(state.pos, again.pos)
-    brick, _ = build_tissue(load_scenario("tissue-inflate"))
+    brick, _ = construct.build(load_scenario("tissue-inflate"))
     assert brick.n_cells == 60 and brick.n_lamella == 2531  # the brick tissue unchanged
 
 
 def test_a_cell_too_small_for_the_resolution_is_named():
     """A wide spread at a coarse resolution leaves a cell too small: refused, naming it
     and what to change."""
-    from turgor.tissue import build_tissue
+    from turgor import construct
 
     sc = load_scenario(
         "tissue-inflate",
         ["tissue.layout=voronoi", "tissue.size_cv=0.6", "cell.fluid_particles=49", "seed=4"],
     )
     with pytest.raises(ConfigError, match=r"cell \d+ is too small for the wall's resolution"):
-        build_tissue(sc)
+        construct.build(sc)
 
 
 def test_the_void_fraction_inside_the_outline_of_four_squares():
@@ -126,16 +127,16 @@ def test_junctions_from_the_adjacency_graph_are_the_brick_tissues_own():
     """On the brick tissues the adjacency graph's triangles give the same 90 junctions
     as the centroids' Delaunay triangles (so brick results do not change); on an
     irregular one they are what the damage measures use."""
+    from turgor import construct
     from turgor.damage import adjacent_triples, junction_points
-    from turgor.tissue import build_tissue
 
     for structure in ("dense", "sparse"):
-        model, state = build_tissue(
+        model, state = construct.build(
             load_scenario("tissue-inflate", [f"tissue.structure={structure}"])
         )
         a = junction_points(model, state.pos)
         b = junction_points(model, state.pos, by_adjacency=True)
         assert len(a) == len(b) == 90
         assert np.allclose(np.sort(a, axis=0), np.sort(b, axis=0))
-    model, _ = build_tissue(load_scenario("tissue-inflate", ["tissue.layout=voronoi"]))
+    model, _ = construct.build(load_scenario("tissue-inflate", ["tissue.layout=voronoi"]))
     assert len(adjacent_triples(model)) > 60

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from turgor.build import build_single_cell
+from turgor import construct
 from turgor.engine import Engine
 from turgor.model import WALL
 from turgor.physics.contact import plate_force
@@ -22,7 +22,7 @@ def small(scenario, **plates):
         plates={"max_strain": 0.1, "record_strain": 0.01, **plates},
         inflation={"damping_ratio": 1.0},  # a quiet turgid start (KE 1e-14 J, not 5e-11)
     )
-    model, state = build_single_cell(sc)
+    model, state = construct.build(sc)
     eng = Engine(model, state)
     Inflate(sc.inflation, sc.fluid.conductivity, 0.5e-6).run(eng)
     return sc, eng

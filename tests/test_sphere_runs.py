@@ -10,7 +10,7 @@ import meshio
 import numpy as np
 import pytest
 
-from turgor.build import build_sphere
+from turgor import construct
 from turgor.cli import main
 from turgor.config import ConfigError, load_scenario
 from turgor.experiments import sphere
@@ -70,7 +70,7 @@ def test_a_sphere_past_its_limit_point_and_bad_sphere_keys_are_refused():
 def test_the_winding_number_finds_the_fluid_outside_a_shell():
     """A built sphere's fluid is all inside its shell (winding number 1); a particle put
     2 um beyond the shell is found outside (0), and only it."""
-    model, state = build_sphere(load_scenario("sphere-inflate", SMALL))
+    model, state = construct.build(load_scenario("sphere-inflate", SMALL))
     t = model.topology
     fluid = np.flatnonzero(t.particle_kind == 0)
     w = winding_numbers(state.pos[fluid], state.pos, t.tri_nodes)
@@ -89,7 +89,7 @@ def test_a_sphere_is_built_near_turgid_from_its_scenario():
     turgor (its area stretch), the nodes ``node_mass_factor`` times ``wall.density t0``
     per area."""
     sc = load_scenario("sphere-inflate", SMALL)
-    model, state = build_sphere(sc)
+    model, state = construct.build(sc)
     from turgor.engine import Engine
 
     eng = Engine(model, state)
@@ -170,7 +170,7 @@ def test_a_sphere_pressed_from_its_turgid_state(inflated, tmp_path):
     frames = sorted((out / "trajectory").glob("*.vtu"))
     mesh = meshio.read(frames[-1])
     tris = mesh.cells_dict["triangle"]
-    model, _ = build_sphere(load_scenario("sphere-inflate", SMALL))
+    model, _ = construct.build(load_scenario("sphere-inflate", SMALL))
     assert np.array_equal(tris, model.topology.tri_nodes)
     stretch = mesh.cell_data_dict["stretch"]["triangle"]
     assert len(stretch) == len(tris) and np.all(stretch > 0.9)

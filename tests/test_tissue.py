@@ -4,13 +4,14 @@ the void-fraction measure."""
 import numpy as np
 import pytest
 
+from turgor import construct
 from turgor.config import ConfigError, scenario_from_dict
 from turgor.engine import Engine
 from turgor.geometry import clip_to_convex, convex_hull, polygon_area
 from turgor.observe import lamella_forces, void_fraction
 from turgor.physics.lamella import lamella_energy, lamella_tension
 from turgor.plausibility import check_plausible
-from turgor.tissue import brick_centres, build_tissue
+from turgor.tissue import brick_centres
 
 SMALL_CELLS = {"size": 40e-6, "wall_particles": 40, "fluid_particles": 49}
 
@@ -28,9 +29,9 @@ def tissue(structure="dense", rows=2, columns=3, seed=0, **extra):
 
 
 def test_same_seed_same_tissue_other_seed_other_tissue():
-    a1, s1 = build_tissue(tissue(seed=4))
-    a2, s2 = build_tissue(tissue(seed=4))
-    b, sb = build_tissue(tissue(seed=5))
+    a1, s1 = construct.build(tissue(seed=4))
+    a2, s2 = construct.build(tissue(seed=4))
+    b, sb = construct.build(tissue(seed=5))
     assert np.array_equal(s1.pos, s2.pos)
     assert np.array_equal(a1.topology.lamella_a, a2.topology.lamella_a)
     assert not np.array_equal(s1.pos, sb.pos)
@@ -50,7 +51,7 @@ def test_brick_pattern_rows_are_offset_by_half_a_pitch():
 
 
 def test_lamella_pairs_are_one_to_one_between_neighbouring_cells():
-    model, state = build_tissue(tissue())
+    model, state = construct.build(tissue())
     t = model.topology
     ends = np.concatenate([t.lamella_a, t.lamella_b])
     assert len(np.unique(ends)) == len(ends)  # one bond per wall particle at most
@@ -72,8 +73,8 @@ def test_lamella_pairs_are_one_to_one_between_neighbouring_cells():
 
 
 def test_sparse_tissue_bonds_only_the_central_part_of_each_face():
-    dense, _ = build_tissue(tissue("dense"))
-    sparse, state = build_tissue(tissue("sparse"))
+    dense, _ = construct.build(tissue("dense"))
+    sparse, state = construct.build(tissue("sparse"))
     t = sparse.topology
     assert 0 < sparse.n_lamella < 0.4 * dense.n_lamella
     assert t.lamella_d0.min() >= 15e-6 - 0.4e-6 - 1e-12
@@ -100,7 +101,7 @@ def test_engine_lamella_force_is_the_law_and_excludes_the_pair_from_repulsion():
     bond pull with k x 0.5 um along the bond; the glued pairs get no LJ push even when
     pressed inside the cross-cell contact radius."""
     sc = tissue(rows=1, columns=2, tissue={"jitter": 0.0}, fluid={"conductivity": 0.0})
-    model, state = build_tissue(sc)
+    model, state = construct.build(sc)
     t = model.topology
     right = t.particle_cell == 1
     eng = Engine(model, state)
@@ -132,12 +133,12 @@ def test_void_fraction_of_a_known_layout():
     sq = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], dtype=float)
     assert polygon_area(clip_to_convex(sq, hull)) == pytest.approx(1.0)
     sc = tissue(rows=3, columns=3, tissue={"jitter": 0.0})
-    model, state = build_tissue(sc)
+    model, state = construct.build(sc)
     vf = void_fraction(model, state)
     assert 0.0 < vf < 0.2
     # the same cells with no gap at all leave (almost) nothing void
     sc0 = tissue(rows=3, columns=3, tissue={"jitter": 0.0, "gap": 0.0, "bonded_fraction": 0.0})
-    m0, s0 = build_tissue(sc0)
+    m0, s0 = construct.build(sc0)
     assert void_fraction(m0, s0) < vf
     assert void_fraction(m0, s0) == pytest.approx(0.0, abs=0.01)
 
@@ -156,7 +157,7 @@ def test_small_tissue_inflates_and_records_lamella_forces(tmp_path):
     from turgor.run import run_scenario
 
     sc = tissue(rows=2, columns=2)
-    flaccid = void_fraction(*build_tissue(sc))
+    flaccid = void_fraction(*construct.build(sc))
     s = run_scenario(sc, tmp_path / "run", progress=False)
     assert s["status"] == "completed" and s["leaked_fluid_particles"] == 0
     assert s["n_cells"] == 4 and s["lamella_bonds"] == s["n_lamella"] > 0

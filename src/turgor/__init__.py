@@ -11,7 +11,7 @@ Python API::
     run["timeseries"].plot(x="strain", y="force_bottom")
     table = turgor.sweep("sweep.toml", "sweep-out")  # a pandas DataFrame, one row a run
 
-Lower level: :func:`turgor.build.build_single_cell` gives a model and a state,
+Lower level: :func:`turgor.construct.build` gives a model and a state,
 :class:`turgor.engine.Engine` advances them, :class:`turgor.protocols.Inflate` drives
 the inflation and :mod:`turgor.observe` reads per-cell quantities.
 """

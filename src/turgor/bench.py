@@ -45,8 +45,9 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from .build import build_cell_grid, build_fluid_block, build_single_cell
+from .build import build_cell_grid, build_fluid_block
 from .config import Scenario, scenario_from_dict
+from .construct import build as build_system
 from .engine import Engine
 from .engine.neighbours import build_neighbour_list
 from .engine.passes import (
@@ -215,7 +216,7 @@ def make_case(case: str, threads: int = 0, turgid: Path | None = None) -> Engine
     sc = Scenario()
     if case == "cell":
         sc = scenario_from_dict({"cell": {"shape": "circle", "size": 112.8e-6}})
-        model, state = build_single_cell(sc)
+        model, state = build_system(sc)
         model = model.with_params(lp=sc.inflation.conductivity)
     elif case == "fluid":
         model, state = build_fluid_block(sc, 190, 4.5e-6)

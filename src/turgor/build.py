@@ -1,4 +1,6 @@
-"""Builders: turn a scenario into a static :class:`Model` and an initial :class:`State`.
+"""Builders: the layouts of single cells and their assembly into a static
+:class:`Model` and an initial :class:`State` (the path is construct.py's), and the
+builders of systems without cells (a fluid block, a wall strip, the cavity).
 
 A cell is a closed ring of wall particles around a lattice of fluid particles that
 starts at least the wall-fluid contact radius ``r0`` inside the wall (docs/model.md 1, 4).
@@ -13,6 +15,7 @@ import math
 import numpy as np
 
 from .config import Scenario
+from .construct import Layout, Shells, cells_at
 from .geometry import polygon_area
 from .model import FLUID, WALL, Model, Topology, no_lamella, params_from_scenario
 from .physics.fluid import tait_density
@@ -93,13 +96,6 @@ def particle_masses(sc: Scenario) -> tuple[float, float]:
     m_f = sc.fluid.density * area * sc.cell.depth / len(fluid0)
     frac = sc.cell.wall_mass_fraction
     return m_f, frac / (1.0 - frac) * len(fluid0) * m_f / len(wall0)
-
-
-def build_cells(sc: Scenario, centres: np.ndarray) -> tuple[Model, State]:
-    """Identical cells of the scenario centred at ``centres`` (n_cells, 2), m."""
-    wall0, fluid0, _ = cell_layout(sc)
-    centres = np.asarray(centres, dtype=float)
-    return assemble_cells(sc, [wall0 + c for c in centres], [fluid0 + c for c in centres])
 
 
 def assemble_cells(
@@ -184,33 +180,19 @@ def perturb_fluid(pos: np.ndarray, fluid: np.ndarray, amplitude: float, seed: in
         pos[fluid] += rng.uniform(-amplitude, amplitude, (int(fluid.sum()), pos.shape[1]))
 
 
-def build_single_cell(sc: Scenario) -> tuple[Model, State]:
-    """The scenario's one cell, centred at the origin: a sphere (:func:`build_sphere`) or
-    the slab's square or circle."""
-    if sc.cell.shape == "sphere":
-        return build_sphere(sc)
-    return build_cells(sc, np.zeros((1, 2)))
-
-
-def build_sphere(sc: Scenario) -> tuple[Model, State]:
-    """The scenario's 3D cell (``cell.shape = "sphere"``): :func:`build_sphere_cell` of
-    rest diameter ``cell.size`` at ``cell.node_spacing`` and ``cell.fluid_spacing``, its
-    nodes ``cell.node_mass_factor`` times the wall's own mass, started near turgid: its
-    shell at the stretch where a free sphere holds ``inflation.turgor`` (physics/
-    membrane.py ``sphere_stretch``) and its sap at that turgor's Tait density, so that
-    the inflation by osmosis only settles it (docs/model.md 9)."""
+def sphere_layout(sc: Scenario) -> Layout:
+    """The scenario's 3D cell (``cell.shape = "sphere"``): :func:`shell_layout` of rest
+    diameter ``cell.size`` at ``cell.node_spacing`` and ``cell.fluid_spacing``, its nodes
+    ``cell.node_mass_factor`` times the wall's own mass, started near turgid: its shell
+    at the stretch where a free sphere holds ``inflation.turgor`` (physics/membrane.py
+    ``sphere_stretch``) and its sap at that turgor's Tait density, so that the inflation
+    by osmosis only settles it (docs/model.md 9)."""
     c, w = sc.cell, sc.wall
     r0 = c.size / 2.0
     turgor = sc.inflation.turgor
     lam = sphere_stretch(turgor, r0, w.youngs_modulus / 3.0, w.thickness, w.A, w.B, w.beta)
-    return build_sphere_cell(
-        sc,
-        r0,
-        c.node_spacing,
-        c.fluid_spacing,
-        w.density * c.node_mass_factor,
-        stretch=lam,
-        pressure=turgor,
+    return shell_layout(
+        sc, r0, c.node_spacing, c.fluid_spacing, w.density * c.node_mass_factor, lam, turgor
     )
 
 
@@ -251,6 +233,65 @@ def shell_topology(
     )
 
 
+def shell_layout(
+    sc: Scenario,
+    radius: float,
+    node_spacing: float = 4e-6,
+    fluid_spacing: float = 4e-6,
+    wall_density: float | None = None,
+    stretch: float = 1.0,
+    pressure: float = 0.0,
+) -> Layout:
+    """A 3D cell's layout: a geodesic shell of rest ``radius`` (m) at ``node_spacing``
+    (shell.py) around a simple cubic lattice of fluid at ``fluid_spacing``, at least
+    ``r0_wall_fluid`` inside (docs/model.md 9). Each node weighs ``wall_density t0``
+    (kg/m^3; default ``wall.density``) times its share of the shell's rest area. The
+    shell stands stretched by ``stretch`` about its centre (its rest shape is the sphere
+    of ``radius``), each fluid particle holding its lattice cell ``fluid_spacing^3`` at
+    the Tait density of ``pressure`` (Pa, eq 4 inverted): the fluid's volume is its
+    lattice's, which stands about ``r0_wall_fluid`` clear of the wall as the contacts
+    hold it (the shell's whole volume would hold 9 % more sap in a 100 um cell, and put
+    it far past turgor). ``stretch = 1, pressure = 0`` is the flaccid cell at ``rho0``; a
+    stretch and a turgor on the wall's curve start it near turgid, so that its inflation
+    (by osmosis, eq 7) is short."""
+    nodes, tris = sphere_for_spacing(radius, node_spacing)
+    fluid = lattice_in_sphere(stretch * radius, fluid_spacing, sc.contact.r0_wall_fluid)
+    f = sc.fluid
+    rho = tait_density(pressure, f.density, f.compression_modulus, f.initial_pressure)
+    rho_w = sc.wall.density if wall_density is None else wall_density
+    shells = Shells([nodes], [tris], rho, fluid_spacing**3, rho_w, node_spacing)
+    return Layout([stretch * nodes], [fluid], shells=shells)
+
+
+def assemble_shell(sc: Scenario, lay: Layout) -> tuple[Model, State]:
+    """The particles of a 3D layout (one cell: a tissue of shells is not built yet): its
+    nodes first, then its sap, at rest. The scenario gives the laws (fluid, wall,
+    contact; the edges' damping is ``wall.damping``, N s/m, and ``wall.damping_ratio`` is
+    the slab's); its cell keys (shape, size, depth, particle counts) are not read."""
+    sh = lay.shells
+    if len(lay.walls) != 1:
+        raise NotImplementedError(f"{len(lay.walls)} shells: a 3D cell is built alone")
+    nodes, tris = sh.rest[0], sh.triangles[0]
+    n_w, n_f = len(nodes), len(lay.fluids[0])
+    pos = np.ascontiguousarray(np.concatenate([lay.walls[0], lay.fluids[0]]))
+    kind = np.concatenate([np.full(n_w, WALL), np.full(n_f, FLUID)]).astype(np.int8)
+    perturb_fluid(pos, kind == FLUID, sc.engine.perturbation, sc.seed)
+    rest = np.empty((len(tris), 4))
+    for t, (a, b, c) in enumerate(tris):
+        inv, area = rest_frame(nodes[a], nodes[b], nodes[c])
+        rest[t] = inv[0, 0], inv[0, 1], inv[1, 1], area
+    area0 = shell_area(nodes, tris)
+    topo = shell_topology(kind, tris, rest, n_f, area0)
+    m_w = sh.wall_density * sc.wall.thickness * node_areas(nodes, tris)
+    m_f = sh.sap_density * sh.sap_volume
+    params = params_from_scenario(sc, float(m_w.min()), sh.node_spacing)._replace(
+        depth_closure=False, gamma=sc.wall.damping
+    )
+    model = Model(params, topo, fluid_mass=m_f, wall_mass=float(m_w.min()))
+    mass = np.concatenate([m_w, np.full(n_f, m_f)])
+    return model, at_rest(pos, np.where(kind == FLUID, sh.sap_density, 0.0), mass, 0)
+
+
 def build_sphere_cell(
     sc: Scenario,
     radius: float,
@@ -260,45 +301,10 @@ def build_sphere_cell(
     stretch: float = 1.0,
     pressure: float = 0.0,
 ) -> tuple[Model, State]:
-    """A 3D cell: a geodesic shell of rest ``radius`` (m) at ``node_spacing`` (shell.py)
-    around a simple cubic lattice of fluid at ``fluid_spacing``, at least
-    ``r0_wall_fluid`` inside, at rest (docs/model.md 9). Each node weighs
-    ``wall_density t0`` (kg/m^3; default ``wall.density``) times its share of the
-    shell's rest area. The shell stands
-    stretched by ``stretch`` about its centre (its rest shape is the sphere of
-    ``radius``), each fluid particle holding its lattice cell ``fluid_spacing^3`` at the
-    Tait density of ``pressure`` (Pa, eq 4 inverted): the fluid's volume is its
-    lattice's, which stands about ``r0_wall_fluid`` clear of the wall as the contacts
-    hold it (the shell's whole volume would hold 9 % more sap in a 100 um cell, and put
-    it far past turgor). ``stretch = 1, pressure = 0`` is the flaccid cell at ``rho0``; a
-    stretch and a turgor on the wall's curve start it near turgid, so that its inflation
-    (by osmosis, eq 7) is short. The
-    scenario gives the laws (fluid, wall, contact; the edges' damping is ``wall.damping``,
-    N s/m, and ``wall.damping_ratio`` is the slab's); its cell keys (shape, size, depth,
-    particle counts) are not read."""
-    nodes, tris = sphere_for_spacing(radius, node_spacing)
-    fluid = lattice_in_sphere(stretch * radius, fluid_spacing, sc.contact.r0_wall_fluid)
-    n_w, n_f = len(nodes), len(fluid)
-    pos = np.ascontiguousarray(np.concatenate([stretch * nodes, fluid]))
-    kind = np.concatenate([np.full(n_w, WALL), np.full(n_f, FLUID)]).astype(np.int8)
-    perturb_fluid(pos, kind == FLUID, sc.engine.perturbation, sc.seed)
-    rest = np.empty((len(tris), 4))
-    for t, (a, b, c) in enumerate(tris):
-        inv, area = rest_frame(nodes[a], nodes[b], nodes[c])
-        rest[t] = inv[0, 0], inv[0, 1], inv[1, 1], area
-    area0 = shell_area(nodes, tris)
-    topo = shell_topology(kind, tris, rest, n_f, area0)
-    rho_w = sc.wall.density if wall_density is None else wall_density
-    m_w = rho_w * sc.wall.thickness * node_areas(nodes, tris)
-    f = sc.fluid
-    rho = tait_density(pressure, f.density, f.compression_modulus, f.initial_pressure)
-    m_f = rho * fluid_spacing**3
-    params = params_from_scenario(sc, float(m_w.min()), node_spacing)._replace(
-        depth_closure=False, gamma=sc.wall.damping
-    )
-    model = Model(params, topo, fluid_mass=m_f, wall_mass=float(m_w.min()))
-    mass = np.concatenate([m_w, np.full(n_f, m_f)])
-    return model, at_rest(pos, np.where(kind == FLUID, rho, 0.0), mass, 0)
+    """A 3D cell of :func:`shell_layout`'s arguments, assembled (:func:`assemble_shell`):
+    the tests' and benchmarks' sphere of any size, apart from a scenario's cell keys."""
+    lay = shell_layout(sc, radius, node_spacing, fluid_spacing, wall_density, stretch, pressure)
+    return assemble_shell(sc, lay)
 
 
 def build_cell_grid(sc: Scenario, nx: int, ny: int, gap: float) -> tuple[Model, State]:
@@ -306,7 +312,8 @@ def build_cell_grid(sc: Scenario, nx: int, ny: int, gap: float) -> tuple[Model, 
     pitch = sc.cell.size + gap
     ii, jj = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
     centres = np.column_stack([ii.ravel() * pitch, jj.ravel() * pitch])
-    return build_cells(sc, centres)
+    lay = cells_at(sc, centres)
+    return assemble_cells(sc, lay.walls, lay.fluids)
 
 
 def unbonded_topology(kind: np.ndarray) -> Topology:

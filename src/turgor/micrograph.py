@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from .config import ConfigError, Scenario
+from .construct import Layout, cell_walls
 from .geometry import polygon_area
 from .parenchyma import lattice_over, resample
 
@@ -243,6 +244,26 @@ def _image_layout(
         adjacent,  # a superset of near: sharing lines out keeps touching labels touching
         line_width(drawn),
     )
+
+
+def micrograph_layout(sc: Scenario) -> Layout:
+    """The image tissue's layout (:func:`image_layout` at the default cell's spacings),
+    glued by :func:`pair_touching` where labels touch; a cell left without a bond is
+    refused (:func:`check_bonded`)."""
+    from .tissue import spacings
+
+    l_wall, dx = spacings(sc)
+    img = image_layout(sc, l_wall, dx)
+    tc = sc.tissue
+
+    def glue(model, state) -> list[tuple[int, int]]:
+        gap, fraction = tc.resolved_gap(), tc.resolved_bonded_fraction()
+        pairs = pair_touching(state.pos, cell_walls(model), img.neighbours, gap, fraction, l_wall)
+        cell = model.topology.particle_cell
+        check_bonded(sc, img, {int(cell[i]) for p in pairs for i in p})
+        return pairs
+
+    return Layout(img.walls, img.fluids, glue)
 
 
 def check_bonded(sc: Scenario, img: ImageTissue, bonded: set[int]) -> None:

@@ -14,8 +14,9 @@ import time
 from pathlib import Path
 from typing import Any, TextIO
 
-from .build import build_cavity, build_single_cell
+from .build import build_cavity
 from .config import ConfigError, Scenario, dump_scenario
+from .construct import build as build_system
 from .engine import Engine
 from .lifecycle import (
     SIGNAL_EXIT,
@@ -62,7 +63,6 @@ from .plausibility import (
 from .protocols import Cavity, Inflate, Press
 from .protocols.inflate import modulus_summary
 from .provenance import provenance
-from .tissue import build_tissue
 from .turgid import cache_path, load_turgid, saved_modulus
 
 
@@ -74,7 +74,7 @@ def build(sc: Scenario) -> Engine:
         model, state = build_cavity(sc, c.resolution, c.size, c.lid_speed, c.duration * c.size)
         model = model.with_params(mu=mu, p0=c.pressure)
         return Engine(model, state, skin=sc.engine.skin, threads=sc.engine.threads)
-    model, state = build_tissue(sc) if sc.system == "tissue" else build_single_cell(sc)
+    model, state = build_system(sc)
     dt = model.time_step(safety=sc.engine.dt_safety)
     return Engine(model, state, dt=dt, skin=sc.engine.skin, threads=sc.engine.threads)
 

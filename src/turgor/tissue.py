@@ -13,14 +13,12 @@ each face bonded, so the corners round up freely and voids open.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
-from .build import assemble_cells, build_cells
 from .config import ConfigError, Scenario
+from .construct import Layout, cell_walls, cells_at
 from .geometry import polygon_area
-from .model import WALL, Model
+from .model import Model
 from .parenchyma import Diagram, laguerre, lattice_inside, resample, shrink
 
 
@@ -105,23 +103,14 @@ def spacings(sc: Scenario) -> tuple[float, float]:
     return l_wall, inner / (n - 1) if n > 1 else inner
 
 
-@dataclass
-class Layout:
-    """An irregular tissue as built (before any step): per cell its wall ring and fluid
-    points and its neighbours, and the diagram whose cells are their outlines."""
-
-    walls: list[np.ndarray]
-    fluids: list[np.ndarray]
-    neighbours: list[set[int]]
-    diagram: Diagram
-
-
 def voronoi_layout(sc: Scenario) -> Layout:
-    """``rows x columns`` cells of a Laguerre diagram (:func:`turgor.parenchyma.laguerre`)
-    filling the region the brick tissue of that size fills (``columns`` x ``rows`` pitches
-    of ``cell.size + gap``), each shrunk by half the gap, its wall resampled at the
-    default cell's wall spacing and its fluid on the default cell's lattice pitch. A
-    cell too small for that resolution raises ConfigError naming it."""
+    """The irregular tissue's layout: ``rows x columns`` cells of a Laguerre diagram
+    (:func:`turgor.parenchyma.laguerre`) filling the region the brick tissue of that
+    size fills (``columns`` x ``rows`` pitches of ``cell.size + gap``), each shrunk by
+    half the gap, its wall resampled at the default cell's wall spacing and its fluid on
+    the default cell's lattice pitch. A cell too small for that resolution raises
+    ConfigError naming it. Glued by :func:`pair_edges` across the diagram's shared
+    faces."""
     tc = sc.tissue
     gap = tc.resolved_gap()
     pitch = sc.cell.size + gap
@@ -143,7 +132,20 @@ def voronoi_layout(sc: Scenario) -> Layout:
             )
         walls.append(wall)
         fluids.append(fluid)
-    return Layout(walls, fluids, diagram.neighbours(min_length=l_wall), diagram)
+    neighbours = diagram.neighbours(min_length=l_wall)
+
+    def glue(model: Model, state) -> list[tuple[int, int]]:
+        return pair_edges(
+            state.pos,
+            cell_walls(model),
+            diagram,
+            neighbours,
+            gap,
+            tc.resolved_bonded_fraction(),
+            l_wall,
+        )
+
+    return Layout(walls, fluids, glue)
 
 
 def pair_edges(
@@ -195,72 +197,20 @@ def pair_edges(
     return pairs
 
 
-def build_tissue(sc: Scenario) -> tuple[Model, object]:
-    """The scenario's tissue, with lamella bonds: cells of ``sc.cell`` (square) in the
-    brick pattern of ``sc.tissue``, the irregular cells of :func:`voronoi_layout`, or
-    those of a label image (:mod:`turgor.micrograph`). Returns (model, state)."""
-    if sc.tissue.layout == "image":
-        from .micrograph import check_bonded, image_layout, pair_touching
-
-        l_wall, dx = spacings(sc)
-        img = image_layout(sc, l_wall, dx)
-        model, state = assemble_cells(sc, img.walls, img.fluids)
-        pairs = pair_touching(
-            state.pos,
-            _walls(model),
-            img.neighbours,
-            sc.tissue.resolved_gap(),
-            sc.tissue.resolved_bonded_fraction(),
-            l_wall,
-        )
-        cell = model.topology.particle_cell
-        check_bonded(sc, img, {int(cell[i]) for p in pairs for i in p})
-        return _with_lamella(model, state, pairs)
-    if sc.tissue.layout == "voronoi":
-        layout = voronoi_layout(sc)
-        model, state = assemble_cells(sc, layout.walls, layout.fluids)
-        walls = _walls(model)
-        pairs = pair_edges(
-            state.pos,
-            walls,
-            layout.diagram,
-            layout.neighbours,
-            sc.tissue.resolved_gap(),
-            sc.tissue.resolved_bonded_fraction(),
-            spacings(sc)[0],
-        )
-        return _with_lamella(model, state, pairs)
+def brick_layout(sc: Scenario) -> Layout:
+    """The brick tissue's layout: cells of ``sc.cell`` (square) at :func:`brick_centres`,
+    glued by :func:`pair_faces` across their shared faces."""
     centres = brick_centres(sc)
-    model, state = build_cells(sc, centres)
-    pairs = pair_faces(
-        state.pos,
-        _walls(model),
-        centres,
-        sc.cell.size,
-        sc.tissue.resolved_gap(),
-        sc.tissue.resolved_bonded_fraction(),
-    )
-    return _with_lamella(model, state, pairs)
+    t = sc.tissue
 
+    def glue(model: Model, state) -> list[tuple[int, int]]:
+        return pair_faces(
+            state.pos,
+            cell_walls(model),
+            centres,
+            sc.cell.size,
+            t.resolved_gap(),
+            t.resolved_bonded_fraction(),
+        )
 
-def _walls(model: Model) -> list[np.ndarray]:
-    t = model.topology
-    return [
-        np.flatnonzero((t.particle_cell == c) & (t.particle_kind == WALL))
-        for c in range(model.n_cells)
-    ]
-
-
-def _with_lamella(model: Model, state, pairs: list[tuple[int, int]]) -> tuple[Model, object]:
-    """``model`` and ``state`` with the lamella bonds ``pairs`` (rest length as built)."""
-    t = model.topology
-    a = np.array([p[0] for p in pairs], dtype=np.int32)
-    b = np.array([p[1] for p in pairs], dtype=np.int32)
-    d0 = np.linalg.norm(state.pos[a] - state.pos[b], axis=1) if len(pairs) else np.zeros(0)
-    partner_bond = np.full(len(state.pos), -1, dtype=np.int32)
-    partner_bond[a] = np.arange(len(a), dtype=np.int32)
-    partner_bond[b] = np.arange(len(b), dtype=np.int32)
-    topo = t._replace(lamella_a=a, lamella_b=b, lamella_d0=d0, particle_lamella=partner_bond)
-    model = Model(model.params, topo, model.fluid_mass, model.wall_mass)
-    state.lamella_alive = np.ones(len(a), dtype=np.bool_)
-    return model, state
+    return cells_at(sc, centres, glue)

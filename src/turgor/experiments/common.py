@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..build import build_single_cell
 from ..config import Scenario, apply_overrides, scenario_from_dict
+from ..construct import build
 from ..engine import Engine
 from ..output.files import write_csv, write_json
 from ..protocols import Inflate, Press
@@ -27,7 +27,7 @@ def circle_scenario(sets: Sequence[str] = (), **sections) -> Scenario:
 
 def inflated(sc: Scenario) -> Engine:
     """A fresh engine on the scenario's cell, inflated to turgor (physical L_p after)."""
-    model, state = build_single_cell(sc)
+    model, state = build(sc)
     eng = Engine(model, state, skin=sc.engine.skin, threads=sc.engine.threads)
     res = Inflate(sc.inflation, sc.fluid.conductivity, sc.engine.output_interval).run(eng)
     if res.status != "converged":
@@ -38,7 +38,7 @@ def inflated(sc: Scenario) -> Engine:
 def fork(eng: Engine, sc: Scenario) -> Engine:
     """A new engine from a copy of ``eng``'s state, with ``sc``'s dissipation (viscosity,
     damping) but the same turgid state."""
-    model, _ = build_single_cell(sc)
+    model, _ = build(sc)
     model = model.with_params(lp=sc.fluid.conductivity)
     return Engine(model, eng.state.copy(), skin=sc.engine.skin, threads=sc.engine.threads)
 

@@ -34,7 +34,7 @@ def case(
     """Inflate one cell (other keys changed by ``overrides``); how it ended
     (``converged``, ``not_converged`` or ``unstable``), its simulated time (s), leaked
     fluid particles and the diagnosis if any."""
-    from ..build import build_single_cell
+    from ..construct import build
     from ..engine import Engine, SimulationUnstable
     from ..observe import leaked_fluid
     from ..run import inflation_stage
@@ -50,7 +50,7 @@ def case(
             *overrides,
         ],
     )
-    model, state = build_single_cell(sc)
+    model, state = build(sc)
     eng = Engine(model, state, skin=sc.engine.skin, threads=1)
     stage = inflation_stage(sc)
     row = {
@@ -78,7 +78,7 @@ def laplace_case(name: str, fraction: float, overrides: tuple[str, ...] = ()) ->
     """Inflate the scenario ``name``'s cell (keys changed by ``overrides``, e.g.
     ``("engine.integrator=one-pass",)``) to ``fraction`` of its wall's limit-point
     turgor; Laplace's law ``T = P R h`` on the wall load (observe.laplace_error)."""
-    from ..build import build_single_cell
+    from ..construct import build
     from ..engine import Engine
     from ..observe import cell_table, laplace_error, leaked_fluid
     from ..plausibility import wall_limit_point
@@ -87,7 +87,7 @@ def laplace_case(name: str, fraction: float, overrides: tuple[str, ...] = ()) ->
     p_max, lam_max = wall_limit_point(load_scenario(name, list(overrides)))
     keys = [f"inflation.turgor={fraction * p_max}", "engine.threads=1", *overrides]
     sc = load_scenario(name, keys)
-    model, state = build_single_cell(sc)
+    model, state = build(sc)
     eng = Engine(model, state, skin=sc.engine.skin, threads=1)
     res = inflation_stage(sc).run(eng)
     cells = cell_table(eng.model, eng.state, eng.work, eng.nl)

@@ -178,10 +178,10 @@ def fork_sphere(eng: Engine, sc: Scenario) -> Engine:
     """A new engine on ``eng``'s turgid state with ``sc``'s model: its dissipation and
     its nodes' masses (the static turgid state does not depend on them; the sap's
     masses, which osmosis set, are kept)."""
-    from ..build import build_single_cell
+    from ..construct import build
     from ..model import WALL
 
-    model, fresh = build_single_cell(sc)
+    model, fresh = build(sc)
     model = model.with_params(lp=sc.fluid.conductivity)
     state = eng.state.copy()
     nodes = model.topology.particle_kind == WALL
