@@ -292,19 +292,12 @@ def assemble_shell(sc: Scenario, lay: Layout) -> tuple[Model, State]:
     return model, at_rest(pos, np.where(kind == FLUID, sh.sap_density, 0.0), mass, 0)
 
 
-def build_sphere_cell(
-    sc: Scenario,
-    radius: float,
-    node_spacing: float = 4e-6,
-    fluid_spacing: float = 4e-6,
-    wall_density: float | None = None,
-    stretch: float = 1.0,
-    pressure: float = 0.0,
-) -> tuple[Model, State]:
-    """A 3D cell of :func:`shell_layout`'s arguments, assembled (:func:`assemble_shell`):
-    the tests' and benchmarks' sphere of any size, apart from a scenario's cell keys."""
-    lay = shell_layout(sc, radius, node_spacing, fluid_spacing, wall_density, stretch, pressure)
-    return assemble_shell(sc, lay)
+def build_sphere_cell(sc: Scenario, radius: float, **layout: float) -> tuple[Model, State]:
+    """A 3D cell of rest ``radius`` (m) and :func:`shell_layout`'s keywords
+    (``node_spacing``, ``fluid_spacing``, ``wall_density``, ``stretch``, ``pressure``),
+    assembled (:func:`assemble_shell`): the tests' and benchmarks' sphere of any size,
+    apart from a scenario's cell keys."""
+    return assemble_shell(sc, shell_layout(sc, radius, **layout))
 
 
 def build_cell_grid(sc: Scenario, nx: int, ny: int, gap: float) -> tuple[Model, State]:
