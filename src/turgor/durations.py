@@ -41,6 +41,7 @@ FIGURES: dict[str, str] = {
     "fig2b": "26 s",
     "fig7": "4 s",
     "fig2b-3d": "7 min",
+    "sphere-contact": "34 min",
     "rate-check": "50 s",
     "fig3-4": "5.5 min",
     "fig5b": "16 min",

@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-from . import bruise, cut, failure, single_cell, tissue, wall_stretch
+from . import bruise, cut, failure, single_cell, sphere, tissue, wall_stretch
 
 FIGURES: dict[str, tuple[Callable[[Path], dict], str]] = {
     "fig2a": (wall_stretch.run, "wall strip in uniaxial stretch for several A, B vs eq (15)"),
@@ -14,6 +14,11 @@ FIGURES: dict[str, tuple[Callable[[Path], dict], str]] = {
         single_cell.fig2b_3d,
         "a spherical cell (3D, 62 um turgid) compressed to 45 %, uni- vs bi-phasic, beside "
         "the slab's Fig 2b",
+    ),
+    "sphere-contact": (
+        sphere.contact_radius,
+        "the pressed spherical cell (3D) against membrane theory at two wall-fluid contact "
+        "radii, and at a finer lattice with the radius following it",
     ),
     "fig7": (single_cell.fig7, "fluid velocities in a cell impacted at 5 m/s, at 7 % strain"),
     "rate-check": (single_cell.rate_check, "quasi-static protocol: 0.2 vs 0.05 m/s plates"),

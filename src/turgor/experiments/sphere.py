@@ -271,6 +271,69 @@ def compression(out: Path, sets: Sequence[str] = ()) -> dict:
     return res
 
 
+def contact_layer(eng: Engine) -> float:
+    """The layer (m) between a 3D cell's sap and its wall, as volume over area: the
+    shell's enclosed volume less the sap's own (``sum m / rho``), over the shell's area."""
+    from ..model import FLUID
+
+    s = eng.state
+    c = shell_table(eng.model, s, eng.work)
+    fluid = eng.model.topology.particle_kind == FLUID
+    sap = float(np.sum(s.mass[fluid] / s.rho_star[fluid]))
+    return float((c["volume"][0] - sap) / c["area"][0])
+
+
+# (label, wall, fluid spacing, contact.r0_wall_fluid, node spacing; m): the default
+# contact, a thinner one on the default mesh (its edges stretch towards 2 r0, the
+# containment limit) and on a mesh scaled with it, and the resolution check with the
+# contact radius following the lattice
+CONTACT_CASES = (
+    ("uni, r0 3.5 um", {"B": 0.0}, 4e-6, 3.5e-6, 4e-6),
+    ("uni, r0 2.5 um", {"B": 0.0}, 4e-6, 2.5e-6, 4e-6),
+    ("uni, r0 2.5 um, nodes 3 um", {"B": 0.0}, 4e-6, 2.5e-6, 3e-6),
+    ("bi, r0 3.5 um", {"A": 15.0, "B": 0.9}, 4e-6, 3.5e-6, 4e-6),
+    ("bi, fluid 3 um, r0 2.625 um", {"A": 15.0, "B": 0.9}, 3e-6, 2.625e-6, 4e-6),
+)
+
+
+def contact_radius(out: Path, sets: Sequence[str] = (), cases=CONTACT_CASES) -> dict:
+    """``turgor figure sphere-contact``: the pressed cell (62 um turgid at 200 kPa, 1 m/s
+    to 42 %) for each of ``cases`` (:data:`CONTACT_CASES`): its force against membrane theory
+    (incompressible and with the sap's eq 4) at 5-40 %, the contact layer
+    (:func:`contact_layer`) when turgid and at the end, the fluid outside its shell.
+    ``results.json``."""
+    from .single_cell import membrane_theory
+
+    res: dict = {"strains": list(PRESS_STRAINS)}
+    for label, wall, dx, r0, nodes in cases:
+        keys = [*sets, f"cell.fluid_spacing={dx!r}", f"contact.r0_wall_fluid={r0!r}"]
+        keys.append(f"cell.node_spacing={nodes!r}")
+        sc = press_scenario(wall, {"speed": PRESS_SPEED, "max_strain": 0.42}, keys)
+        t0 = time.perf_counter()
+        eng = inflated(sc)
+        layer0 = contact_layer(eng)
+        c = press_curve(eng, sc)
+        theory = membrane_theory(sc, PRESS_STRAINS)
+        force, com = _force(c, PRESS_STRAINS), theory["compressible"]
+        converged = len(com) == len(force) and all(isinstance(t, float) for t in com)
+        res[label] = {
+            "force_N": force,
+            "theory_N": theory,
+            "ratio_compressible": (
+                [f / t for f, t in zip(force, com, strict=True)] if converged else None
+            ),
+            "layer_turgid_m": layer0,
+            "layer_end_m": contact_layer(eng),
+            "leaked": leaked(eng),
+            "particles": int(eng.model.n_particles),
+            "time_step_s": float(eng.dt),
+            "wall_time_s": time.perf_counter() - t0,
+        }
+    out.mkdir(parents=True, exist_ok=True)
+    write_results(out, res)
+    return res
+
+
 def run(out: Path, sets: Sequence[str] = ()) -> dict:
     """All the checks; their results (also ``out/results.json``)."""
     res = {
