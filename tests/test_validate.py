@@ -149,3 +149,24 @@ def test_the_sphere_section_renders_from_its_runs(tmp_path, monkeypatch):
         assert f"**{heading}" in md, heading
     assert "nan" not in md
     assert (tmp_path / "compression.csv").exists()
+
+
+@pytest.mark.slow
+def test_the_sphere_figures_of_the_pressed_cells_gap_run_small(tmp_path, monkeypatch):
+    """`sphere-contact` (one case) and `sphere-pressure` on a 36 um pressed cell: each
+    writes its results, the force over the theory and the layer finite, the wall load,
+    the sap's pressure and the volumes positive and ordered by strain."""
+    from turgor.experiments import sphere
+
+    monkeypatch.setattr(sphere, "PRESS_DIAMETER", 36e-6)
+    res = sphere.contact_radius(tmp_path / "contact", (), sphere.CONTACT_CASES[:1])
+    case = res[sphere.CONTACT_CASES[0][0]]
+    assert case["leaked"] == 0 and case["layer_turgid_m"] > 0
+    assert len(case["force_N"]) == len(sphere.PRESS_STRAINS)
+    rows = sphere.pressure_deficit(tmp_path / "pressure")["rows"]
+    assert [r["strain"] for r in rows] == sorted(r["strain"] for r in rows)
+    for r in rows:
+        assert r["turgor"] > 0 and r["eos_pressure"] > 0 and r["contact_area"] > 0
+        assert 0.8 < r["volume_ratio"] <= 1.0 and 0.8 < r["theory_volume_ratio"] <= 1.0
+    assert (tmp_path / "contact" / "results.json").exists()
+    assert (tmp_path / "pressure" / "results.json").exists()

@@ -20,6 +20,11 @@ FIGURES: dict[str, tuple[Callable[[Path], dict], str]] = {
         "the pressed spherical cell (3D) against membrane theory at two wall-fluid contact "
         "radii, and at a finer lattice with the radius following it",
     ),
+    "sphere-pressure": (
+        sphere.pressure_deficit,
+        "the pressed spherical cell (3D, uni-phasic): its wall load, sap pressure, contact "
+        "area and volume against membrane theory's",
+    ),
     "fig7": (single_cell.fig7, "fluid velocities in a cell impacted at 5 m/s, at 7 % strain"),
     "rate-check": (single_cell.rate_check, "quasi-static protocol: 0.2 vs 0.05 m/s plates"),
     "fig3-4": (tissue.fig3_4, "dense and sparse tissue inflated to turgor: void fraction, F_eq"),

@@ -334,6 +334,56 @@ def contact_radius(out: Path, sets: Sequence[str] = (), cases=CONTACT_CASES) -> 
     return res
 
 
+def pressure_deficit(out: Path, sets: Sequence[str] = ()) -> dict:
+    """``turgor figure sphere-pressure``: where the pressed uni-phasic cell (62 um turgid
+    at 200 kPa, 1 m/s to 42 %) parts from membrane theory with the sap's eq 4, at 10-40
+    %: its wall load (the turgor, Pa) and its sap's mean EOS pressure against the
+    theory's turgor, its force over its wall load (an effective contact area, m^2)
+    against the theory's contact disc, and its shell's volume against the theory's, each
+    over the turgid one. ``results.json``."""
+    from ..physics.membrane import sphere_stretch
+    from .membrane_press import Wall
+    from .membrane_press import press_curve as theory
+
+    strains = PRESS_STRAINS[1:]
+    sc = press_scenario({"B": 0.0}, {"speed": PRESS_SPEED, "max_strain": 0.42}, sets)
+    eng = inflated(sc)
+    v0 = float(shell_table(eng.model, eng.state, eng.work)["volume"][0])
+    seen: dict[float, dict] = {}
+
+    def sample(rec, e) -> None:
+        for target in strains:
+            if target not in seen and rec["strain"] >= target:
+                t = shell_table(e.model, e.state, e.work)
+                seen[target] = {
+                    "strain": float(rec["strain"]),
+                    "turgor": float(rec["mean_turgor"]),
+                    "eos_pressure": float(t["eos_pressure"][0]),
+                    "force": 0.5 * float(rec["force_top"] + rec["force_bottom"]),
+                    "volume_ratio": float(t["volume"][0]) / v0,
+                }
+
+    press_curve(eng, sc, on_record=sample)
+    w = sc.wall
+    r0 = sc.cell.size / 2
+    wall = Wall(w.youngs_modulus / 3, w.thickness, w.A, w.B, w.beta)
+    ref = theory(r0, wall, sc.inflation.turgor, strains, kappa=sc.fluid.compression_modulus)
+    lam = sphere_stretch(sc.inflation.turgor, r0, wall.g, wall.t0, w.A, w.B, w.beta)
+    v_turgid = 4 / 3 * np.pi * (lam * r0) ** 3
+    rows = []
+    for target, r in zip(strains, ref, strict=True):
+        m = seen[target]
+        rows.append(
+            {**m, "contact_area": m["force"] / m["turgor"], "theory_turgor": r.pressure,
+             "theory_force": r.force, "theory_contact_area": np.pi * r.contact_radius**2,
+             "theory_volume_ratio": r.volume / v_turgid}
+        )  # fmt: skip
+    res = {"rows": rows}
+    out.mkdir(parents=True, exist_ok=True)
+    write_results(out, res)
+    return res
+
+
 def run(out: Path, sets: Sequence[str] = ()) -> dict:
     """All the checks; their results (also ``out/results.json``)."""
     res = {
