@@ -153,9 +153,10 @@ def test_the_sphere_section_renders_from_its_runs(tmp_path, monkeypatch):
 
 @pytest.mark.slow
 def test_the_sphere_figures_of_the_pressed_cells_gap_run_small(tmp_path, monkeypatch):
-    """`sphere-contact` (one case) and `sphere-pressure` on a 36 um pressed cell: each
-    writes its results, the force over the theory and the layer finite, the wall load,
-    the sap's pressure and the volumes positive and ordered by strain."""
+    """`sphere-contact` (one case, on a 36 um cell) and `sphere-pressure` (its own 62 um
+    cell: the reference finds no solution for a 36 um uni-phasic one, and says so before
+    any run): each writes its results; the layer positive, the wall load, the sap's
+    pressure and the volumes positive and ordered by strain."""
     from turgor.experiments import sphere
 
     monkeypatch.setattr(sphere, "PRESS_DIAMETER", 36e-6)
@@ -163,6 +164,7 @@ def test_the_sphere_figures_of_the_pressed_cells_gap_run_small(tmp_path, monkeyp
     case = res[sphere.CONTACT_CASES[0][0]]
     assert case["leaked"] == 0 and case["layer_turgid_m"] > 0
     assert len(case["force_N"]) == len(sphere.PRESS_STRAINS)
+    monkeypatch.setattr(sphere, "PRESS_DIAMETER", 62e-6)
     rows = sphere.pressure_deficit(tmp_path / "pressure")["rows"]
     assert [r["strain"] for r in rows] == sorted(r["strain"] for r in rows)
     for r in rows:

@@ -347,6 +347,11 @@ def pressure_deficit(out: Path, sets: Sequence[str] = ()) -> dict:
 
     strains = PRESS_STRAINS[1:]
     sc = press_scenario({"B": 0.0}, {"speed": PRESS_SPEED, "max_strain": 0.42}, sets)
+    w = sc.wall
+    r0 = sc.cell.size / 2
+    wall = Wall(w.youngs_modulus / 3, w.thickness, w.A, w.B, w.beta)
+    # the reference first: where its collocation fails, before the runs
+    ref = theory(r0, wall, sc.inflation.turgor, strains, kappa=sc.fluid.compression_modulus)
     eng = inflated(sc)
     v0 = float(shell_table(eng.model, eng.state, eng.work)["volume"][0])
     seen: dict[float, dict] = {}
@@ -364,10 +369,6 @@ def pressure_deficit(out: Path, sets: Sequence[str] = ()) -> dict:
                 }
 
     press_curve(eng, sc, on_record=sample)
-    w = sc.wall
-    r0 = sc.cell.size / 2
-    wall = Wall(w.youngs_modulus / 3, w.thickness, w.A, w.B, w.beta)
-    ref = theory(r0, wall, sc.inflation.turgor, strains, kappa=sc.fluid.compression_modulus)
     lam = sphere_stretch(sc.inflation.turgor, r0, wall.g, wall.t0, w.A, w.B, w.beta)
     v_turgid = 4 / 3 * np.pi * (lam * r0) ** 3
     rows = []
