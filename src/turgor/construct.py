@@ -5,15 +5,13 @@
 1. :func:`layout` says where each cell's wall and sap stand (m) and how its cells are
    glued, with no particle yet:
 
-   ==========================  ==============================  =====
-   the scenario                its layout                      where
-   ==========================  ==============================  =====
-   one cell, square or circle  :func:`cells_at` the origin     build.cell_layout
-   one sphere                  :func:`turgor.build.sphere_layout`  3D
-   brick tissue                :func:`turgor.tissue.brick_layout`
-   irregular tissue (voronoi)  :func:`turgor.tissue.voronoi_layout`
-   micrograph (image)          :func:`turgor.micrograph.micrograph_layout`
-   ==========================  ==============================  =====
+   the scenario                     its layout
+   -------------------------------  ---------------------------------------------------
+   one cell, square or circle (2D)  :func:`cells_at` the origin (build.cell_layout)
+   one sphere (3D)                  :func:`turgor.build.sphere_layout`
+   brick tissue                     :func:`turgor.tissue.brick_layout`
+   irregular tissue (voronoi)       :func:`turgor.tissue.voronoi_layout`
+   micrograph (image)               :func:`turgor.micrograph.micrograph_layout`
 
 2. :func:`assemble` makes the particles, their masses and topology and the state at
    rest: wall rings around sap in the slab (:func:`turgor.build.assemble_cells`), a
@@ -28,7 +26,7 @@ they have no cells to lay out.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -65,7 +63,7 @@ class Layout:
     walls: list[np.ndarray]
     fluids: list[np.ndarray]
     glue: Glue | None = None
-    shells: Shells | None = field(default=None)
+    shells: Shells | None = None
 
 
 def cells_at(sc: Scenario, centres: np.ndarray, glue: Glue | None = None) -> Layout:

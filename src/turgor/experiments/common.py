@@ -10,6 +10,7 @@ import numpy as np
 from ..config import Scenario, apply_overrides, scenario_from_dict
 from ..construct import build
 from ..engine import Engine
+from ..model import WALL
 from ..output.files import write_csv, write_json
 from ..protocols import Inflate, Press
 
@@ -36,11 +37,16 @@ def inflated(sc: Scenario) -> Engine:
 
 
 def fork(eng: Engine, sc: Scenario) -> Engine:
-    """A new engine from a copy of ``eng``'s state, with ``sc``'s dissipation (viscosity,
-    damping) but the same turgid state."""
-    model, _ = build(sc)
+    """A new engine from a copy of ``eng``'s turgid state, with ``sc``'s model: its
+    dissipation (viscosity, damping) and its wall's masses (a 3D cell's
+    ``cell.node_mass_factor``: the static turgid state does not depend on them), the sap
+    keeping the masses osmosis gave it."""
+    model, fresh = build(sc)
     model = model.with_params(lp=sc.fluid.conductivity)
-    return Engine(model, eng.state.copy(), skin=sc.engine.skin, threads=sc.engine.threads)
+    state = eng.state.copy()
+    wall = model.topology.particle_kind == WALL
+    state.mass[wall] = fresh.mass[wall]
+    return Engine(model, state, skin=sc.engine.skin, threads=sc.engine.threads)
 
 
 def press_curve(eng: Engine, sc: Scenario, on_record=None) -> dict[str, np.ndarray]:

@@ -4,9 +4,10 @@ pressed cell against membrane theory, its rate and resolution convergence, and
 containment in inflation, compression and impact at mu0 and 1000 mu0.
 
 Each check runs the sphere scenarios' cells through the engine (inflated by osmosis as
-``turgor run`` does, experiments/common.py) and returns its rows; :func:`tables` makes
-the Markdown. Sizes are chosen for a 2-core machine: the balloon and Laplace cells are
-50 and 30 um across, the pressed cell is Fig 2b-3D's (62 um turgid, 200 kPa)."""
+``turgor run`` does, experiments/common.py) and returns its rows; experiments/validate.py
+``sphere`` makes the Markdown. Sizes are chosen for a 2-core machine: the balloon and
+Laplace cells are 50 and 30 um across, the pressed cell is Fig 2b-3D's (62 um turgid,
+200 kPa)."""
 
 from __future__ import annotations
 
@@ -19,7 +20,7 @@ import numpy as np
 from ..config import Scenario, load_scenario
 from ..engine import Engine
 from ..observe import outside_own_shell, shell_table
-from .common import inflated, press_curve, write_results
+from .common import fork, inflated, press_curve, write_results
 
 # a 30 um cell at 3 um, its nodes 20x the wall's mass, settling over 2 us windows
 SMALL = (
@@ -66,6 +67,18 @@ def sampled(eng: Engine, n: int = 8, every: int = 250) -> dict[str, float]:
     }
 
 
+def timed_inflation(sc: Scenario) -> tuple[Engine, dict[str, float]]:
+    """``sc``'s cell inflated (experiments/common.py), with its fluid outside the shell,
+    its turgor (Pa) and the inflation's wall time (s)."""
+    t0 = time.perf_counter()
+    eng = inflated(sc)
+    return eng, {
+        "leaked": leaked(eng),
+        "turgor": float(eng.work.turgor_mean[0]),
+        "wall_time_s": time.perf_counter() - t0,
+    }
+
+
 def inflated_sampled(sc: Scenario) -> dict[str, float]:
     """:func:`sampled` of ``sc``'s cell inflated, with the wall time (s) of both."""
     t0 = time.perf_counter()
@@ -92,7 +105,7 @@ def balloon(sets: Sequence[str] = ()) -> list[dict]:
         keys = [*SMALL, f"cell.size={BALLOON_SIZE!r}", "wall.B=0", f"cell.node_spacing={spacing!r}"]
         w = load_scenario("sphere-inflate", [*keys, *sets]).wall
         g, r0 = w.youngs_modulus / 3, BALLOON_SIZE / 2
-        p_max = 2 * g * w.thickness / r0 * (7 ** (-1 / 6) - 7 ** (-7 / 6))
+        p_max = balloon_turgor(7 ** (1 / 6), r0, g, w.thickness)  # its limit point
         for share in BALLOON_SHARES:
             sc = load_scenario(
                 "sphere-inflate", [*keys, f"inflation.turgor={share * p_max!r}", *sets]
@@ -174,21 +187,6 @@ def press_scenario(wall: dict, plates: dict, sets: Sequence[str] = ()) -> Scenar
     return sphere_scenario(sets, PRESS_DIAMETER, PRESS_TURGOR, wall, plates)
 
 
-def fork_sphere(eng: Engine, sc: Scenario) -> Engine:
-    """A new engine on ``eng``'s turgid state with ``sc``'s model: its dissipation and
-    its nodes' masses (the static turgid state does not depend on them; the sap's
-    masses, which osmosis set, are kept)."""
-    from ..construct import build
-    from ..model import WALL
-
-    model, fresh = build(sc)
-    model = model.with_params(lp=sc.fluid.conductivity)
-    state = eng.state.copy()
-    nodes = model.topology.particle_kind == WALL
-    state.mass[nodes] = fresh.mass[nodes]
-    return Engine(model, state, skin=sc.engine.skin, threads=sc.engine.threads)
-
-
 def _force(c: dict, strains) -> list[float]:
     """The mean of the two plates' forces (N) at ``strains``."""
     return [
@@ -225,29 +223,17 @@ def compression(out: Path, sets: Sequence[str] = ()) -> dict:
     turgid = {}
     for name, wall in walls.items():
         sc = press_scenario(wall, press, sets)
-        t0 = time.perf_counter()
-        turgid[name] = eng = inflated(sc)
-        res[f"inflate-{name}"] = {
-            "leaked": leaked(eng),
-            "turgor": float(eng.work.turgor_mean[0]),
-            "wall_time_s": time.perf_counter() - t0,
-        }
+        turgid[name], res[f"inflate-{name}"] = timed_inflation(sc)
         res[f"theory-{name}"] = membrane_theory(sc, PRESS_STRAINS)
-        record(f"{name} 1 m/s", fork_sphere(eng, sc), sc)
+        record(f"{name} 1 m/s", fork(turgid[name], sc), sc)
     bi = walls["bi"]
     sc = press_scenario(bi, {**press, "speed": PRESS_SLOW}, sets)
-    record("bi 0.5 m/s", fork_sphere(turgid["bi"], sc), sc)
+    record("bi 0.5 m/s", fork(turgid["bi"], sc), sc)
     sc = press_scenario(bi, press, [*sets, f"cell.fluid_spacing={FINE_FLUID!r}"])
-    t0 = time.perf_counter()
-    fine = inflated(sc)
-    res["inflate-bi-fine"] = {
-        "leaked": leaked(fine),
-        "turgor": float(fine.work.turgor_mean[0]),
-        "wall_time_s": time.perf_counter() - t0,
-    }
+    fine, res["inflate-bi-fine"] = timed_inflation(sc)
     record("bi 1 m/s, 3 um", fine, sc)
     sc = press_scenario(bi, press, [*sets, f"fluid.viscosity={VISCOUS!r}"])
-    record("bi 1 m/s, 1000 mu0", fork_sphere(turgid["bi"], sc), sc)
+    record("bi 1 m/s, 1000 mu0", fork(turgid["bi"], sc), sc)
     hit = {
         "speed": IMPACT_SPEED,
         "max_strain": IMPACT_TO,
@@ -257,7 +243,7 @@ def compression(out: Path, sets: Sequence[str] = ()) -> dict:
     for label, mu in (("mu0", 1e-3), ("1000 mu0", VISCOUS)):
         keys = [*sets, "cell.node_mass_factor=1", f"fluid.viscosity={mu!r}"]
         sc = press_scenario(bi, hit, keys)
-        record(f"bi 5 m/s, {label}", fork_sphere(turgid["bi"], sc), sc)
+        record(f"bi 5 m/s, {label}", fork(turgid["bi"], sc), sc)
     out.mkdir(parents=True, exist_ok=True)
     write_csv(
         out / "compression.csv",
@@ -306,8 +292,12 @@ def contact_radius(out: Path, sets: Sequence[str] = (), cases=CONTACT_CASES) -> 
 
     res: dict = {"strains": list(PRESS_STRAINS)}
     for label, wall, dx, r0, nodes in cases:
-        keys = [*sets, f"cell.fluid_spacing={dx!r}", f"contact.r0_wall_fluid={r0!r}"]
-        keys.append(f"cell.node_spacing={nodes!r}")
+        keys = [
+            *sets,
+            f"cell.fluid_spacing={dx!r}",
+            f"contact.r0_wall_fluid={r0!r}",
+            f"cell.node_spacing={nodes!r}",
+        ]
         sc = press_scenario(wall, {"speed": PRESS_SPEED, "max_strain": 0.42}, keys)
         t0 = time.perf_counter()
         eng = inflated(sc)

@@ -733,7 +733,8 @@ def sphere(out: Path, sets: Sequence[str] = ()) -> tuple[str, dict]:
     res = sx.run(out, sets)
     b, c = res["balloon"], res["compression"]
     md = [
-        "**Balloon** (B = 0, 50 um across at rest, fluid 3 um): the sampled turgor "
+        f"**Balloon** (B = 0, {sx.BALLOON_SIZE * 1e6:g} um across at rest, fluid 3 um): "
+        "the sampled turgor "
         "against `(2 G t0 / R0)(1/lambda - 1/lambda^7)` at the shell's area stretch",
         "",
     ]
@@ -771,8 +772,9 @@ def sphere(out: Path, sets: Sequence[str] = ()) -> tuple[str, dict]:
             row += [_mn(run), _mn(inc), _mn(com), f"**{ratio}**"]
         rows.append(row)
     md += [
-        "**Pressed between plates** (62 um across when turgid at 200 kPa, fluid and "
-        "nodes 4 um, 1 m/s): the plates' mean force (mN) against the axisymmetric "
+        f"**Pressed between plates** ({sx.PRESS_DIAMETER * 1e6:g} um across when turgid at "
+        f"{sx.PRESS_TURGOR / 1e3:g} kPa, fluid and nodes 4 um, {sx.PRESS_SPEED:g} m/s): the "
+        "plates' mean force (mN) against the axisymmetric "
         "membrane's, incompressible and with the sap's eq 4",
         "",
     ]
@@ -815,7 +817,7 @@ SECTIONS: dict[str, Section] = {
     "cut": cut,
     "sphere": sphere,
 }
-# hours on 2 cores (the sphere: about 40 min): run only when named (--only tissue)
+# hours on 2 cores (the sphere: 50 min): run only when named (--only tissue)
 LONG = {"tissue", "failure", "cut", "sphere"}
 STORED = {"tissue", "failure", "cut"}  # the sections that keep their runs in a store
 
