@@ -156,7 +156,8 @@ def test_the_sphere_figures_of_the_pressed_cells_gap_run_small(tmp_path, monkeyp
     """`sphere-contact` (one case, on a 36 um cell) and `sphere-pressure` (its own 62 um
     cell: the reference finds no solution for a 36 um uni-phasic one, and says so before
     any run): each writes its results; the layer positive, the wall load, the sap's
-    pressure and the volumes positive and ordered by strain."""
+    pressures and the volumes positive and ordered by strain, the sap's skin above its
+    interior."""
     from turgor.experiments import sphere
 
     monkeypatch.setattr(sphere, "PRESS_DIAMETER", 36e-6)
@@ -165,10 +166,17 @@ def test_the_sphere_figures_of_the_pressed_cells_gap_run_small(tmp_path, monkeyp
     assert case["leaked"] == 0 and case["layer_turgid_m"] > 0
     assert len(case["force_N"]) == len(sphere.PRESS_STRAINS)
     monkeypatch.setattr(sphere, "PRESS_DIAMETER", 62e-6)
-    rows = sphere.pressure_deficit(tmp_path / "pressure")["rows"]
+    case = sphere.PRESSURE_CASES[0]
+    res = sphere.pressure_deficit(tmp_path / "pressure", (), [case])[case[0]]
+    rows = res["rows"]
+    assert res["leaked"] == 0 and rows[0]["strain"] == 0.0
     assert [r["strain"] for r in rows] == sorted(r["strain"] for r in rows)
     for r in rows:
-        assert r["turgor"] > 0 and r["eos_pressure"] > 0 and r["contact_area"] > 0
-        assert 0.8 < r["volume_ratio"] <= 1.0 and 0.8 < r["theory_volume_ratio"] <= 1.0
+        assert r["turgor"] > 0 and r["interior_pressure"] > 0 and r["skin_particles"] > 0
+        # the first layer the contact holds stands above the interior (docs/model.md 6)
+        assert r["skin_pressure"] > r["interior_pressure"]
+        assert 0.8 < r["volume_ratio"] <= 1.0 and r["layer_m"] > 0
+    for r in rows[1:]:
+        assert r["contact_area"] > 0 and 0.8 < r["theory_volume_ratio"] <= 1.0
     assert (tmp_path / "contact" / "results.json").exists()
     assert (tmp_path / "pressure" / "results.json").exists()

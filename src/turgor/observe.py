@@ -132,6 +132,20 @@ def shell_nodes(model: Model, cell: int) -> np.ndarray:
     return np.unique(t.tri_nodes[t.tri_cell == cell])
 
 
+def wall_distance(model: Model, state: State) -> tuple[np.ndarray, np.ndarray]:
+    """The fluid particles' indices and each one's distance (m) to the nearest wall
+    particle (any cell's): how deep in its sap a particle sits."""
+    from scipy.spatial import cKDTree
+
+    kind = model.topology.particle_kind
+    fluid = np.flatnonzero(kind == FLUID)
+    wall = state.pos[kind != FLUID]
+    if not len(wall) or not len(fluid):
+        return fluid, np.full(len(fluid), np.inf)
+    dist, _ = cKDTree(wall).query(state.pos[fluid], k=1)
+    return fluid, dist
+
+
 def outside_own_shell(model: Model, state: State) -> np.ndarray:
     """Indices of the fluid particles outside their own cell's shell (a 3D cell): those
     farther from its nodes' centroid than its nearest node are tested by their winding

@@ -11,7 +11,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .model import FLUID, Model  # noqa: E402
-from .observe import ring_polygons  # noqa: E402
+from .observe import ring_polygons, wall_distance  # noqa: E402
 from .state import State  # noqa: E402
 
 
@@ -148,16 +148,9 @@ def interior_range(model: Model, state: State, pressure: np.ndarray) -> tuple[fl
     fluid at the wall (docs/model.md 6: several times the turgor) does not set the scale
     and every cell's interior is read at its own pressure. All the fluid where no
     particle is that far in."""
-    from scipy.spatial import cKDTree
-
-    t = model.topology
-    fluid = t.particle_kind == FLUID
+    fluid, dist = wall_distance(model, state)
     p = pressure[fluid] / 1e3
-    wall = state.pos[~fluid]
-    inner = np.ones(len(p), dtype=bool)
-    if len(wall) and len(p):
-        dist, _ = cKDTree(wall).query(state.pos[fluid], k=1)
-        inner = dist > 2.0 * model.params.s
+    inner = dist > 2.0 * model.params.s
     if inner.sum() < 10:
         inner[:] = True
     lo, hi = np.percentile(p[inner], [2, 98]) if len(p) else (0.0, 1.0)

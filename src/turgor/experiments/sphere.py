@@ -19,7 +19,7 @@ import numpy as np
 
 from ..config import Scenario, load_scenario
 from ..engine import Engine
-from ..observe import outside_own_shell, shell_table
+from ..observe import outside_own_shell, shell_table, wall_distance
 from .common import fork, inflated, press_curve, write_results
 
 # a 30 um cell at 3 um, its nodes 20x the wall's mass, settling over 2 us windows
@@ -257,16 +257,21 @@ def compression(out: Path, sets: Sequence[str] = ()) -> dict:
     return res
 
 
-def contact_layer(eng: Engine) -> float:
-    """The layer (m) between a 3D cell's sap and its wall, as volume over area: the
-    shell's enclosed volume less the sap's own (``sum m / rho``), over the shell's area."""
+def sap_volume(eng: Engine) -> float:
+    """The sap's own volume (m^3): ``sum m / rho`` over the fluid particles."""
     from ..model import FLUID
 
     s = eng.state
-    c = shell_table(eng.model, s, eng.work)
     fluid = eng.model.topology.particle_kind == FLUID
-    sap = float(np.sum(s.mass[fluid] / s.rho_star[fluid]))
-    return float((c["volume"][0] - sap) / c["area"][0])
+    return float(np.sum(s.mass[fluid] / s.rho_star[fluid]))
+
+
+def contact_layer(eng: Engine) -> float:
+    """The layer (m) between a 3D cell's sap and its wall, as volume over area: the
+    shell's enclosed volume less the sap's own (:func:`sap_volume`), over the shell's
+    area."""
+    c = shell_table(eng.model, eng.state, eng.work)
+    return float((c["volume"][0] - sap_volume(eng)) / c["area"][0])
 
 
 # (label, wall, fluid spacing, contact.r0_wall_fluid, node spacing; m): the default
@@ -324,52 +329,104 @@ def contact_radius(out: Path, sets: Sequence[str] = (), cases=CONTACT_CASES) -> 
     return res
 
 
-def pressure_deficit(out: Path, sets: Sequence[str] = ()) -> dict:
+# (label, keys): the pressed cell as built, its sap four times stiffer (eq 4's kappa;
+# the theory's too), its shell on a finer mesh
+PRESSURE_CASES = (
+    ("as built", ()),
+    ("kappa 40 MPa", ("fluid.compression_modulus=40e6",)),
+    ("nodes 3 um", ("cell.node_spacing=3e-6",)),
+)
+
+
+def sap_by_depth(eng: Engine, fluid_spacing: float) -> dict[str, float]:
+    """A 3D cell's sap in two parts: its ``skin``, the particles within ``r0_wall_fluid``
+    and a quarter of a fluid spacing of a node (the first layer the contact holds), and
+    its ``interior``, those beyond the kernel's support ``2 s`` from every node: each
+    part's mean EOS pressure (Pa) and the skin's particle count."""
+    p = eng.model.params
+    fluid, depth = wall_distance(eng.model, eng.state)
+    press = eng.work.press[fluid]
+    skin = depth < p.r0_wf + 0.25 * fluid_spacing
+    inner = depth > 2.0 * p.s
+    return {
+        "skin_pressure": float(press[skin].mean()),
+        "interior_pressure": float(press[inner].mean()),
+        "skin_particles": int(skin.sum()),
+    }
+
+
+def pressure_deficit(out: Path, sets: Sequence[str] = (), cases=PRESSURE_CASES) -> dict:
     """``turgor figure sphere-pressure``: where the pressed uni-phasic cell (62 um turgid
     at 200 kPa, 1 m/s to 42 %) parts from membrane theory with the sap's eq 4, at 10-40
-    %: its wall load (the turgor, Pa) and its sap's mean EOS pressure against the
-    theory's turgor, its force over its wall load (an effective contact area, m^2)
-    against the theory's contact disc, and its shell's volume against the theory's, each
-    over the turgid one. ``results.json``."""
+    %, for each of ``cases`` (:data:`PRESSURE_CASES`): its force over the theory's; its
+    wall load (the turgor, Pa) against the theory's turgor; its sap's mean EOS pressure,
+    and that of its skin and its interior (:func:`sap_by_depth`); its force over its wall
+    load (an effective contact area, m^2) against the theory's contact disc; its shell's
+    volume and its sap's own (``sum m / rho``) over the turgid ones, against the
+    theory's; the contact layer (:func:`contact_layer`, m). The turgid state as the row
+    at strain 0. ``results.json``."""
     from ..physics.membrane import sphere_stretch
     from .membrane_press import Wall
     from .membrane_press import press_curve as theory
 
     strains = PRESS_STRAINS[1:]
-    sc = press_scenario({"B": 0.0}, {"speed": PRESS_SPEED, "max_strain": 0.42}, sets)
-    w = sc.wall
-    r0 = sc.cell.size / 2
-    wall = Wall(w.youngs_modulus / 3, w.thickness, w.A, w.B, w.beta)
-    # the reference first: where its collocation fails, before the runs
-    ref = theory(r0, wall, sc.inflation.turgor, strains, kappa=sc.fluid.compression_modulus)
-    eng = inflated(sc)
-    v0 = float(shell_table(eng.model, eng.state, eng.work)["volume"][0])
-    seen: dict[float, dict] = {}
+    press = {"speed": PRESS_SPEED, "max_strain": 0.42}
+    scenarios = {label: press_scenario({"B": 0.0}, press, [*sets, *keys]) for label, keys in cases}
+    refs = {}
+    for label, sc in scenarios.items():  # the references first: where one fails, before any run
+        w = sc.wall
+        wall = Wall(w.youngs_modulus / 3, w.thickness, w.A, w.B, w.beta)
+        r0 = sc.cell.size / 2
+        kappa = sc.fluid.compression_modulus
+        lam = sphere_stretch(sc.inflation.turgor, r0, wall.g, wall.t0, w.A, w.B, w.beta)
+        refs[label] = (theory(r0, wall, sc.inflation.turgor, strains, kappa=kappa), lam * r0)
+    res: dict = {"strains": list(strains)}
+    for label, sc in scenarios.items():
+        t0 = time.perf_counter()
+        eng = inflated(sc)
+        turgid = shell_table(eng.model, eng.state, eng.work)
+        v0 = float(turgid["volume"][0])
+        sap0 = sap_volume(eng)
+        dx = sc.cell.fluid_spacing
 
-    def sample(rec, e) -> None:
-        for target in strains:
-            if target not in seen and rec["strain"] >= target:
-                t = shell_table(e.model, e.state, e.work)
-                seen[target] = {
-                    "strain": float(rec["strain"]),
-                    "turgor": float(rec["mean_turgor"]),
-                    "eos_pressure": float(t["eos_pressure"][0]),
-                    "force": 0.5 * float(rec["force_top"] + rec["force_bottom"]),
-                    "volume_ratio": float(t["volume"][0]) / v0,
-                }
+        def state(e, v0=v0, sap0=sap0, dx=dx) -> dict:
+            t = shell_table(e.model, e.state, e.work)
+            return {
+                "turgor": float(t["turgor"][0]),
+                "eos_pressure": float(t["eos_pressure"][0]),
+                **sap_by_depth(e, dx),
+                "volume_ratio": float(t["volume"][0]) / v0,
+                "sap_volume_ratio": sap_volume(e) / sap0,
+                "layer_m": contact_layer(e),
+                "mean_stretch": float(t["mean_stretch"][0]),
+            }
 
-    press_curve(eng, sc, on_record=sample)
-    lam = sphere_stretch(sc.inflation.turgor, r0, wall.g, wall.t0, w.A, w.B, w.beta)
-    v_turgid = 4 / 3 * np.pi * (lam * r0) ** 3
-    rows = []
-    for target, r in zip(strains, ref, strict=True):
-        m = seen[target]
-        rows.append(
-            {**m, "contact_area": m["force"] / m["turgor"], "theory_turgor": r.pressure,
-             "theory_force": r.force, "theory_contact_area": np.pi * r.contact_radius**2,
-             "theory_volume_ratio": r.volume / v_turgid}
-        )  # fmt: skip
-    res = {"rows": rows}
+        rows = [{"strain": 0.0, **state(eng)}]
+        seen: dict[float, dict] = {}
+
+        def sample(rec, e, seen=seen, state=state) -> None:
+            for target in strains:
+                if target not in seen and rec["strain"] >= target:
+                    force = 0.5 * float(rec["force_top"] + rec["force_bottom"])
+                    seen[target] = {"strain": float(rec["strain"]), "force": force, **state(e)}
+
+        press_curve(eng, sc, on_record=sample)
+        ref, r_turgid = refs[label]
+        v_turgid = 4 / 3 * np.pi * r_turgid**3
+        for target, r in zip(strains, ref, strict=True):
+            m = seen[target]
+            rows.append(
+                {**m, "ratio": m["force"] / r.force, "contact_area": m["force"] / m["turgor"],
+                 "theory_turgor": r.pressure, "theory_force": r.force,
+                 "theory_contact_area": np.pi * r.contact_radius**2,
+                 "theory_volume_ratio": r.volume / v_turgid}
+            )  # fmt: skip
+        res[label] = {
+            "rows": rows,
+            "particles": int(eng.model.n_particles),
+            "leaked": leaked(eng),
+            "wall_time_s": time.perf_counter() - t0,
+        }
     out.mkdir(parents=True, exist_ok=True)
     write_results(out, res)
     return res
