@@ -178,5 +178,6 @@ def test_the_sphere_figures_of_the_pressed_cells_gap_run_small(tmp_path, monkeyp
         assert 0.8 < r["volume_ratio"] <= 1.0 and r["layer_m"] > 0
     for r in rows[1:]:
         assert r["contact_area"] > 0 and 0.8 < r["theory_volume_ratio"] <= 1.0
+    assert len(res["hold"]) == sphere.HOLD[0] and all(h["force"] > 0 for h in res["hold"])
     assert (tmp_path / "contact" / "results.json").exists()
     assert (tmp_path / "pressure" / "results.json").exists()

@@ -336,6 +336,7 @@ PRESSURE_CASES = (
     ("kappa 40 MPa", ("fluid.compression_modulus=40e6",)),
     ("nodes 3 um", ("cell.node_spacing=3e-6",)),
 )
+HOLD = (10, 2e-6)  # after the press, the plates held for 10 records of 2 us each
 
 
 def sap_by_depth(eng: Engine, fluid_spacing: float) -> dict[str, float]:
@@ -364,7 +365,9 @@ def pressure_deficit(out: Path, sets: Sequence[str] = (), cases=PRESSURE_CASES) 
     load (an effective contact area, m^2) against the theory's contact disc; its shell's
     volume and its sap's own (``sum m / rho``) over the turgid ones, against the
     theory's; the contact layer (:func:`contact_layer`, m). The turgid state as the row
-    at strain 0. ``results.json``."""
+    at strain 0; then the plates held where the press stopped (:data:`HOLD`), the same
+    state every record, with the plates' mean force over it: does the layer creep?
+    ``results.json``."""
     from ..physics.membrane import sphere_stretch
     from .membrane_press import Wall
     from .membrane_press import press_curve as theory
@@ -411,6 +414,12 @@ def pressure_deficit(out: Path, sets: Sequence[str] = (), cases=PRESSURE_CASES) 
                     seen[target] = {"strain": float(rec["strain"]), "force": force, **state(e)}
 
         press_curve(eng, sc, on_record=sample)
+        eng.model = eng.model.with_params(plate_v=0.0)  # the plates held where they stopped
+        hold = []
+        for k in range(1, HOLD[0] + 1):
+            eng.run(max(1, round(HOLD[1] / eng.dt)))
+            force = 0.5 * (eng.plate_force_top + eng.plate_force_bottom)
+            hold.append({"hold_s": k * HOLD[1], "force": force, **state(eng)})
         ref, r_turgid = refs[label]
         v_turgid = 4 / 3 * np.pi * r_turgid**3
         for target, r in zip(strains, ref, strict=True):
@@ -423,6 +432,7 @@ def pressure_deficit(out: Path, sets: Sequence[str] = (), cases=PRESSURE_CASES) 
             )  # fmt: skip
         res[label] = {
             "rows": rows,
+            "hold": hold,
             "particles": int(eng.model.n_particles),
             "leaked": leaked(eng),
             "wall_time_s": time.perf_counter() - t0,
