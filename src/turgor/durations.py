@@ -42,7 +42,7 @@ FIGURES: dict[str, str] = {
     "fig7": "4 s",
     "fig2b-3d": "7 min",
     "sphere-contact": "34 min",
-    "sphere-pressure": "2.6 min",
+    "sphere-pressure": "13 min",
     "rate-check": "50 s",
     "fig3-4": "5.5 min",
     "fig5b": "16 min",

@@ -22,8 +22,9 @@ FIGURES: dict[str, tuple[Callable[[Path], dict], str]] = {
     ),
     "sphere-pressure": (
         sphere.pressure_deficit,
-        "the pressed spherical cell (3D, uni-phasic): its wall load, sap pressure, contact "
-        "area and volume against membrane theory's",
+        "the pressed spherical cell (3D, uni-phasic; as built, a stiffer sap, a finer mesh): "
+        "its wall load, sap pressure by depth, volumes and contact layer against membrane "
+        "theory's, and the plates held after the press",
     ),
     "fig7": (single_cell.fig7, "fluid velocities in a cell impacted at 5 m/s, at 7 % strain"),
     "rate-check": (single_cell.rate_check, "quasi-static protocol: 0.2 vs 0.05 m/s plates"),
