@@ -102,6 +102,37 @@ def test_a_node_left_with_no_triangle_is_freed():
     assert np.abs(eng.work.force[node]).max() == 0.0
 
 
+def test_a_cap_cut_by_hand_is_a_hole_that_opens_the_cell():
+    """``Engine.remove_triangles`` with a circular cap (experiments/sphere.py
+    ``cap_triangles``, 6 um about the top of a 20 um sphere): exactly those triangles go,
+    all with centroids above the centre and within 6 um of the axis, the cell opens, the
+    nodes all of whose triangles were in the cap are freed, nothing is logged, and the
+    shell's area in the step is the intact triangles'."""
+    from turgor.experiments.sphere import cap_triangles
+
+    model, state = stretched_sphere()
+    t = model.topology
+    eng = Engine(model, state)
+    cap = cap_triangles(model, eng.state, 6e-6)
+    assert 0 < len(cap) < model.n_triangles // 10
+    centroid = eng.state.pos[t.tri_nodes[cap]].mean(1)
+    centre = eng.state.pos[np.unique(t.tri_nodes)].mean(0)
+    assert np.all(centroid[:, 2] > centre[2])
+    assert np.hypot(*(centroid[:, :2] - centre[:2]).T).max() < 6e-6
+    area0 = eng.work.cell_perimeter[0]
+    eng.remove_triangles(cap)
+    assert np.array_equal(np.flatnonzero(~eng.state.tri_alive), cap)
+    assert opened_cells(model, eng.state)[0] and eng.take_breaks() == []
+    inside = np.isin(np.arange(model.n_triangles), cap)
+    node_tris = [
+        t.node_tri[t.node_tri_start[k] : t.node_tri_start[k + 1]] for k in np.unique(t.tri_nodes)
+    ]
+    assert freed_nodes(model, eng.state) == sum(bool(inside[k].all()) for k in node_tris)
+    x = eng.state.pos[t.tri_nodes[cap]]
+    cut = 0.5 * np.linalg.norm(np.cross(x[:, 1] - x[:, 0], x[:, 2] - x[:, 0]), axis=1).sum()
+    assert eng.work.cell_perimeter[0] == pytest.approx(area0 - cut, rel=1e-9)
+
+
 @pytest.fixture(scope="module")
 def burst(tmp_path_factory):
     """The small turgid sphere of tests/test_sphere_runs.py pressed at 5 m/s with
@@ -144,3 +175,36 @@ def test_a_burst_sphere_logs_its_holes_and_loses_sap(burst):
     assert s["hole_outflow_measured"] >= 0 and s["hole_outflow_predicted_mean"] > 0
     cells = list(csv.DictReader((burst / "cells.csv").open()))
     assert cells[0]["state"] == "opened" and int(cells[0]["removed_triangles"]) == len(rows)
+
+
+def test_a_drains_summary_finds_the_aperture_its_escape_went_through():
+    """`drain_summary` on records made by the crack law itself through an aperture 2 um
+    narrower than the rim's (10 um), under a turgor falling 10 % a record, with nothing out
+    in the first record: the offset found is 2 um, and the ratios are the escape over the
+    law's sums through the rim's aperture, over the flowing drain (after the first record
+    with sap out) and the whole."""
+    from turgor.experiments.sphere import drain_summary
+    from turgor.physics.failure import slit_outflow
+
+    dt, mu, rho0, r, off = 1e-7, 1e-3, 1000.0, 10e-6, 2e-6
+    rows, escaped = [], 0.0
+    for k in range(12):
+        p = 150e3 * 0.9**k
+        q = slit_outflow(p, r - off, r - off, mu, rho0) if k else 0.0
+        escaped += rho0 * q * dt
+        narrow = slit_outflow(p, r - 3.5e-6, r - 3.5e-6, mu, rho0)
+        rows.append({"time_s": (k + 1) * dt, "turgor": p, "aperture": np.pi * r * r,
+                     "escaped_kg": escaped, "predicted": slit_outflow(p, r, r, mu, rho0),
+                     "predicted_narrow": narrow})  # fmt: skip
+    got = drain_summary(rows, dt, mu, rho0)
+    half = 7  # 0.9^7 = 0.478, the first record below half the start
+    assert got["time_to_half_s"] == pytest.approx((half + 1) * dt)
+    assert got["aperture_offset"] == pytest.approx(off, rel=1e-9)
+    assert got["escaped_to_half_m3"] == pytest.approx(rows[half]["escaped_kg"] / rho0)
+    # the flowing drain: after the first record with sap out (record 1), to the halving
+    law = dt * sum(rw["predicted"] for rw in rows[2 : half + 1])
+    run = (rows[half]["escaped_kg"] - rows[1]["escaped_kg"]) / rho0
+    assert got["ratio_flowing"] == pytest.approx(run / law)
+    whole = dt * sum(rw["predicted"] for rw in rows[: half + 1])
+    assert got["ratio_to_half"] == pytest.approx(rows[half]["escaped_kg"] / rho0 / whole)
+    assert 0.0 < got["ratio_to_half"] < got["ratio_flowing"] < 1.0 < got["ratio_to_half_narrow"]

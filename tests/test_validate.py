@@ -181,3 +181,20 @@ def test_the_sphere_figures_of_the_pressed_cells_gap_run_small(tmp_path, monkeyp
     assert len(res["hold"]) == sphere.HOLD[0] and all(h["force"] > 0 for h in res["hold"])
     assert (tmp_path / "contact" / "results.json").exists()
     assert (tmp_path / "pressure" / "results.json").exists()
+
+
+@pytest.mark.slow
+def test_the_sphere_drain_runs_small(tmp_path):
+    """`sphere-drain` on a 30 um cell at 3 um with a 5 um hole: the sap escapes and the
+    turgor falls; the hole keeps its area; the law's outflow through the narrower
+    aperture is the smaller; the results are written."""
+    from turgor.experiments import sphere
+
+    res = sphere.hole_drain(tmp_path, sphere.SMALL, (5e-6,))["5 um"]
+    rows = res["rows"]
+    assert res["removed_triangles"] > 0 and len(rows) >= 2
+    assert rows[-1]["turgor"] < 0.5 * rows[0]["turgor"]
+    assert rows[-1]["escaped_kg"] > 0 and all(r["aperture"] > 0 for r in rows)
+    assert 0 < rows[0]["predicted_narrow"] < rows[0]["predicted"]
+    assert 0 < res["ratio_to_half"] < res["ratio_to_half_narrow"]
+    assert (tmp_path / "results.json").exists()

@@ -591,6 +591,18 @@ class Engine:
             s.bond_crack[bond] = a
         self.refresh()
 
+    def remove_triangles(self, triangles: np.ndarray) -> None:
+        """Remove a 3D shell's ``triangles`` (indices) by hand, a hole cut as the failure
+        pass would leave it: no force, no guard, no area; their cells open, and a node
+        left with no triangle is free. Takes effect at the next step (forces refreshed
+        now); nothing is logged to breaks.csv."""
+        s, t = self.state, self.model.topology
+        s.tri_alive[triangles] = False
+        for c in np.unique(t.tri_cell[triangles]):
+            if s.cell_open_depth[c] == 0.0:
+                s.cell_open_depth[c] = 1.0  # a 3D cell's depth (passes._remove_triangle)
+        self.refresh()
+
     def take_breaks(self) -> list[tuple]:
         """The failure events since the last call: (step, time s, kind 'crack' |
         'separation' | 'lamella' | 'triangle', bond (or triangle), midpoint (a

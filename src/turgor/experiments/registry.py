@@ -26,6 +26,11 @@ FIGURES: dict[str, tuple[Callable[[Path], dict], str]] = {
         "its wall load, sap pressure by depth, volumes and contact layer against membrane "
         "theory's, and the plates held after the press",
     ),
+    "sphere-drain": (
+        sphere.hole_drain,
+        "a hole cut in the turgid spherical cell (3D, 100 um): the sap's escape through it "
+        "against the crack law's outflow at the cell's turgor",
+    ),
     "fig7": (single_cell.fig7, "fluid velocities in a cell impacted at 5 m/s, at 7 % strain"),
     "rate-check": (single_cell.rate_check, "quasi-static protocol: 0.2 vs 0.05 m/s plates"),
     "fig3-4": (tissue.fig3_4, "dense and sparse tissue inflated to turgor: void fraction, F_eq"),

@@ -442,6 +442,145 @@ def pressure_deficit(out: Path, sets: Sequence[str] = (), cases=PRESSURE_CASES) 
     return res
 
 
+DRAIN_RADII = (10e-6, 15e-6)  # m: the holes cut, 2.5 and 3.75 of the 4 um lattice across
+# s between records, s the longest drain, and the share of its start the turgor stops at
+DRAIN = (0.1e-6, 8e-6, 0.05)
+
+
+def cap_triangles(model, state, radius: float) -> np.ndarray:
+    """The triangles of a 3D cell's shell whose centroids lie above its nodes' centroid
+    and within ``radius`` (m) of its vertical axis: a circular cap, cut out as a hole."""
+    from ..observe import shell_nodes
+
+    t = model.topology
+    centre = state.pos[shell_nodes(model, 0)].mean(0)
+    c = state.pos[t.tri_nodes].mean(1) - centre
+    return np.flatnonzero((c[:, 2] > 0.0) & (np.hypot(c[:, 0], c[:, 1]) < radius))
+
+
+def aperture(model, state) -> tuple[float, np.ndarray, np.ndarray]:
+    """A 3D cell's one hole: its aperture (m^2, the flat area of its rim loop: a closed
+    shell's outward area vectors sum to zero, so the intact triangles' sum to minus the
+    loop's), the rim's nodes' centroid (m) and the outward unit normal through the hole.
+    Unlike ``hole_measures``' ``hole_area`` it does not follow the freed nodes, which the
+    sap carries off."""
+    t = model.topology
+    x = state.pos[t.tri_nodes[state.tri_alive]]
+    vec = -0.5 * np.cross(x[:, 1] - x[:, 0], x[:, 2] - x[:, 0]).sum(0)
+    area = float(np.linalg.norm(vec))
+    rim = np.intersect1d(t.tri_nodes[state.tri_alive], t.tri_nodes[~state.tri_alive])
+    centre = state.pos[rim].mean(0)
+    normal = vec / area
+    if normal @ (centre - x.reshape(-1, 3).mean(0)) < 0.0:  # the triangles wound inward
+        normal = -normal
+    return area, centre, normal
+
+
+def drain_summary(rows: list[dict], dt: float, mu: float, rho0: float) -> dict[str, float]:
+    """A drain's records (:func:`hole_drain`, one every ``dt`` s) in a few numbers: the
+    time the turgor takes to halve (s) and the sap escaped by then (m^3 at ``rho0``);
+    that escape over the crack law's through the rim's aperture (``ratio_to_half``) and
+    through one narrower by the contact radius (``..._narrow``); the same over the
+    flowing drain alone (``ratio_flowing``), from the first record with sap out to the
+    halving, which leaves out the start, while the jet forms and reaches the rim's
+    plane; and ``aperture_offset`` (m), the narrowing of the rim's radius at which the
+    law gives the flowing drain's escape (``mu`` Pa s, ``rho0`` kg/m^3)."""
+    from ..physics.failure import slit_outflow
+
+    p0 = rows[0]["turgor"]
+    half = next((k for k, r in enumerate(rows) if r["turgor"] < 0.5 * p0), len(rows) - 1)
+    first = next((k for k, r in enumerate(rows) if r["escaped_kg"] > 0.0), half)
+    flowing = rows[first + 1 : half + 1]
+    if not flowing:
+        raise ValueError(f"no sap escaped before the turgor halved ({len(rows)} records)")
+    run = (rows[half]["escaped_kg"] - rows[first]["escaped_kg"]) / rho0
+
+    def law(offset: float, rows=flowing) -> float:  # m^3 through radius r - offset
+        q = 0.0
+        for r in rows:
+            a = max(np.sqrt(r["aperture"] / np.pi) - offset, 0.0)
+            q += slit_outflow(r["turgor"], a, a, mu, rho0)
+        return dt * q
+
+    lo, hi = 0.0, min(np.sqrt(r["aperture"] / np.pi) for r in flowing)
+    for _ in range(60):  # the law falls as the aperture narrows: bisect for its offset
+        mid = 0.5 * (lo + hi)
+        if law(mid) > run:
+            lo = mid
+        else:
+            hi = mid
+    escaped = rows[half]["escaped_kg"] / rho0
+    return {
+        "time_to_half_s": rows[half]["time_s"],
+        "escaped_to_half_m3": escaped,
+        "ratio_to_half": escaped / (dt * sum(r["predicted"] for r in rows[: half + 1])),
+        "ratio_to_half_narrow": escaped
+        / (dt * sum(r["predicted_narrow"] for r in rows[: half + 1])),
+        "ratio_flowing": run / law(0.0),
+        "aperture_offset": float(0.5 * (lo + hi)),
+    }
+
+
+def hole_drain(out: Path, sets: Sequence[str] = (), radii=DRAIN_RADII) -> dict:
+    """``turgor figure sphere-drain``: a hole held open at turgor. The turgid
+    ``sphere-inflate`` cell (100 um at 150 kPa) has a circular cap of its shell cut out
+    (:func:`cap_triangles`, each of ``radii``; the cap's inner nodes freed), with no
+    plate and no rupture, and its sap escapes through it while its wall carries the
+    turgor around it. Every :data:`DRAIN` interval: the turgor (Pa, the wall load), the
+    hole's aperture (m^2, :func:`aperture`), the sap escaped (kg: beyond the plane of the
+    hole's rim) and its rate ``Q`` (m^3/s at ``rho0``, over the interval), against the
+    crack law's outflow (physics/failure.py ``slit_outflow``) at that turgor through one
+    circular hole of the aperture's area, and through one narrower by the wall-fluid
+    contact radius (the sap keeps ``r0_wall_fluid`` from the rim's nodes). Ends when the
+    turgor falls below :data:`DRAIN`'s share of its start or at its longest drain.
+    ``results.json``."""
+    from ..model import FLUID
+    from ..observe import freed_nodes
+    from ..physics.failure import slit_outflow
+
+    sc = load_scenario("sphere-inflate", list(sets))
+    t0 = time.perf_counter()
+    turgid = inflated(sc)
+    res: dict = {"inflation_s": time.perf_counter() - t0, "particles": turgid.model.n_particles}
+    for radius in radii:
+        t0 = time.perf_counter()
+        eng = fork(turgid, sc)
+        m, p = eng.model, eng.model.params
+        fluid = m.topology.particle_kind == FLUID
+        eng.remove_triangles(cap_triangles(m, eng.state, radius))
+        n = max(1, round(DRAIN[0] / eng.dt))
+        rows: list[dict] = []
+        p0, gone = None, 0.0
+        while True:
+            eng.run(n)
+            turgor = float(shell_table(m, eng.state, eng.work)["turgor"][0])
+            p0 = turgor if p0 is None else p0
+            area, centre, normal = aperture(m, eng.state)
+            out_side = fluid & ((eng.state.pos - centre) @ normal > 0.0)
+            mass = float(eng.state.mass[out_side].sum())
+            r = np.sqrt(area / np.pi)
+            narrow = max(r - p.r0_wf, 0.0)
+            rows.append(
+                {"time_s": (len(rows) + 1) * n * eng.dt, "turgor": turgor, "aperture": area,
+                 "escaped_kg": mass, "rate": (mass - gone) / (n * eng.dt) / p.rho0,
+                 "predicted": slit_outflow(turgor, r, r, p.mu, p.rho0),
+                 "predicted_narrow": slit_outflow(turgor, narrow, narrow, p.mu, p.rho0)}
+            )  # fmt: skip
+            gone = mass
+            if turgor < DRAIN[2] * p0 or rows[-1]["time_s"] >= DRAIN[1]:
+                break
+        res[f"{radius * 1e6:g} um"] = {
+            "rows": rows,
+            "removed_triangles": int((~eng.state.tri_alive).sum()),
+            "freed_nodes": freed_nodes(m, eng.state),
+            **drain_summary(rows, n * eng.dt, p.mu, p.rho0),
+            "wall_time_s": time.perf_counter() - t0,
+        }
+    out.mkdir(parents=True, exist_ok=True)
+    write_results(out, res)
+    return res
+
+
 def run(out: Path, sets: Sequence[str] = ()) -> dict:
     """All the checks; their results (also ``out/results.json``)."""
     res = {
