@@ -108,6 +108,10 @@ def test_figure_options_are_refused_where_they_do_not_apply(tmp_path, capsys):
     assert main(["figure", "fig6", "--out", str(tmp_path), "--set", "tissue.rowz=3"]) == 2
     err = capsys.readouterr().err
     assert "rowz" in err
+    # the 3D cell's sets take --set too, and refuse a bad key before any run
+    out = tmp_path / "drain"
+    assert main(["figure", "sphere-drain", "--out", str(out), "--set", "cell.sizee=1"]) == 2
+    assert "cell.sizee: unknown key" in capsys.readouterr().err and not out.exists()
     # the press speed of its own: the rupture sets only, and a speed
     assert main(["figure", "fig6", "--out", str(tmp_path), "--press-speed", "0.2"]) == 2
     assert "fig10, fig9" in capsys.readouterr().err

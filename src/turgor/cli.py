@@ -196,6 +196,7 @@ def _cmd_figure(args: argparse.Namespace) -> int:
         PRESS_SPEED_FIGURES,
         RATE_CHECK,
         SET_MARKERS,
+        SPHERE_FIGURES,
         SWEEP_FIGURES,
         TISSUE_FIGURES,
     )
@@ -216,7 +217,7 @@ def _cmd_figure(args: argparse.Namespace) -> int:
     kwargs = {}
     options = (  # option, its value, the figures that take it, why others do not
         ("--turgid", args.turgid, TISSUE_FIGURES, "inflates its own cells"),
-        ("--set", args.set, TISSUE_FIGURES | SWEEP_FIGURES, "takes no overrides"),
+        ("--set", args.set, TISSUE_FIGURES | SWEEP_FIGURES | SPHERE_FIGURES, "takes no overrides"),
         ("--press-speed", args.press_speed, PRESS_SPEED_FIGURES, "has no quasi-static press"),
         ("--viscosities", args.viscosities, RATE_CHECK, "compares no press speeds"),
         ("--slow-by", args.slow_by, RATE_CHECK, "compares no press speeds"),
@@ -498,7 +499,7 @@ def main(argv: list[str] | None = None) -> int:
         "--set",
         action="append",
         metavar="KEY=VALUE",
-        help="tissue figures: override a key in every run of the set",
+        help="tissue, sweep and 3D-cell figures: override a key in every run of the set",
     )
     f.add_argument(
         "--press-speed",

@@ -77,6 +77,8 @@ TISSUE_FIGURES = {
 }  # these accept --turgid files
 RATE_CHECK = {"tissue-rate-check"}  # these accept --viscosities and --slow-by
 SWEEP_FIGURES = {"bruise-susceptibility", "bruise-temperature"}  # on dask; these take --set
+# the 3D cell's sets: these take --set, applied to every cell they build
+SPHERE_FIGURES = {"fig2b-3d", "sphere-contact", "sphere-pressure", "sphere-drain"}
 SET_MARKERS = ("results.json", f"{bruise.SWEEP_FOLDER}/runs")
 """What marks a folder as a figure set's (so ``--out`` may be it again): its results, or
 the runs of a sweep set that was stopped before writing them. A set's own runs directly
