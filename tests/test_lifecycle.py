@@ -189,6 +189,35 @@ def test_a_signal_stops_cleanly_and_the_run_resumes(tmp_path, straight_run, sig,
     assert summary["wall_time_s"] - 0.5 < earlier <= summary["wall_time_s"]
 
 
+def test_a_ctrl_c_inside_the_step_waits_for_it_then_stops():
+    """`sigint_deferred`: a SIGINT inside the block is held until the block ends, then
+    raised; the default handler is back after it."""
+    from turgor.engine.threads import sigint_deferred
+
+    finished = False
+    with pytest.raises(KeyboardInterrupt), sigint_deferred():
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.05)  # the handler runs here: held, not raised
+        finished = True
+    assert finished and signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def test_a_figure_set_interrupted_stops_cleanly(tmp_path):
+    """Ctrl-C during `turgor figure fig2b`'s presses: the set says it was interrupted and
+    exits 130, rather than crashing in the compiled step (it exited 139 before
+    engine/threads.py ``sigint_deferred``), and leaves no results."""
+    out = tmp_path / "fig2b"
+    proc = subprocess.Popen(
+        _cli("figure", "fig2b", "--out", str(out)), stderr=subprocess.PIPE, text=True
+    )
+    time.sleep(10)  # past the imports: compiling or pressing
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "interrupted; run it again" in err and "Segmentation" not in err
+    assert not (out / "results.json").exists()
+
+
 def test_out_folder_rules(tmp_path, straight_run, capsys):
     args = ["run", "cell-compress", *_sets(PRESS)]
     a_file = tmp_path / "file"

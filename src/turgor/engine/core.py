@@ -46,7 +46,7 @@ from .passes import (
     wall_fluid_cut,
 )
 from .shell_pass import shell_forces
-from .threads import choose_threads
+from .threads import choose_threads, sigint_deferred
 
 OK = 0
 UNSTABLE = 1
@@ -714,7 +714,13 @@ class Engine:
         )
 
     def run(self, n_steps: int) -> None:
-        """Advance ``n_steps`` steps; raise :class:`SimulationUnstable` with a diagnosis."""
+        """Advance ``n_steps`` steps; raise :class:`SimulationUnstable` with a diagnosis. A
+        Ctrl-C meanwhile is raised (``KeyboardInterrupt``) once the steps are done and
+        counted (:func:`sigint_deferred`)."""
+        with sigint_deferred():
+            self._run(n_steps)
+
+    def _run(self, n_steps: int) -> None:
         s = self.state
         numba.set_num_threads(self.threads)
         t0 = time.perf_counter()

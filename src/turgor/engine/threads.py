@@ -17,7 +17,11 @@ from __future__ import annotations
 
 import ctypes
 import os
+import signal
 import sys
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import numba
@@ -80,3 +84,25 @@ def threading_layer() -> str:
         return numba.threading_layer()
     except ValueError:
         return str(numba.config.THREADING_LAYER)
+
+
+@contextmanager
+def sigint_deferred() -> Iterator[None]:
+    """Hold a Ctrl-C (SIGINT) that arrives inside the compiled, threaded step until the
+    block ends, then raise it (``KeyboardInterrupt``). Raised inside the step, it crashed
+    the process (exit 139: ``turgor figure fig2b`` interrupted, 2026-12-25), and so a
+    figure set, ``turgor validate`` or a sweep could not stop cleanly. Where the caller has
+    its own handler (``turgor run``'s lifecycle checkpoints and stops) or this is not the
+    main thread, nothing changes."""
+    main = threading.current_thread() is threading.main_thread()
+    if not main or signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
+        yield
+        return
+    caught: list[int] = []
+    signal.signal(signal.SIGINT, lambda signum, frame: caught.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    if caught:
+        raise KeyboardInterrupt
