@@ -550,11 +550,10 @@ def hole_drain(out: Path, sets: Sequence[str] = (), radii=DRAIN_RADII) -> dict:
         eng.remove_triangles(cap_triangles(m, eng.state, radius))
         n = max(1, round(DRAIN[0] / eng.dt))
         rows: list[dict] = []
-        p0, gone = None, 0.0
         while True:
             eng.run(n)
             turgor = float(shell_table(m, eng.state, eng.work)["turgor"][0])
-            p0 = turgor if p0 is None else p0
+            gone = rows[-1]["escaped_kg"] if rows else 0.0
             area, centre, normal = aperture(m, eng.state)
             out_side = fluid & ((eng.state.pos - centre) @ normal > 0.0)
             mass = float(eng.state.mass[out_side].sum())
@@ -566,8 +565,7 @@ def hole_drain(out: Path, sets: Sequence[str] = (), radii=DRAIN_RADII) -> dict:
                  "predicted": slit_outflow(turgor, r, r, p.mu, p.rho0),
                  "predicted_narrow": slit_outflow(turgor, narrow, narrow, p.mu, p.rho0)}
             )  # fmt: skip
-            gone = mass
-            if turgor < DRAIN[2] * p0 or rows[-1]["time_s"] >= DRAIN[1]:
+            if turgor < DRAIN[2] * rows[0]["turgor"] or rows[-1]["time_s"] >= DRAIN[1]:
                 break
         res[f"{radius * 1e6:g} um"] = {
             "rows": rows,
