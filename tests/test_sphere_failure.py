@@ -208,3 +208,6 @@ def test_a_drains_summary_finds_the_aperture_its_escape_went_through():
     whole = dt * sum(rw["predicted"] for rw in rows[: half + 1])
     assert got["ratio_to_half"] == pytest.approx(rows[half]["escaped_kg"] / rho0 / whole)
     assert 0.0 < got["ratio_to_half"] < got["ratio_flowing"] < 1.0 < got["ratio_to_half_narrow"]
+    # more sap out than the law lets through the whole aperture: no offset fits
+    over = [{**rw, "escaped_kg": 3.0 * rw["escaped_kg"]} for rw in rows]
+    assert np.isnan(drain_summary(over, dt, mu, rho0)["aperture_offset"])

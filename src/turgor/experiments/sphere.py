@@ -484,7 +484,8 @@ def drain_summary(rows: list[dict], dt: float, mu: float, rho0: float) -> dict[s
     flowing drain alone (``ratio_flowing``), from the first record with sap out to the
     halving, which leaves out the start, while the jet forms and reaches the rim's
     plane; and ``aperture_offset`` (m), the narrowing of the rim's radius at which the
-    law gives the flowing drain's escape (``mu`` Pa s, ``rho0`` kg/m^3)."""
+    law gives the flowing drain's escape, NaN where no narrowing does (more sap out than
+    the law lets through the whole aperture) (``mu`` Pa s, ``rho0`` kg/m^3)."""
     from ..physics.failure import slit_outflow
 
     p0 = rows[0]["turgor"]
@@ -503,12 +504,15 @@ def drain_summary(rows: list[dict], dt: float, mu: float, rho0: float) -> dict[s
         return dt * q
 
     lo, hi = 0.0, min(np.sqrt(r["aperture"] / np.pi) for r in flowing)
-    for _ in range(60):  # the law falls as the aperture narrows: bisect for its offset
-        mid = 0.5 * (lo + hi)
-        if law(mid) > run:
-            lo = mid
-        else:
-            hi = mid
+    offset = float("nan")  # the run outside what the law gives from no to full narrowing
+    if law(hi) <= run <= law(lo):
+        for _ in range(60):  # the law falls as the aperture narrows: bisect for its offset
+            mid = 0.5 * (lo + hi)
+            if law(mid) > run:
+                lo = mid
+            else:
+                hi = mid
+        offset = 0.5 * (lo + hi)
     escaped = rows[half]["escaped_kg"] / rho0
     return {
         "time_to_half_s": rows[half]["time_s"],
@@ -517,7 +521,7 @@ def drain_summary(rows: list[dict], dt: float, mu: float, rho0: float) -> dict[s
         "ratio_to_half_narrow": escaped
         / (dt * sum(r["predicted_narrow"] for r in rows[: half + 1])),
         "ratio_flowing": run / law(0.0),
-        "aperture_offset": float(0.5 * (lo + hi)),
+        "aperture_offset": float(offset),
     }
 
 
