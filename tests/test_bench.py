@@ -62,12 +62,11 @@ def test_the_allocator_keeps_large_blocks_unless_told_not_to(monkeypatch):
 
 def test_the_3d_fluid_block_benches_like_the_2d_one(capsys):
     """``--case fluid3d``: the 33^3 block (LAMMPS's in.sph3d), its listed neighbours per
-    particle reported (its half list's buffers outgrow the cache, so it lists in full:
-    56 inside, fewer at the free faces)."""
+    particle reported (a half list: 28 inside, fewer at the free faces)."""
     assert bench.main("fluid3d", steps=2, as_json=True) == 0
     r = json.loads(capsys.readouterr().out)["fluid3d"]
     assert r["particles"] == 33**3 and r["particle_steps_per_s"] > 0
-    assert 40 < r["listed_neighbours_per_particle"] < 56
+    assert 20 < r["listed_neighbours_per_particle"] < 28
 
 
 def test_the_3d_cell_benches_under_its_plate(capsys):
@@ -75,4 +74,4 @@ def test_the_3d_cell_benches_under_its_plate(capsys):
     assert bench.main("sphere", steps=2, as_json=True) == 0
     r = json.loads(capsys.readouterr().out)["sphere"]
     assert r["particles"] == 2252 + 6763 and r["particle_steps_per_s"] > 0
-    assert r["listed_neighbours_per_particle"] < 40  # the half list (its buffers fit)
+    assert r["listed_neighbours_per_particle"] < 40  # the half list

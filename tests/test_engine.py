@@ -229,6 +229,30 @@ def test_runs_are_bitwise_reproducible(scenario):
     assert np.array_equal(a.rho_star, b.rho_star) and np.array_equal(a.mass, b.mass)
 
 
+@pytest.mark.parametrize("integrator", ["two-pass", "one-pass"])
+def test_any_number_of_chunks_gives_the_same_bits(scenario, integrator):
+    """The fluid pairs are scattered by chunk of particles, one chunk per thread
+    (engine/neighbours.py): a particle with an owner in a lower chunk sums its terms
+    through the reverse list, every other one as they arrive. Any cut gives the
+    trajectory of one chunk to the last bit, rebuilds included, with every term of a
+    wall on."""
+    finals = []
+    for chunks in (1, 2, 3, 7):
+        extra = {"engine": {"integrator": integrator}}
+        model, state = _moving_cell(scenario, **extra)
+        eng = Engine(model, state, threads=1)
+        eng.list_chunks = chunks
+        eng.rebuild()
+        assert eng.nl.bounds.shape == (chunks + 1,)
+        assert (chunks == 1) != eng.nl.boundary.any()  # the cuts make boundary particles
+        eng.run(600)
+        assert eng.rebuilds > 0
+        finals.append(state.copy())
+    for other in finals[1:]:
+        for name in ("pos", "vel", "rho_star", "mass"):
+            assert np.array_equal(getattr(other, name), getattr(finals[0], name))
+
+
 ONE_PASS = {"engine": {"integrator": "one-pass"}}
 
 

@@ -31,7 +31,7 @@ def test_the_3d_list_is_the_brute_force_scan(seed):
     nl = build_neighbour_list(pos, kind, cell, 10e-6, 3.5e-6, 3.5e-6, 1e-6)
     got = entries(nl, kind)
     assert got == brute_force_pairs(pos, kind, cell, 11e-6, 4.5e-6)
-    assert nl.grad_w.shape == (len(nl.idx), 3) and nl.pair_force.shape == (len(nl.idx), 3)
+    assert nl.pair_force.shape == (len(nl.idx), 3) and nl.pair_sum.shape == (len(pos), 3)
 
 
 def test_a_lattice_lists_28_fluid_neighbours_in_its_interior():
@@ -163,38 +163,40 @@ def test_a_3d_wall_particle_outside_any_shell_is_refused():
     assert check_dimension(model, state) == 3
 
 
-def test_a_full_list_holds_every_fluid_pair_both_ways():
-    """``full``: the fluid pairs from both ends, ascending, with no reverse list and no
-    per-entry force buffers; the wall entries as in the half list."""
-    rng = np.random.default_rng(4)
-    pos = rng.uniform(0, 60e-6, (700, 3))
-    kind = rng.integers(0, 2, len(pos)).astype(np.int8)
-    cell = rng.integers(0, 3, len(pos)).astype(np.int32)
-    nl = build_neighbour_list(pos, kind, cell, 10e-6, 3.5e-6, 3.5e-6, 1e-6, full=True)
-    half = brute_force_pairs(pos, kind, cell, 11e-6, 4.5e-6)
-    fluid = kind == 0
-    want = half | {(j, i) for i, j in half if fluid[i] and fluid[j]}
-    assert entries(nl, kind) == want
-    assert nl.full and len(nl.rev_entry) == 0 and nl.pair_force.shape[0] == 0
-    assert nl.pair_g.shape == (len(nl.idx),)
-
-
 @pytest.mark.parametrize("integrator", ["two-pass", "one-pass"])
-def test_the_full_and_the_half_list_give_the_same_bits(integrator):
-    """A large 3D system sums each fluid pair from both ends of a full list (faster once
-    the half list's per-entry buffers outgrow the cache, docs/performance.md); the half
-    list with its buffers gives the same trajectory to the last bit: the same terms, in
-    the same order."""
+def test_a_3d_block_gives_the_same_bits_in_any_number_of_chunks(integrator):
+    """The 3D step scatters its fluid pairs by chunk, as the slab's does: one chunk, two,
+    three or five, each particle sums its terms in the order of a full list, so the
+    trajectories agree to the last bit."""
     out = []
-    for full in (True, False):
+    for chunks in (1, 2, 3, 5):
         model, state = block(mu=1e-3)
         model = model.with_params(one_pass=integrator == "one-pass")
         eng = Engine(model, state)
-        assert not eng.full_list  # 343 particles: the half list's buffers fit in cache
-        eng.full_list = full
+        eng.list_chunks = chunks
         eng.rebuild()
+        assert eng.nl.boundary.any() == (chunks > 1)
         eng.run(200)
-        assert eng.nl.full == full
         out.append(eng.state)
-    for name in ("pos", "vel", "rho_star"):
-        assert np.array_equal(getattr(out[0], name), getattr(out[1], name))
+    for other in out[1:]:
+        for name in ("pos", "vel", "rho_star", "mass"):
+            assert np.array_equal(getattr(other, name), getattr(out[0], name))
+
+
+def test_a_chunk_boundary_particle_is_one_owned_from_a_lower_chunk():
+    """``chunk_boundary``: exactly the fluid particles with a fluid owner below their
+    chunk's first particle; ``chunk_bounds`` cuts about as many fluid entries per chunk."""
+    model, state = build_fluid_block(Scenario(), 9, 4.5e-6, dim=3)
+    t = model.topology
+    nl = build_neighbour_list(
+        state.pos, t.particle_kind, t.particle_cell, 10e-6, 3.5e-6, 3.5e-6, 1e-6, chunks=3
+    )
+    b = nl.bounds
+    assert b[0] == 0 and b[-1] == len(state.pos) and np.all(np.diff(b) > 0)
+    owned = [int(nl.split[i] - nl.start[i]) for i in range(len(state.pos))]
+    per_chunk = [sum(owned[b[c] : b[c + 1]]) for c in range(3)]
+    assert max(per_chunk) - min(per_chunk) <= max(owned)
+    chunk_of = np.searchsorted(b, np.arange(len(state.pos)), side="right") - 1
+    for j in range(len(state.pos)):
+        owners = nl.rev_owner[nl.rev_start[j] : nl.rev_start[j + 1]]
+        assert nl.boundary[j] == bool(np.any(owners < b[chunk_of[j]]))

@@ -128,7 +128,7 @@ def build_list(eng: Engine):
     t = eng.model.topology
     return build_neighbour_list(
         eng.state.pos, t.particle_kind, t.particle_cell, eng.cut_ff, eng.cut_w,
-        eng.cut_wf(), eng.skin, eng.pair_dtype, eng.full_list,
+        eng.cut_wf(), eng.skin, eng.pair_dtype, eng.list_chunks,
     )  # fmt: skip
 
 

@@ -404,29 +404,13 @@ def advance(
                 cut_wf,
                 skin,
                 nl.pair_vg.dtype,
-                nl.full,
+                nl.bounds.shape[0] - 1,
             )
             w.pos_at_build[:] = pos
             rebuilds += 1
     n = max(n_steps, 1)
     w.turgor_mean[:] = w.turgor_mean / n
     return OK, n_steps, nl, rebuilds, sum_top / n, sum_bottom / n
-
-
-# bytes of per-entry pair buffers past which a 3D step lists its fluid pairs in full: this
-# VM's L3 cache (32 MiB). Measured, alternated, the same bits either way: a 100 um cell's
-# 13 MB of buffers ran 1.40x faster on the half list, the 33^3 block's 52 MB 1.48x
-# slower (docs/performance.md); the crossover between them was not located.
-FULL_LIST_BYTES = 32 * 2**20
-
-
-def pair_buffer_bytes(nl) -> int:
-    """The bytes of a half list's per-entry pair buffers and reverse list, which a step
-    writes and reads back in scattered order."""
-    return int(
-        nl.grad_w.nbytes + nl.pair_force.nbytes + nl.pair_vg.nbytes + nl.rev_entry.nbytes
-        + nl.rev_owner.nbytes
-    )  # fmt: skip
 
 
 def _point(x: np.ndarray) -> str:
@@ -499,14 +483,13 @@ class Engine:
         self.dt = dt if dt is not None else model.time_step()
         self.skin = skin
         self.pair_dtype = np.float64  # of the per-entry pair terms (benchmarks/precision.py)
-        # the fluid pairs' layout (engine/neighbours.py): a half list with per-entry pair
-        # buffers, or in 3D, once those buffers outgrow the cache, a full list without
-        # them (chosen below; docs/performance.md). Both give the same results to the bit
-        self.full_list = False
         self.cut_ff = 2.0 * p.s
         self.cut_w = max(p.r0_wf, p.r0_ww, p.r0_cc)
         self.v_limit = v_limit if v_limit is not None else 0.5 * sound_speed(p.kappa, p.rho0)
         self.threads = choose_threads(model.n_particles, threads)
+        # the chunks the fluid pairs are scattered by, one per thread (engine/neighbours.py;
+        # any number gives the same results to the bit)
+        self.list_chunks = self.threads
         self.work = make_work(model.n_particles, model.n_cells, self.dim, model.n_triangles)
         t = model.topology
         self.failure_ref = FailureReference(
@@ -523,9 +506,6 @@ class Engine:
         self.wall_time = 0.0
         self.steps_run = 0
         self._build_list()
-        if self.dim == 3 and pair_buffer_bytes(self.nl) > FULL_LIST_BYTES:
-            self.full_list = True
-            self._build_list()
         self.refresh()
         self.estimate_velocity()
         self.run(0)  # compile (or load from cache) now, so wall_time measures stepping only
@@ -680,7 +660,7 @@ class Engine:
         at = self.state.pos if at is None else at
         self.nl = build_neighbour_list(
             at, t.particle_kind, t.particle_cell, self.cut_ff, self.cut_w, self.cut_wf(at),
-            self.skin, self.pair_dtype, self.full_list,
+            self.skin, self.pair_dtype, self.list_chunks,
         )  # fmt: skip
         self.work.pos_at_build[:] = at
 

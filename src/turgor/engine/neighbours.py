@@ -15,20 +15,20 @@ listed only if it can interact:
 
 Fluid of different cells never interacts (docs/model.md section 1), so it is never listed.
 
-Every loop still gathers into its own particle (no scatter, no atomics): a fluid pair's
-term is written into a per-entry buffer by the lower particle, and the higher one reads
-it back through the *reverse* list: ``rev_entry[rev_start[j]:rev_start[j+1]]`` are the
-entries ``k`` with ``nbr_idx[k] = j`` (owners ascending), ``rev_owner`` their lower
-particle. Summing the reverse entries first and the own ones after, each particle adds
-its pair terms in the same order as a full list would, so the results are those of a
-full list to the last bit.
-
-A large 3D step asks for that full list instead (``full``; engine/core.py
-``FULL_LIST_BYTES``): every fluid pair from both ends, no reverse list and no per-entry
-buffers, each particle summing its own pairs. Once the buffers (seven numbers an entry
-in 3D, read back in scattered order) outgrow the cache, their traffic costs more than
-evaluating each pair twice; while they fit, and in 2D, the reverse holds
-(docs/performance.md, "The fluid in 3D").
+Each fluid pair's SPH terms are evaluated once, by its lower particle (the pair's
+*owner*), and added to both ends in the order a full list would sum them: each particle
+its neighbours' terms in ascending neighbour order. The particles are cut into
+contiguous *chunks* (``bounds``, one per thread, about as many fluid entries each); a
+chunk's owners are taken in ascending order, each adding its pair terms to its own sums
+and, negated, to its partner's. A particle whose owners all lie in its own chunk has
+received every lower owner's term, in order, before it adds its own, so its sums come
+out in the full list's order. A particle with an owner in a lower chunk (``boundary``:
+the few planes of particles within reach of each cut) would get them out of order, so
+its pairs' terms are kept per entry instead, and it sums them afterwards: first the
+*reverse* list's, ``rev_entry[rev_start[j]:rev_start[j+1]]`` the entries ``k`` with
+``nbr_idx[k] = j`` (owners ascending; ``rev_owner`` the owner), then its own. No two
+threads write the same particle, and the results are the same to the last bit whatever
+the number of chunks or threads (tests/test_fluid3d.py, tests/test_golden.py).
 """
 
 from __future__ import annotations
@@ -52,14 +52,18 @@ class NeighbourList(NamedTuple):
     rev_start: np.ndarray  # (N+1,) int64
     rev_entry: np.ndarray  # (n_half,) int64: entries k whose neighbour is the particle
     rev_owner: np.ndarray  # (n_half,) int32: the lower particle of each of them
-    grad_w: np.ndarray  # (n_entries, dim) scratch: grad_i W_ij of each entry, each step
-    pair_force: np.ndarray  # (n_entries, dim) scratch: SPH pair force on the owner, N
-    pair_vg: np.ndarray  # (n_entries,) scratch: v_ij . grad_i W_ij (one-pass), 1/(m^2 s)
-    # a full list (every fluid pair from both ends; no reverse, no per-entry force or
-    # gradient): the 3D layout, engine/passes.py; then pair_g (n_entries,) holds each
-    # entry's dW/dr / r (1/m^5) for the continuity pass
-    full: bool
-    pair_g: np.ndarray
+    # scratch, each step: the chunks' bounds, (chunks+1,) int64, and which particles are
+    # chunk boundary particles, (N,) bool (module docstring); per entry, the pair's dW/dr
+    # / r (1/m^5 in 2D; 0 outside the support), its force on the owner (N) and v_ij .
+    # grad_i W_ij (1/(m^2 s)), kept where an end is a boundary particle; per particle,
+    # the pair sums of the force (N) and of eq 6's rate
+    bounds: np.ndarray
+    boundary: np.ndarray
+    pair_g: np.ndarray  # (n_entries,)
+    pair_force: np.ndarray  # (n_entries, dim)
+    pair_vg: np.ndarray  # (n_entries,)
+    pair_sum: np.ndarray  # (N, dim), float64
+    pair_rate: np.ndarray  # (N,), float64
 
 
 @njit(inline="always", cache=True)
@@ -74,12 +78,11 @@ def pair_listed(
     cff2: float,
     cw2: float,
     cwf2: float,
-    full: bool = False,
 ) -> bool:
     """Whether the entry (i, j) at squared distance ``r2`` belongs in ``i``'s list (a
-    fluid pair once, by its lower particle, unless the list is ``full``)."""
+    fluid pair once, by its lower particle)."""
     if ki == FLUID and kj == FLUID:
-        return (full or j > i) and ci == cj and r2 < cff2
+        return j > i and ci == cj and r2 < cff2
     if ki != kj:
         return r2 < cwf2
     return r2 < cw2
@@ -210,7 +213,6 @@ def _scan(
     first_wall,
     wall_step,
     room,
-    full,
 ):
     """Visit the 3x3 (2D) or 3x3x3 (3D) bins around particle ``i``: count its fluid and
     its wall entries, writing the k-th fluid one to ``out[first_fluid + k]`` and the k-th
@@ -231,7 +233,7 @@ def _scan(
                     if j == i:
                         continue
                     r2 = separation(xi, yi, zi, pos, j)[3]
-                    if pair_listed(i, j, ki, kind[j], ci, cell[j], r2, cff2, cw2, cwf2, full):
+                    if pair_listed(i, j, ki, kind[j], ci, cell[j], r2, cff2, cw2, cwf2):
                         if kind[j] == FLUID:
                             if kf + kw < room:
                                 out[first_fluid + kf] = j
@@ -269,18 +271,17 @@ def build_neighbour_list(
     cut_wf: float,
     skin: float,
     pair_dtype=np.float64,
-    full: bool = False,
+    chunks: int = 1,
 ):
-    """Verlet list (CSR) of the entries that can interact, with a skin. See module.
-    ``full``: every fluid pair listed from both ends, without the reverse list and the
-    per-entry pair buffers (the 3D layout, engine/passes.py).
+    """Verlet list (CSR) of the entries that can interact, with a skin, its particles
+    cut into ``chunks`` (see module); the per-entry scratch in ``pair_dtype``.
 
     One scan per particle writes its fluid entries from the front of a scratch row of
-    ``ROW`` (twice that for a full list) and its wall entries from the back; the rows
+    ``ROW`` and its wall entries from the back; the rows
     are then packed, each segment sorted ascending. A particle whose row overflowed is
     scanned again straight into the packed list."""
     n = pos.shape[0]
-    row = 2 * ROW if full else ROW
+    row = ROW
     bin_size = max(cut_ff, cut_w, cut_wf) + skin
     lo, nb, bin_start, order = bin_sort(pos, bin_size)
     cff2 = (cut_ff + skin) ** 2
@@ -292,7 +293,7 @@ def build_neighbour_list(
     for i in prange(n):
         n_fluid[i], n_wall[i] = _scan(
             i, pos, kind, cell, lo, nb, bin_size, bin_start, order, cff2, cw2, cwf2, rows[i],
-            0, row - 1, -1, row, full,
+            0, row - 1, -1, row,
         )  # fmt: skip
     nbr_start = np.zeros(n + 1, dtype=np.int64)
     for i in range(n):
@@ -310,27 +311,14 @@ def build_neighbour_list(
         else:
             _scan(
                 i, pos, kind, cell, lo, nb, bin_size, bin_start, order, cff2, cw2, cwf2,
-                nbr_idx, a, split, 1, nf + nw, full,
+                nbr_idx, a, split, 1, nf + nw,
             )  # fmt: skip
         _sort_segment(nbr_idx, a, split)
         _sort_segment(nbr_idx, split, nbr_start[i + 1])
         nbr_split[i] = split
     m, dim = nbr_idx.shape[0], pos.shape[1]
-    if full:
-        return NeighbourList(
-            nbr_start,
-            nbr_split,
-            nbr_idx,
-            np.zeros(n + 1, dtype=np.int64),
-            np.zeros(0, dtype=np.int64),
-            np.zeros(0, dtype=np.int32),
-            np.empty((0, dim), pair_dtype),
-            np.empty((0, dim), pair_dtype),
-            np.empty(0, pair_dtype),
-            True,
-            np.empty(m, pair_dtype),  # scratch, written before it is read (engine/passes.py)
-        )
     rev_start, rev_entry, rev_owner = _reverse(nbr_start, nbr_split, nbr_idx, kind)
+    bounds = chunk_bounds(nbr_start, nbr_split, kind, max(chunks, 1))
     return NeighbourList(
         nbr_start,
         nbr_split,
@@ -338,12 +326,49 @@ def build_neighbour_list(
         rev_start,
         rev_entry,
         rev_owner,
-        np.empty((m, dim), pair_dtype),  # scratch, written before it is read (engine/passes.py)
+        bounds,
+        chunk_boundary(rev_start, rev_owner, bounds),
+        np.empty(m, pair_dtype),  # scratch, written before it is read (engine/passes.py)
         np.empty((m, dim), pair_dtype),
         np.empty(m, pair_dtype),
-        False,
-        np.empty(0, pair_dtype),
+        np.empty((n, dim)),
+        np.empty(n),
     )
+
+
+@njit(cache=True)
+def chunk_bounds(nbr_start, nbr_split, kind, chunks):
+    """``chunks`` + 1 bounds cutting the particles into contiguous chunks that own about
+    as many fluid half-list entries each (the scattered layout's unit of work)."""
+    n = nbr_split.shape[0]
+    total = 0
+    for i in range(n):
+        if kind[i] == FLUID:
+            total += nbr_split[i] - nbr_start[i]
+    bounds = np.full(chunks + 1, n, dtype=np.int64)
+    bounds[0] = 0
+    c = 1
+    seen = 0
+    for i in range(n):
+        while c < chunks and seen * chunks >= c * total:
+            bounds[c] = i
+            c += 1
+        if kind[i] == FLUID:
+            seen += nbr_split[i] - nbr_start[i]
+    return bounds
+
+
+@njit(cache=True)
+def chunk_boundary(rev_start, rev_owner, bounds):
+    """Whether each particle is owned by a pair of a lower chunk: its lowest owner (the
+    reverse list's first, owners ascending) lies below its chunk's first particle."""
+    n = rev_start.shape[0] - 1
+    out = np.zeros(n, dtype=np.bool_)
+    for c in range(bounds.shape[0] - 1):
+        for j in range(bounds[c], bounds[c + 1]):
+            if rev_start[j + 1] > rev_start[j] and rev_owner[rev_start[j]] < bounds[c]:
+                out[j] = True
+    return out
 
 
 @njit(cache=True)

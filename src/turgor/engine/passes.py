@@ -6,32 +6,33 @@
    cracked bonds): each cell's sap outflow through its cracks, driven by its turgor.
 1. ``cell_geometry``  (loop over wall bonds): perimeter, area, depth h_c, surface A_c
 2. ``equation_of_state`` (loop over fluid): rho = rho*/h_c, P (eq 4)
-3. ``force_kick``     (two loops over particles):
-   first, fluid i: the pressure + viscosity term (eq 3) of each same-cell fluid pair it
-   owns in the half list (evaluated once per pair, kept per list entry);
+3. ``force_kick``     (three loops):
    wall i: wall-fluid and wall-wall LJ (eq 9) + the midpoint guards of its bonds
    (docs/model.md 4) + ring bonds (eq 15) + bond damping
    + its middle-lamella bond (gathered by partner index) + plate contacts
    (docs/model.md 7), whose reactions are summed per plate; and the outward load of its
    own cell's fluid, summed per cell into the cell's turgor (docs/model.md 6);
-   then, fluid i: its pair terms gathered (through the reverse list for the pairs it
-   does not own) + wall-fluid LJ (eq 9) and guards; and for every particle the kick
-   ``v_{n+1/2} = v_{n-1/2} + dt F / m`` into a second velocity buffer (less
-   ``dt drag v_{n-1/2}`` while an inflation damps its motion with a drag).
-4. ``continuity``     (one loop over fluid, with ``v_{n+1/2}``): ``v_ij . grad W_ij``
-   of each pair, reverse entries first, then d rho*/dt (eq 6 + mass term) and dm/dt
-   (eq 7, driven by the cell's turgor, less the cell's crack outflow). It reuses the
-   kernel gradients that the force pass stored per list entry (same positions x_n), so
-   it evaluates no kernel. With
-   ``engine.integrator = "one-pass"`` the force pass sums the pair terms instead, with
-   an extrapolated velocity (docs/model.md 8), and this pass keeps only the mass term.
+   then, by chunk of particles (one per thread), the pressure + viscosity term (eq 3)
+   of each same-cell fluid pair, evaluated once by its lower particle and added to
+   both ends (engine/neighbours.py);
+   then, fluid i: its pair sums + wall-fluid LJ (eq 9) and guards; and for every
+   particle the kick ``v_{n+1/2} = v_{n-1/2} + dt F / m`` into a second velocity buffer
+   (less ``dt drag v_{n-1/2}`` while an inflation damps its motion with a drag).
+4. ``continuity``     (by chunk, then over fluid, with ``v_{n+1/2}``): ``v_ij . grad
+   W_ij`` of each pair, scattered as the forces are, then d rho*/dt (eq 6 + mass term)
+   and dm/dt (eq 7, driven by the cell's turgor, less the cell's crack outflow). It
+   reuses each pair's ``dW/dr / r`` that the force pass kept (same positions x_n), so it
+   evaluates no kernel. With ``engine.integrator = "one-pass"`` the force pass sums the
+   pair terms instead, with an extrapolated velocity (docs/model.md 8), and this pass
+   keeps only the mass term.
 5. ``drift``          (loop over particles): x, rho*, m advanced, the sap ledger of
    osmosis and drainage kept; stability check.
 
-Every loop gathers into its own particle (no scatter, no atomics), so it runs in
-parallel on a CPU and maps one thread per particle on a GPU. Each particle sums its
-pair terms in the order a full neighbour list would (engine/neighbours.py), so the
-half list changes no result, to the last bit.
+No two threads write the same particle (no atomics): the wall loops gather into their
+own particle, and the fluid pairs are scattered within a chunk of particles. Each
+particle sums its pair terms in the order a full neighbour list would
+(engine/neighbours.py), so neither the half list nor the number of threads changes a
+result, to the last bit.
 """
 
 from __future__ import annotations
@@ -182,82 +183,33 @@ def _pair_terms(
 
 
 @njit(inline="always", cache=True)
-def _fluid_pairs(
-    i,
-    pos,
-    vel,
-    vel_est,
-    mass,
-    rho,
-    p_over_rho2,
-    inv_h,
-    p,
-    nbr_start,
-    nbr_split,
-    nbr_idx,
-    grad_w,
-    pair_f,
-    pair_vg,
-):
-    """Eq (3) for each fluid pair that fluid ``i`` owns (its half-list entries, ``j > i``,
-    same cell): the force on ``i`` into ``pair_f[k]`` (N; ``j`` gets its negative), and
-    ``grad_i W_ij`` (1/m^3 in 2D, 1/m^4 in 3D; zero outside the support) into
-    ``grad_w[k]`` for the continuity pass, which works at the same positions. One-pass
-    (``p.one_pass``): ``pair_vg[k]`` gets ``v_ij . grad_i W_ij`` with the extrapolated
-    velocity ``vel_est``, so that no continuity pass over the pairs is needed. In 2D or
-    3D (``pos.shape[1]``): the 3D kernel and the z terms in 3D, the 2D arithmetic
-    otherwise unchanged."""
-    three = pos.shape[1] == 3
-    xi, yi, zi = point(pos, i)
-    vxi, vyi, vzi = point(vel, i)
-    mi, ri, pri = mass[i], rho[i], p_over_rho2[i]
-    for k in range(nbr_start[i], nbr_split[i]):
-        j = nbr_idx[k]
-        g, dx, dy, dz, fx, fy, fz = _pair_terms(
-            xi, yi, zi, vxi, vyi, vzi, mi, ri, pri, j, pos, vel, mass, rho, p_over_rho2, inv_h, p
-        )
-        grad_w[k, 0] = g * dx
-        grad_w[k, 1] = g * dy
-        pair_f[k, 0] = fx
-        pair_f[k, 1] = fy
-        if three:
-            grad_w[k, 2] = g * dz
-            pair_f[k, 2] = fz
-        if p.one_pass:  # read only by the one-pass scheme
-            pair_vg[k] = _v_dot_grad(vel_est, i, j, grad_w, k) if g != 0.0 else 0.0
-
-
-@njit(inline="always", cache=True)
-def _fluid_sums(
-    i, pos, vel, vel_est, mass, rho, p_over_rho2, inv_h, p, nbr_start, nbr_split, nbr_idx,
-    pair_g,
+def _scatter_owned(
+    i, pos, vel, vel_est, mass, rho, p_over_rho2, inv_h, p,
+    start, split, idx, boundary, pair_g, pair_force, pair_vg, pair_sum, pair_rate,
 ):  # fmt: skip
-    """Eq (3) summed over every fluid neighbour of fluid ``i`` in a full list (N, x y z),
-    each pair evaluated from this end, in ascending neighbour order; and, one-pass, the
-    pair sum of eq (6) (kg/(m^2 s) in 2D, kg/(m^3 s) in 3D; 0 otherwise). Each entry's
-    ``dW/dr / r`` goes to ``pair_g[k]`` (0 outside the support) for the continuity pass.
-    A pair's terms are the half list's to the bit (the same products of negated
-    differences), so the two layouts give the same results."""
+    """Eq (3) (and, one-pass, the pair sum of eq 6) for each fluid pair that fluid ``i``
+    owns in a scattered half list (its arrays, :func:`scatter_chunk`), evaluated once:
+    added to ``i``'s sums and, negated (the other end's terms to the bit), to ``j``'s,
+    unless ``j`` is a chunk boundary particle; kept per entry (``pair_force``,
+    ``pair_vg``) where either end is one. ``i``'s sums already hold every lower owner's
+    terms of its chunk, in ascending order, so each particle adds its terms in a full
+    list's order."""
     three = pos.shape[1] == 3
     xi, yi, zi = point(pos, i)
     vxi, vyi, vzi = point(vel, i)
     mi, ri, pri = mass[i], rho[i], p_over_rho2[i]
-    fx = 0.0
-    fy = 0.0
-    fz = 0.0
-    acc = 0.0
-    for k in range(nbr_start[i], nbr_split[i]):
-        j = nbr_idx[k]
+    kept_i = boundary[i]
+    fx, fy, fz = point(pair_sum, i)
+    acc = pair_rate[i]
+    for k in range(start[i], split[i]):
+        j = idx[k]
         g, dx, dy, dz, px, py, pz = _pair_terms(
             xi, yi, zi, vxi, vyi, vzi, mi, ri, pri, j, pos, vel, mass, rho, p_over_rho2, inv_h, p
         )
         pair_g[k] = g
         if g == 0.0:
             continue
-        fx += px
-        fy += py
-        if three:
-            fz += pz
+        vg = 0.0
         if p.one_pass:
             vg = (vel_est[i, 0] - vel_est[j, 0]) * (g * dx) + (vel_est[i, 1] - vel_est[j, 1]) * (
                 g * dy
@@ -265,42 +217,86 @@ def _fluid_sums(
             if three:
                 vg += (vel_est[i, 2] - vel_est[j, 2]) * (g * dz)
             acc += continuity_pair(mass[j], vg)
-    return fx, fy, fz, acc
+        fx += px
+        fy += py
+        if three:
+            fz += pz
+        if kept_i or boundary[j]:
+            pair_force[k, 0] = px
+            pair_force[k, 1] = py
+            if three:
+                pair_force[k, 2] = pz
+            pair_vg[k] = vg
+        if not boundary[j]:
+            pair_sum[j, 0] -= px
+            pair_sum[j, 1] -= py
+            if three:
+                pair_sum[j, 2] -= pz
+            if p.one_pass:
+                pair_rate[j] += continuity_pair(mi, vg)
+    pair_sum[i, 0] = fx
+    pair_sum[i, 1] = fy
+    if three:
+        pair_sum[i, 2] = fz
+    pair_rate[i] = acc
 
 
 @njit(inline="always", cache=True)
-def _fluid_forces(
-    i, pos, mass, alive, topo, p, nbr_start, nbr_split, nbr_idx, nl_rev, pair_f, pair_vg, shell
-):
-    """Total force on fluid ``i`` (N, x y z; z 0 in 2D): its pair forces, those it does
-    not own (read back negated through the reverse list) first and its own after, each
-    set in ascending neighbour order (the order of a full list), plus the LJ contacts
-    (eq 9) of the wall particles near it and the guards of their bonds (2D) or
-    triangles (3D). One-pass: also the pair sum of d rho*/dt (eq 6), from ``pair_vg`` in the
-    same order (0 otherwise)."""
-    three = pos.shape[1] == 3
-    rev_start, rev_entry, rev_owner = nl_rev
+def scatter_chunk(
+    c, bounds,
+    start, split, idx, boundary, pair_g, pair_force, pair_vg, pair_sum, pair_rate,
+    pos, vel, vel_est, mass, rho, p_over_rho2, depth, kind, cell, p,
+):  # fmt: skip
+    """Chunk ``c`` of a scattered half list: its particles' sums zeroed, then each of its
+    fluid owners' pairs in ascending order (:func:`_scatter_owned`). The list's arrays
+    come one by one: Numba's parallel loops lose writes made through a named tuple's
+    array fields, or a tuple's (numba/numba#7135, #10338, open), so the caller takes
+    them out of the list before the loop."""
+    for i in range(bounds[c], bounds[c + 1]):
+        for d in range(pair_sum.shape[1]):
+            pair_sum[i, d] = 0.0
+        pair_rate[i] = 0.0
+    for i in range(bounds[c], bounds[c + 1]):
+        if kind[i] == FLUID:
+            inv_h = 1.0 / depth[cell[i]]
+            _scatter_owned(
+                i, pos, vel, vel_est, mass, rho, p_over_rho2, inv_h, p,
+                start, split, idx, boundary, pair_g, pair_force, pair_vg, pair_sum, pair_rate,
+            )  # fmt: skip
+
+
+@njit(inline="always", cache=True)
+def _scattered_sums(i, mass, nl):
+    """Fluid ``i``'s pair sums from a scattered half list (N x y z; the rate of eq 6,
+    one-pass or from :func:`_scatter_rate`): a boundary particle reads its terms back
+    from the entries, those it does not own (negated) first, skipping any outside the
+    support; any other has them in ``pair_sum``, ``pair_rate``. Reads only."""
+    if not nl.boundary[i]:
+        fx, fy, fz = point(nl.pair_sum, i)
+        return fx, fy, fz, nl.pair_rate[i]
+    three = nl.pair_sum.shape[1] == 3
     fx = 0.0
     fy = 0.0
     fz = 0.0
     acc = 0.0
-    for r in range(rev_start[i], rev_start[i + 1]):
-        k = rev_entry[r]
-        fx += -pair_f[k, 0]
-        fy += -pair_f[k, 1]
+    for r in range(nl.rev_start[i], nl.rev_start[i + 1]):
+        k = nl.rev_entry[r]
+        if nl.pair_g[k] == 0.0:
+            continue
+        fx += -nl.pair_force[k, 0]
+        fy += -nl.pair_force[k, 1]
         if three:
-            fz += -pair_f[k, 2]
-        if p.one_pass:
-            acc += continuity_pair(mass[rev_owner[r]], pair_vg[k])
-    for k in range(nbr_start[i], nbr_split[i]):
-        fx += pair_f[k, 0]
-        fy += pair_f[k, 1]
+            fz += -nl.pair_force[k, 2]
+        acc += continuity_pair(mass[nl.rev_owner[r]], nl.pair_vg[k])
+    for k in range(nl.start[i], nl.split[i]):
+        if nl.pair_g[k] == 0.0:
+            continue
+        fx += nl.pair_force[k, 0]
+        fy += nl.pair_force[k, 1]
         if three:
-            fz += pair_f[k, 2]
-        if p.one_pass:
-            acc += continuity_pair(mass[nbr_idx[k]], pair_vg[k])
-    cx, cy, cz = _fluid_wall_terms(i, pos, alive, topo, p, nbr_idx, nbr_split, nbr_start, shell)
-    return fx + cx, fy + cy, fz + cz, acc
+            fz += nl.pair_force[k, 2]
+        acc += continuity_pair(mass[nl.idx[k]], nl.pair_vg[k])
+    return fx, fy, fz, acc
 
 
 @njit(inline="always", cache=True)
@@ -666,8 +662,9 @@ def force_kick(
     shell,
 ):
     """Total force on every particle (N) and the kick into ``vel_new`` (see module), in
-    two loops: the fluid pair terms, each evaluated once by the pair's lower particle
-    (and the wall particles' forces); then each fluid particle's sum, and every kick.
+    three loops: the wall particles' forces; the fluid pair terms by chunk, each
+    evaluated once by the pair's lower particle; then each fluid particle's sums, and
+    every kick.
     ``wall_load[i]`` gets the outward push of wall particle i's own fluid (N), from
     which :func:`cell_turgor` makes each cell's turgor.
     ``plate_push[i]`` gets the push of the (bottom, top) plate on particle i (N, >= 0;
@@ -679,62 +676,41 @@ def force_kick(
     empty in 2D)."""
     kind, cell = topo.particle_kind, topo.particle_cell
     start, split, idx = nl.start, nl.split, nl.idx
+    bounds, boundary, pair_g, pair_force = nl.bounds, nl.boundary, nl.pair_g, nl.pair_force
+    pair_vg, pair_sum, pair_rate = nl.pair_vg, nl.pair_sum, nl.pair_rate
     dim = pos.shape[1]
     for i in prange(pos.shape[0]):
-        if kind[i] == FLUID and nl.full:
-            continue  # a full list: each fluid particle sums its own pairs below
         if kind[i] == FLUID:
-            _fluid_pairs(
-                i,
-                pos,
-                vel,
-                vel_est,
-                mass,
-                rho,
-                p_over_rho2,
-                1.0 / depth[cell[i]],
-                p,
-                start,
-                split,
-                idx,
-                nl.grad_w,
-                nl.pair_force,
-                nl.pair_vg,
+            continue  # its pairs are scattered below, by chunk
+        if dim == 3:
+            fx, fy, fz, wall_load[i] = _node_forces(
+                i, pos, vel, cell, alive, lam_alive, topo, p, start, split, idx, shell
             )
+            force[i, 2] = fz
         else:
-            if dim == 3:
-                fx, fy, fz, wall_load[i] = _node_forces(
-                    i, pos, vel, cell, alive, lam_alive, topo, p, start, split, idx, shell
-                )
-                force[i, 2] = fz
-            else:
-                fx, fy, wall_load[i] = _wall_forces(
-                    i, pos, vel, cell, alive, crack, lam_alive, topo, p, start, split, idx
-                )
-            if p.plates:
-                up, down = _plate_forces(pos[i, 1], plate_y, p.plate_k)
-                fy += up - down
-                plate_push[i, 0] = up
-                plate_push[i, 1] = down
-            force[i, 0] = fx
-            force[i, 1] = fy
-    rev = (nl.rev_start, nl.rev_entry, nl.rev_owner)
+            fx, fy, wall_load[i] = _wall_forces(
+                i, pos, vel, cell, alive, crack, lam_alive, topo, p, start, split, idx
+            )
+        if p.plates:
+            up, down = _plate_forces(pos[i, 1], plate_y, p.plate_k)
+            fy += up - down
+            plate_push[i, 0] = up
+            plate_push[i, 1] = down
+        force[i, 0] = fx
+        force[i, 1] = fy
+    for c in prange(bounds.shape[0] - 1):  # each chunk's owners in order, one per thread
+        scatter_chunk(
+            c, bounds,
+            start, split, idx, boundary, pair_g, pair_force, pair_vg, pair_sum, pair_rate,
+            pos, vel, vel_est, mass, rho, p_over_rho2, depth, kind, cell, p,
+        )  # fmt: skip
     for i in prange(pos.shape[0]):
         if kind[i] == FLUID:
-            if nl.full:
-                fx, fy, fz, drho_pairs[i] = _fluid_sums(
-                    i, pos, vel, vel_est, mass, rho, p_over_rho2, 1.0 / depth[cell[i]], p,
-                    start, split, idx, nl.pair_g,
-                )  # fmt: skip
-                cx, cy, cz = _fluid_wall_terms(i, pos, alive, topo, p, idx, split, start, shell)
-                fx += cx
-                fy += cy
-                fz += cz
-            else:
-                fx, fy, fz, drho_pairs[i] = _fluid_forces(
-                    i, pos, mass, alive, topo, p, start, split, idx, rev, nl.pair_force,
-                    nl.pair_vg, shell,
-                )  # fmt: skip
+            fx, fy, fz, drho_pairs[i] = _scattered_sums(i, mass, nl)
+            cx, cy, cz = _fluid_wall_terms(i, pos, alive, topo, p, idx, split, start, shell)
+            fx += cx
+            fy += cy
+            fz += cz
             if p.plates:  # only fluid that has left its cell ever reaches a plate
                 up, down = _plate_forces(pos[i, 1], plate_y, p.plate_k)
                 fy += up - down
@@ -801,34 +777,58 @@ def cell_means(kind, cell, press, rho, n_cells):
 
 
 @njit(inline="always", cache=True)
-def _v_dot_grad(vel, a, b, grad_w, k):
-    """``(v_a - v_b) . grad_w[k]`` (1/(m^2 s) in 2D), over the columns of ``vel``; in 2D
-    the same operations, in the same order, as ``dvx gx + dvy gy``."""
-    vg = (vel[a, 0] - vel[b, 0]) * grad_w[k, 0] + (vel[a, 1] - vel[b, 1]) * grad_w[k, 1]
+def _pair_vg(vel, pos, i, j, g):
+    """``(v_i - v_j) . grad_i W_ij`` (1/(m^2 s) in 2D) from the pair's ``g = dW/dr / r``
+    at the positions ``pos``; the same bits from either end (each product is of two
+    negated factors)."""
+    vg = (vel[i, 0] - vel[j, 0]) * (g * (pos[i, 0] - pos[j, 0])) + (vel[i, 1] - vel[j, 1]) * (
+        g * (pos[i, 1] - pos[j, 1])
+    )
     if vel.shape[1] == 3:
-        vg += (vel[a, 2] - vel[b, 2]) * grad_w[k, 2]
+        vg += (vel[i, 2] - vel[j, 2]) * (g * (pos[i, 2] - pos[j, 2]))
     return vg
 
 
 @njit(inline="always", cache=True)
-def _continuity_full(i, nl, pos, vel, mass):
-    """The pair sum of eq (6) for fluid ``i`` over its full list, from the force pass's
-    ``dW/dr / r`` of each entry at the same positions: ``sum m_j (v_i - v_j) . grad_i
-    W_ij`` in ascending neighbour order (the half list's terms to the bit)."""
-    three = vel.shape[1] == 3
-    acc = 0.0
-    for k in range(nl.start[i], nl.split[i]):
-        g = nl.pair_g[k]
+def _scatter_rate(
+    i, pos, vel, mass,
+    start, split, idx, boundary, pair_g, pair_force, pair_vg, pair_sum, pair_rate,
+):  # fmt: skip
+    """The pair sum of eq (6) over the pairs fluid ``i`` owns in a scattered half list
+    (its arrays, :func:`scatter_chunk`), from the force pass's ``dW/dr / r`` of each
+    entry, scattered as the forces are (:func:`_scatter_owned`)."""
+    kept_i = boundary[i]
+    acc = pair_rate[i]
+    for k in range(start[i], split[i]):
+        g = pair_g[k]
         if g == 0.0:
             continue
-        j = nl.idx[k]
-        vg = (vel[i, 0] - vel[j, 0]) * (g * (pos[i, 0] - pos[j, 0])) + (vel[i, 1] - vel[j, 1]) * (
-            g * (pos[i, 1] - pos[j, 1])
-        )
-        if three:
-            vg += (vel[i, 2] - vel[j, 2]) * (g * (pos[i, 2] - pos[j, 2]))
+        j = idx[k]
+        vg = _pair_vg(vel, pos, i, j, g)
         acc += continuity_pair(mass[j], vg)
-    return acc
+        if kept_i or boundary[j]:
+            pair_vg[k] = vg
+        if not boundary[j]:
+            pair_rate[j] += continuity_pair(mass[i], vg)
+    pair_rate[i] = acc
+
+
+@njit(inline="always", cache=True)
+def scatter_rate_chunk(
+    c, bounds,
+    start, split, idx, boundary, pair_g, pair_force, pair_vg, pair_sum, pair_rate,
+    pos, vel, mass, kind,
+):  # fmt: skip
+    """Chunk ``c``'s rates zeroed, then each of its fluid owners' pairs in ascending
+    order (:func:`_scatter_rate`; the arrays as for :func:`scatter_chunk`)."""
+    for i in range(bounds[c], bounds[c + 1]):
+        pair_rate[i] = 0.0
+    for i in range(bounds[c], bounds[c + 1]):
+        if kind[i] == FLUID:
+            _scatter_rate(
+                i, pos, vel, mass,
+                start, split, idx, boundary, pair_g, pair_force, pair_vg, pair_sum, pair_rate,
+            )  # fmt: skip
 
 
 @njit(parallel=True, cache=True)
@@ -857,34 +857,30 @@ def continuity(
     (eq 7 with the cell's turgor, its wall load, and mean density; or each particle's
     own P and rho) less the loss through the cell's cracks ``ddrain[i]``, the cell's
     outflow ``cell_drain`` (kg/s, :func:`crack_outflow`) shared over its fluid
-    particles. Both are a cell's water content changing, by the same route. ``nl.grad_w``
-    holds ``grad_i W_ij`` per owned pair, from the force pass at the same positions.
-    ``v_ij . grad_i W_ij`` is the same seen from either particle: each particle computes
-    it from the owner's side, ``(v_owner - v_other) . grad_w[k]``, for its reverse
-    entries (first) and its own, so both ends of a pair get the same bits and one loop
-    does it all. An opened cell is no osmometer any more (its wall no longer encloses
-    its fluid, which leaves as particles): its fluid's mass stays."""
+    particles. Both are a cell's water content changing, by the same route. The pair
+    sums are scattered by chunk as the forces are, from each pair's ``dW/dr / r`` that
+    the force pass kept at the same positions (:func:`scatter_rate_chunk`). An opened
+    cell is no osmometer any more (its wall no longer encloses its fluid, which leaves
+    as particles): its fluid's mass stays."""
     kind, cell = topo.particle_kind, topo.particle_cell
-    start, split, idx, grad_w = nl.start, nl.split, nl.idx, nl.grad_w
-    rev_start, rev_entry, rev_owner = nl.rev_start, nl.rev_entry, nl.rev_owner
+    start, split, idx = nl.start, nl.split, nl.idx
+    bounds, boundary, pair_g, pair_force = nl.bounds, nl.boundary, nl.pair_g, nl.pair_force
+    pair_vg, pair_sum, pair_rate = nl.pair_vg, nl.pair_sum, nl.pair_rate
+    if not p.one_pass:  # each chunk's owners in order, one chunk per thread
+        for c in prange(bounds.shape[0] - 1):
+            scatter_rate_chunk(
+                c, bounds,
+                start, split, idx, boundary, pair_g, pair_force, pair_vg, pair_sum, pair_rate,
+                pos, vel_new, mass, kind,
+            )  # fmt: skip
     for i in prange(vel_new.shape[0]):
         if kind[i] != FLUID:
             drho_star[i] = 0.0
             dmass[i] = 0.0
             ddrain[i] = 0.0
             continue
-        if p.one_pass:  # summed by the force pass, with the extrapolated velocity
-            acc = drho_pairs[i]
-        elif nl.full:
-            acc = _continuity_full(i, nl, pos, vel_new, mass)
-        else:
-            acc = 0.0
-            for r in range(rev_start[i], rev_start[i + 1]):
-                k, o = rev_entry[r], rev_owner[r]
-                acc += continuity_pair(mass[o], _v_dot_grad(vel_new, o, i, grad_w, k))
-            for k in range(start[i], split[i]):
-                j = idx[k]
-                acc += continuity_pair(mass[j], _v_dot_grad(vel_new, i, j, grad_w, k))
+        # one-pass: summed by the force pass, with the extrapolated velocity
+        acc = drho_pairs[i] if p.one_pass else _scattered_sums(i, mass, nl)[3]
         c = cell[i]
         dm = 0.0
         if p.lp > 0.0 and open_depth[c] == 0.0:
