@@ -615,10 +615,14 @@ def _node_forces(
 
 
 @njit(inline="always", cache=True)
-def _plate_forces(yi, plate_y, k_plate):
-    """(push from the bottom plate, push from the top plate) on a wall particle at
-    height ``yi``, both >= 0 (N); the first acts upwards, the second downwards."""
-    return plate_force(plate_y[0] - yi, k_plate), plate_force(yi - plate_y[1], k_plate)
+def _plate_push(i, pos, plate_y, k_plate, plate_push):
+    """The plates' net push on particle ``i`` along y (N): ``plate_push[i]`` gets the
+    push from the bottom plate (upwards) and from the top plate (downwards), both >= 0."""
+    up = plate_force(plate_y[0] - pos[i, 1], k_plate)
+    down = plate_force(pos[i, 1] - plate_y[1], k_plate)
+    plate_push[i, 0] = up
+    plate_push[i, 1] = down
+    return up - down
 
 
 @njit(inline="always", cache=True)
@@ -692,10 +696,7 @@ def force_kick(
                 i, pos, vel, cell, alive, crack, lam_alive, topo, p, start, split, idx
             )
         if p.plates:
-            up, down = _plate_forces(pos[i, 1], plate_y, p.plate_k)
-            fy += up - down
-            plate_push[i, 0] = up
-            plate_push[i, 1] = down
+            fy += _plate_push(i, pos, plate_y, p.plate_k, plate_push)
         force[i, 0] = fx
         force[i, 1] = fy
     for c in prange(bounds.shape[0] - 1):  # each chunk's owners in order, one per thread
@@ -712,10 +713,7 @@ def force_kick(
             fy += cy
             fz += cz
             if p.plates:  # only fluid that has left its cell ever reaches a plate
-                up, down = _plate_forces(pos[i, 1], plate_y, p.plate_k)
-                fy += up - down
-                plate_push[i, 0] = up
-                plate_push[i, 1] = down
+                fy += _plate_push(i, pos, plate_y, p.plate_k, plate_push)
             force[i, 0] = fx
             force[i, 1] = fy
             if dim == 3:
