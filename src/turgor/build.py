@@ -18,7 +18,7 @@ from .config import Scenario
 from .construct import Layout, Shells, cells_at
 from .geometry import polygon_area
 from .model import FLUID, WALL, Model, Topology, no_lamella, params_from_scenario
-from .physics.fluid import tait_density
+from .physics.fluid import tait_density, wall_sap_mass
 from .physics.membrane import rest_frame, sphere_stretch
 from .shell import edges as shell_edges
 from .shell import lattice_in_sphere, node_areas, shell_area, sphere_for_spacing
@@ -287,6 +287,12 @@ def assemble_shell(sc: Scenario, lay: Layout) -> tuple[Model, State]:
     params = params_from_scenario(sc, float(m_w.min()), sh.node_spacing)._replace(
         depth_closure=False, gamma=sc.wall.damping
     )
+    if sc.fluid.wall_particles:  # the mean node's area, as built; the sap's face r0 - dx/2 away
+        gap = max(sc.contact.r0_wall_fluid - 0.5 * sh.sap_volume ** (1 / 3), 0.0)
+        area = shell_area(lay.walls[0], tris) / n_w
+        m_b = wall_sap_mass(sh.sap_density, area, gap, sc.fluid.smoothing_length)
+        m_b *= sc.fluid.wall_particle_scale
+        params = params._replace(wall_sap_mass=m_b)
     model = Model(params, topo, fluid_mass=m_f, wall_mass=float(m_w.min()))
     mass = np.concatenate([m_w, np.full(n_f, m_f)])
     return model, at_rest(pos, np.where(kind == FLUID, sh.sap_density, 0.0), mass, 0)

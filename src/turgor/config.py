@@ -179,8 +179,28 @@ class FluidConfig:
         "or with each particle's own",
         choices=("cell", "particle"),
     )
+    wall_particles: bool = spec(
+        False,
+        "",
+        "sphere: the shell's nodes are also boundary particles of their cell's sap, in its "
+        "density (eq 6) and pressure (eq 3) sums, so that the sap feels the wall's "
+        "approach (docs/model.md 10); false: the wall acts on the sap by the contacts alone",
+    )
+    wall_particle_scale: float = spec(
+        1.0,
+        "",
+        "multiplies the nodes' boundary mass (1: the mass at which a wall moving into the "
+        "sap takes the volume it sweeps; other values for a sensitivity study)",
+        gt=0,
+    )
 
     def __post_init__(self) -> None:
+        if self.wall_particle_scale != 1.0 and not self.wall_particles:
+            raise ConfigError(
+                f"fluid.wall_particle_scale = {self.wall_particle_scale:g}: scales the "
+                "nodes' boundary mass, which fluid.wall_particles = false does not use; set "
+                "fluid.wall_particles = true, or leave the scale at 1"
+            )
         t, set_t = self.temperature, self.temperature != UNSET_TEMPERATURE
         if set_t and self.viscosity != UNSET:
             raise ConfigError(

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .config import Scenario
+from .config import ConfigError, Scenario
 from .model import WALL, Model
 from .state import State
 
@@ -99,6 +99,11 @@ def assemble(sc: Scenario, lay: Layout) -> tuple[Model, State]:
 
     if lay.shells is not None:
         return assemble_shell(sc, lay)
+    if sc.fluid.wall_particles:
+        raise ConfigError(
+            "fluid.wall_particles = true: only a 3D cell's nodes can be its sap's boundary "
+            'particles; allowed with cell.shape = "sphere", false for the slab'
+        )
     return assemble_cells(sc, lay.walls, lay.fluids)
 
 

@@ -67,6 +67,9 @@ class Params(NamedTuple):
     crack_speed: float = 300.0  # m/s, while the crack runs
     opening_scale: float = 1.0  # multiplies every crack's opening
     drain_glued: bool = False  # cracks in strips glued to a neighbour drain too
+    # kg: > 0, a 3D cell's nodes are boundary particles of this mass in their own cell's
+    # sap sums, eq (3) and (6) (physics/fluid.py wall_sap_mass); 0: contacts only
+    wall_sap_mass: float = 0.0
 
 
 class Topology(NamedTuple):

@@ -322,6 +322,68 @@ def _fluid_wall_terms(i, pos, alive, topo, p, nbr_idx, nbr_split, nbr_start, she
 
 
 @njit(inline="always", cache=True)
+def _boundary_pair(i, j, pos, vel, mass, p_over_rho2, p):
+    """Fluid ``i`` and shell node ``j`` of its cell as a boundary particle of mass
+    ``p.wall_sap_mass`` (docs/model.md 10): ``(fx, fy, fz, rate)``, eq (3)'s pressure
+    term with the node's own ``P / rho^2`` taken as 0, the force on ``i`` (N; on ``j`` its
+    opposite), and ``j``'s share of eq (6) in ``i``'s density rate (kg/(m^3 s)). The pair
+    does work on the sap's internal energy at the rate its density term gives, so the pair
+    conserves energy (the node has no pressure of its own)."""
+    dx, dy, dz, r2 = separation(pos[i, 0], pos[i, 1], pos[i, 2], pos, j)
+    if r2 >= 4.0 * p.s * p.s or r2 == 0.0:
+        return 0.0, 0.0, 0.0, 0.0
+    g = kernel_dwdr3(math.sqrt(r2), p.s) / math.sqrt(r2)
+    cp = pressure_pair_coef(mass[i], p.wall_sap_mass, p_over_rho2[i], 0.0, 1.0, g)
+    vg = g * (
+        (vel[i, 0] - vel[j, 0]) * dx + (vel[i, 1] - vel[j, 1]) * dy + (vel[i, 2] - vel[j, 2]) * dz
+    )
+    return cp * dx, cp * dy, cp * dz, continuity_pair(p.wall_sap_mass, vg)
+
+
+@njit(inline="always", cache=True)
+def _boundary_of_fluid(i, pos, vel, mass, p_over_rho2, cell, p, nbr_idx, first, last):
+    """The boundary pairs (:func:`_boundary_pair`) of fluid ``i`` with its own cell's nodes
+    listed in entries ``first:last``: force on ``i`` (N, x y z) and density rate."""
+    fx = fy = fz = rate = 0.0
+    for k in range(first, last):
+        j = nbr_idx[k]
+        if cell[j] == cell[i]:
+            bx, by, bz, br = _boundary_pair(i, j, pos, vel, mass, p_over_rho2, p)
+            fx += bx
+            fy += by
+            fz += bz
+            rate += br
+    return fx, fy, fz, rate
+
+
+@njit(inline="always", cache=True)
+def _boundary_on_node(i, pos, vel, mass, p_over_rho2, cell, p, nbr_idx, first, last):
+    """The boundary pairs' reactions on node ``i`` from its own cell's fluid listed in
+    entries ``first:last`` (N, x y z): the sap's pressure pushing on it."""
+    fx = fy = fz = 0.0
+    for k in range(first, last):
+        j = nbr_idx[k]
+        if cell[j] == cell[i]:
+            bx, by, bz, _ = _boundary_pair(j, i, pos, vel, mass, p_over_rho2, p)
+            fx -= bx
+            fy -= by
+            fz -= bz
+    return fx, fy, fz
+
+
+@njit(inline="always", cache=True)
+def _boundary_rate(i, pos, vel, mass, cell, p, nbr_idx, first, last):
+    """Fluid ``i``'s density rate from its own cell's nodes listed in ``first:last`` as
+    boundary particles (:func:`_boundary_pair`, kg/(m^3 s)) at velocities ``vel``."""
+    rate = 0.0
+    for k in range(first, last):
+        j = nbr_idx[k]
+        if cell[j] == cell[i]:
+            rate += _boundary_pair(i, j, pos, vel, mass, mass, p)[3]
+    return rate
+
+
+@njit(inline="always", cache=True)
 def _wall_fluid_contacts(i, pos, cell, own, p, nbr_idx, first, last):
     """Wall-fluid LJ contacts (eq 9) on ``i`` from list entries ``first:last`` (the
     other kind's segment of its list), N: (total x, y, z, and the part from particles
@@ -584,8 +646,9 @@ def _wall_wall_contacts(i, pos, cell, alive, topo, p, nbr_idx, first, last, part
 
 @njit(cache=True)  # not inlined: the slab's force pass stays as lean as it was
 def _node_forces(
-    i, pos, vel, cell, alive, lam_alive, topo, p, nbr_start, nbr_split, nbr_idx, shell
-):
+    i, pos, vel, mass, p_over_rho2, cell, alive, lam_alive, topo, p, nbr_start, nbr_split,
+    nbr_idx, shell,
+):  # fmt: skip
     """The forces on shell node ``i`` (N, x y z) and its own fluid's push along its
     normal (N, the wall load): LJ contacts (eq 9) from its listed fluid and from wall
     nodes it shares no edge with, its triangles' face guards against its fluid, its
@@ -598,6 +661,16 @@ def _node_forces(
     fx, fy, fz, ox, oy, oz = node_guard_load(
         i, pos, cell, topo, p, nbr_idx, first, split, tri_face, fx, fy, fz, ox, oy, oz
     )
+    if p.wall_sap_mass > 0.0:  # its own sap's pressure on it as a boundary particle
+        bx, by, bz = _boundary_on_node(
+            i, pos, vel, mass, p_over_rho2, cell, p, nbr_idx, first, split
+        )
+        fx += bx
+        fy += by
+        fz += bz
+        ox += bx
+        oy += by
+        oz += bz
     partner, lb = _lamella_partner(i, topo, lam_alive)
     fx, fy, fz = _wall_wall_contacts(
         i, pos, cell, alive, topo, p, nbr_idx, split, last, partner, fx, fy, fz
@@ -688,8 +761,9 @@ def force_kick(
             continue  # its pairs are scattered below, by chunk
         if dim == 3:
             fx, fy, fz, wall_load[i] = _node_forces(
-                i, pos, vel, cell, alive, lam_alive, topo, p, start, split, idx, shell
-            )
+                i, pos, vel, mass, p_over_rho2, cell, alive, lam_alive, topo, p, start, split,
+                idx, shell,
+            )  # fmt: skip
             force[i, 2] = fz
         else:
             fx, fy, wall_load[i] = _wall_forces(
@@ -712,6 +786,15 @@ def force_kick(
             fx += cx
             fy += cy
             fz += cz
+            if p.wall_sap_mass > 0.0:  # its cell's nodes as boundary particles
+                v = vel_est if p.one_pass else vel  # the rate is kept in one-pass only
+                bx, by, bz, br = _boundary_of_fluid(
+                    i, pos, v, mass, p_over_rho2, cell, p, idx, split[i], start[i + 1]
+                )
+                fx += bx
+                fy += by
+                fz += bz
+                drho_pairs[i] += br
             if p.plates:  # only fluid that has left its cell ever reaches a plate
                 fy += _plate_push(i, pos, plate_y, p.plate_k, plate_push)
             force[i, 0] = fx
@@ -879,6 +962,8 @@ def continuity(
             continue
         # one-pass: summed by the force pass, with the extrapolated velocity
         acc = drho_pairs[i] if p.one_pass else _scattered_sums(i, mass, nl)[3]
+        if p.wall_sap_mass > 0.0 and not p.one_pass:  # its cell's nodes, as boundary particles
+            acc += _boundary_rate(i, pos, vel_new, mass, cell, p, idx, split[i], start[i + 1])
         c = cell[i]
         dm = 0.0
         if p.lp > 0.0 and open_depth[c] == 0.0:

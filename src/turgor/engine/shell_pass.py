@@ -264,7 +264,10 @@ def shell_fluid_cut(pos, topo, p, alive, cut_w, skin):
     guard's onset before the list is rebuilt, ``r0_g + d_max + skin``: a fluid particle
     within the guard's reach ``r0_g`` of a centroid is within ``r0_g + d`` of each node,
     ``d`` its distance from the centroid, which grows by less than the skin before the
-    next rebuild."""
+    next rebuild. At least the kernel's support ``2 s`` where the nodes are also the sap's
+    boundary particles (``p.wall_sap_mass > 0``)."""
+    if p.wall_sap_mass > 0.0:
+        cut_w = max(cut_w, 2.0 * p.s)
     if not p.guard:
         return cut_w
     d_max = 0.0

@@ -26,6 +26,11 @@ FIGURES: dict[str, tuple[Callable[[Path], dict], str]] = {
         "its wall load, sap pressure by depth, volumes and contact layer against membrane "
         "theory's, and the plates held after the press",
     ),
+    "sphere-wall-particles": (
+        sphere.wall_particles,
+        "the pressed spherical cell of sphere-pressure with its nodes as its sap's boundary "
+        "particles: at the swept-volume mass, half and twice it, and on a 3 um lattice",
+    ),
     "sphere-drain": (
         sphere.hole_drain,
         "a hole cut in the turgid spherical cell (3D, 100 um): the sap's escape through it "
@@ -78,7 +83,13 @@ TISSUE_FIGURES = {
 RATE_CHECK = {"tissue-rate-check"}  # these accept --viscosities and --slow-by
 SWEEP_FIGURES = {"bruise-susceptibility", "bruise-temperature"}  # on dask; these take --set
 # the 3D cell's sets: these take --set, applied to every cell they build
-SPHERE_FIGURES = {"fig2b-3d", "sphere-contact", "sphere-pressure", "sphere-drain"}
+SPHERE_FIGURES = {
+    "fig2b-3d",
+    "sphere-contact",
+    "sphere-pressure",
+    "sphere-wall-particles",
+    "sphere-drain",
+}
 SET_MARKERS = ("results.json", f"{bruise.SWEEP_FOLDER}/runs")
 """What marks a folder as a figure set's (so ``--out`` may be it again): its results, or
 the runs of a sweep set that was stopped before writing them. A set's own runs directly

@@ -135,18 +135,24 @@ def laplace(sets: Sequence[str] = ()) -> list[dict]:
     return rows
 
 
-def ringing_energy(steps: int = 8000, every: int = 400) -> dict[str, float]:
+def ringing_energy(
+    steps: int = 8000, every: int = 400, wall_particles: bool = False
+) -> dict[str, float]:
     """No damping, viscosity or osmosis: a 30 um cell (3 um) whose sap starts at 400 kPa,
     moved 2.5 % out towards a wall stretched for 130 kPa, rings for ``steps``. Returns the
     largest change of kinetic + shell (sum A0 W) + contact and guard (eq 9) + sap (sum m
     e(rho)) energy over the peak kinetic energy, the same over the last and the first
-    five samples, and the peak wall load (Pa)."""
+    five samples, and the peak wall load (Pa). ``wall_particles``: the nodes are also
+    the sap's boundary particles (``fluid.wall_particles``), whose pairs store no energy
+    of their own (their work is the sap's, through its density)."""
     from ..build import build_sphere_cell
     from ..config import scenario_from_dict
     from ..model import WALL
     from ..observe import contact_energy, fluid_energy, shell_energy
 
-    sc = scenario_from_dict({"wall": {"B": 0.9, "damping": 0.0}})
+    sc = scenario_from_dict(
+        {"wall": {"B": 0.9, "damping": 0.0}, "fluid": {"wall_particles": wall_particles}}
+    )
     model, state = build_sphere_cell(
         sc, 15e-6, node_spacing=3e-6, fluid_spacing=3e-6, stretch=1.0018, pressure=400e3
     )
@@ -337,6 +343,13 @@ PRESSURE_CASES = (
     ("nodes 3 um", ("cell.node_spacing=3e-6",)),
 )
 HOLD = (10, 2e-6)  # after the press, the plates held for 10 records of 2 us each
+_WP = "fluid.wall_particles=true"
+WALL_PARTICLE_CASES = (  # the nodes as the sap's boundary particles (docs/model.md 10)
+    ("wall particles", (_WP,)),
+    ("boundary mass x0.5", (_WP, "fluid.wall_particle_scale=0.5")),
+    ("boundary mass x2", (_WP, "fluid.wall_particle_scale=2")),
+    ("wall particles, fluid 3 um", (_WP, "cell.fluid_spacing=3e-6")),
+)
 
 
 def sap_by_depth(eng: Engine, fluid_spacing: float) -> dict[str, float]:
@@ -523,6 +536,14 @@ def drain_summary(rows: list[dict], dt: float, mu: float, rho0: float) -> dict[s
         "ratio_flowing": run / law(0.0),
         "aperture_offset": float(offset),
     }
+
+
+def wall_particles(out: Path, sets: Sequence[str] = ()) -> dict:
+    """``turgor figure sphere-wall-particles``: the cell of :func:`pressure_deficit` with
+    its nodes as its sap's boundary particles (``fluid.wall_particles``): at the boundary
+    mass of ``physics/fluid.py wall_sap_mass``, at half and twice it (the choice's
+    sensitivity), and on a 3 um lattice (resolution). ``results.json``."""
+    return pressure_deficit(out, sets, WALL_PARTICLE_CASES)
 
 
 def hole_drain(out: Path, sets: Sequence[str] = (), radii=DRAIN_RADII) -> dict:

@@ -111,3 +111,19 @@ def osmotic_mass_rate(
     ``L_p`` the hydraulic conductivity (m/(Pa s)) and ``Pi < 0`` the osmotic potential.
     """
     return -area_c * lp * rho * (p + osmotic_potential) / n_f
+
+
+def wall_sap_mass(sap_density: float, node_area: float, gap: float, s: float) -> float:
+    """Mass (kg) a shell node carries as a boundary particle of its cell's sap in eq (3)
+    and (6) (docs/model.md 10, ``fluid.wall_particles``): ``M = rho A_n / Sigma(d)``,
+    ``rho`` the sap's density (kg/m^3), ``A_n`` the node's share of the shell's area
+    (m^2), ``Sigma`` the 3D kernel's integral over a plane ``d`` away (1/m,
+    physics/kernel.py ``kernel_plane_integral3``) and ``d`` the gap (m) between the
+    nodes and the face of the sap's volume (the contact radius less half a lattice
+    spacing). With that mass a flat wall of nodes moving into a uniform sap at speed
+    ``u`` raises the continuity density of the particles facing it as the sap's volume
+    shrinks by ``A_n u`` per node: the sap feels the wall's approach, which it does not
+    with the contacts alone."""
+    from .kernel import kernel_plane_integral3
+
+    return sap_density * node_area / kernel_plane_integral3(gap, s)

@@ -59,3 +59,26 @@ def kernel_w3(r: float, s: float) -> float:
 def kernel_dwdr3(r: float, s: float) -> float:
     """The 3D kernel's radial derivative ``dW3/dr`` in 1/m^4; <= 0 everywhere."""
     return kernel_dwdr(r, s) * (NORM_3D / NORM_2D) / s
+
+
+def kernel_plane_integral3(d: float, s: float) -> float:
+    """``Sigma(d) = int W3 dA`` over a plane at distance ``d`` (m) from the kernel's centre,
+    in 1/m: ``2 pi int_d^{2s} W3(r) r dr = (3/s) int_{d/s}^2 w(q) q dq``, in closed form
+    (``0.7 / s`` at ``d = 0``, 0 from ``d = 2s``). Through the divergence theorem it is
+    also ``int dW3/dn dV`` over the half-space beyond that plane: how fast a particle's
+    kernel sum over a uniform medium at unit number density changes as the medium's
+    face, ``d`` away, moves towards it (physics/fluid.py ``wall_sap_mass``)."""
+
+    def inner(q: float) -> float:  # int w(q) q dq on [0, 1), from 0
+        return q * q / 3.0 - q**4 / 4.0 + q**5 / 10.0
+
+    def outer(q: float) -> float:  # int w(q) q dq on [1, 2), up to 2
+        u = 2.0 - q
+        return (u**4 / 2.0 - u**5 / 5.0) / 6.0
+
+    q = d / s
+    if q >= 2.0:
+        return 0.0
+    if q >= 1.0:
+        return 3.0 / s * outer(q)
+    return 3.0 / s * (inner(1.0) - inner(q) + outer(1.0))
