@@ -1,5 +1,5 @@
 """The 3D cell's wall law (physics/membrane.py) and kernel against their formulas,
-written out independently here (docs/model.md 10)."""
+written out independently here (docs/model.md 9)."""
 
 import math
 

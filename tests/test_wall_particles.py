@@ -1,5 +1,5 @@
 """A 3D cell's nodes as its sap's boundary particles (``fluid.wall_particles``,
-docs/model.md 10): the kernel's plane integral, the boundary mass it sets, the pair's
+docs/model.md 9): the kernel's plane integral, the boundary mass it sets, the pair's
 force and density rate, and energy."""
 
 import numpy as np

@@ -184,7 +184,7 @@ class FluidConfig:
         "",
         "sphere: the shell's nodes are also boundary particles of their cell's sap, in its "
         "density (eq 6) and pressure (eq 3) sums, so that the sap feels the wall's "
-        "approach (docs/model.md 10); false: the wall acts on the sap by the contacts alone",
+        "approach (docs/model.md 9); false: the wall acts on the sap by the contacts alone",
     )
     wall_particle_scale: float = spec(
         1.0,

@@ -324,7 +324,7 @@ def _fluid_wall_terms(i, pos, alive, topo, p, nbr_idx, nbr_split, nbr_start, she
 @njit(inline="always", cache=True)
 def _boundary_pair(i, j, pos, vel, mass, p_over_rho2, p):
     """Fluid ``i`` and shell node ``j`` of its cell as a boundary particle of mass
-    ``p.wall_sap_mass`` (docs/model.md 10): ``(fx, fy, fz, rate)``, eq (3)'s pressure
+    ``p.wall_sap_mass`` (docs/model.md 9): ``(fx, fy, fz, rate)``, eq (3)'s pressure
     term with the node's own ``P / rho^2`` taken as 0, the force on ``i`` (N; on ``j`` its
     opposite), and ``j``'s share of eq (6) in ``i``'s density rate (kg/(m^3 s)). The pair
     does work on the sap's internal energy at the rate its density term gives, so the pair

@@ -344,7 +344,7 @@ PRESSURE_CASES = (
 )
 HOLD = (10, 2e-6)  # after the press, the plates held for 10 records of 2 us each
 _WP = "fluid.wall_particles=true"
-WALL_PARTICLE_CASES = (  # the nodes as the sap's boundary particles (docs/model.md 10)
+WALL_PARTICLE_CASES = (  # the nodes as the sap's boundary particles (docs/model.md 9)
     ("wall particles", (_WP,)),
     ("boundary mass x0.5", (_WP, "fluid.wall_particle_scale=0.5")),
     ("boundary mass x2", (_WP, "fluid.wall_particle_scale=2")),

@@ -115,7 +115,7 @@ def osmotic_mass_rate(
 
 def wall_sap_mass(sap_density: float, node_area: float, gap: float, s: float) -> float:
     """Mass (kg) a shell node carries as a boundary particle of its cell's sap in eq (3)
-    and (6) (docs/model.md 10, ``fluid.wall_particles``): ``M = rho A_n / Sigma(d)``,
+    and (6) (docs/model.md 9, ``fluid.wall_particles``): ``M = rho A_n / Sigma(d)``,
     ``rho`` the sap's density (kg/m^3), ``A_n`` the node's share of the shell's area
     (m^2), ``Sigma`` the 3D kernel's integral over a plane ``d`` away (1/m,
     physics/kernel.py ``kernel_plane_integral3``) and ``d`` the gap (m) between the

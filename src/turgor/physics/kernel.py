@@ -9,7 +9,7 @@
 The extracted paper text reads ``q^3/3``; only ``q^3/2`` is continuous at ``q = 1`` and
 normalised over the plane. ``W`` has units 1/m^2 (a 2D kernel); support radius ``2 s``.
 
-The 3D cell (docs/model.md 10) uses the same spline normalised over space:
+The 3D cell (docs/model.md 9) uses the same spline normalised over space:
 ``W3(r, s) = 3 / (2 pi s^3) * w(q)``, in 1/m^3, the same support.
 """
 

@@ -1,5 +1,5 @@
 """The 3D cell's wall: an incompressible neo-Hookean membrane per triangle, with eq (14)'s
-softening generalised so that its forces still derive from an energy (docs/model.md 10).
+softening generalised so that its forces still derive from an energy (docs/model.md 9).
 
 A triangle of the shell has rest edges ``E = [e1 e2]`` (2 x 2, in its own plane) and
 current edges ``D = [d1 d2]`` (3 x 2, ``d_k = x_k - x_0``). Its in-plane deformation
