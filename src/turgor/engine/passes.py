@@ -211,11 +211,7 @@ def _scatter_owned(
             continue
         vg = 0.0
         if p.one_pass:
-            vg = (vel_est[i, 0] - vel_est[j, 0]) * (g * dx) + (vel_est[i, 1] - vel_est[j, 1]) * (
-                g * dy
-            )
-            if three:
-                vg += (vel_est[i, 2] - vel_est[j, 2]) * (g * dz)
+            vg = _pair_vg(vel_est, pos, i, j, g)
             acc += continuity_pair(mass[j], vg)
         fx += px
         fy += py
@@ -332,7 +328,8 @@ def _boundary_pair(i, j, pos, vel, mass, p_over_rho2, p):
     dx, dy, dz, r2 = separation(pos[i, 0], pos[i, 1], pos[i, 2], pos, j)
     if r2 >= 4.0 * p.s * p.s or r2 == 0.0:
         return 0.0, 0.0, 0.0, 0.0
-    g = kernel_dwdr3(math.sqrt(r2), p.s) / math.sqrt(r2)
+    r = math.sqrt(r2)
+    g = kernel_dwdr3(r, p.s) / r
     cp = pressure_pair_coef(mass[i], p.wall_sap_mass, p_over_rho2[i], 0.0, 1.0, g)
     vg = g * (
         (vel[i, 0] - vel[j, 0]) * dx + (vel[i, 1] - vel[j, 1]) * dy + (vel[i, 2] - vel[j, 2]) * dz
@@ -343,7 +340,8 @@ def _boundary_pair(i, j, pos, vel, mass, p_over_rho2, p):
 @njit(inline="always", cache=True)
 def _boundary_of_fluid(i, pos, vel, mass, p_over_rho2, cell, p, nbr_idx, first, last):
     """The boundary pairs (:func:`_boundary_pair`) of fluid ``i`` with its own cell's nodes
-    listed in entries ``first:last``: force on ``i`` (N, x y z) and density rate."""
+    listed in entries ``first:last``: force on ``i`` (N, x y z) and density rate
+    (kg/(m^3 s)) at velocities ``vel``."""
     fx = fy = fz = rate = 0.0
     for k in range(first, last):
         j = nbr_idx[k]
@@ -369,18 +367,6 @@ def _boundary_on_node(i, pos, vel, mass, p_over_rho2, cell, p, nbr_idx, first, l
             fy -= by
             fz -= bz
     return fx, fy, fz
-
-
-@njit(inline="always", cache=True)
-def _boundary_rate(i, pos, vel, mass, cell, p, nbr_idx, first, last):
-    """Fluid ``i``'s density rate from its own cell's nodes listed in ``first:last`` as
-    boundary particles (:func:`_boundary_pair`, kg/(m^3 s)) at velocities ``vel``."""
-    rate = 0.0
-    for k in range(first, last):
-        j = nbr_idx[k]
-        if cell[j] == cell[i]:
-            rate += _boundary_pair(i, j, pos, vel, mass, mass, p)[3]
-    return rate
 
 
 @njit(inline="always", cache=True)
@@ -963,7 +949,10 @@ def continuity(
         # one-pass: summed by the force pass, with the extrapolated velocity
         acc = drho_pairs[i] if p.one_pass else _scattered_sums(i, mass, nl)[3]
         if p.wall_sap_mass > 0.0 and not p.one_pass:  # its cell's nodes, as boundary particles
-            acc += _boundary_rate(i, pos, vel_new, mass, cell, p, idx, split[i], start[i + 1])
+            # only the rate is read: the density stands in for P / rho^2, which it needs not
+            acc += _boundary_of_fluid(
+                i, pos, vel_new, mass, rho, cell, p, idx, split[i], start[i + 1]
+            )[3]
         c = cell[i]
         dm = 0.0
         if p.lp > 0.0 and open_depth[c] == 0.0:

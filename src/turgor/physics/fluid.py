@@ -11,6 +11,8 @@ import math
 
 from numba import njit
 
+from .kernel import kernel_plane_integral3
+
 
 @njit(inline="always", cache=True)
 def tait_pressure(rho: float, rho0: float, kappa: float, p0: float) -> float:
@@ -124,6 +126,4 @@ def wall_sap_mass(sap_density: float, node_area: float, gap: float, s: float) ->
     ``u`` raises the continuity density of the particles facing it as the sap's volume
     shrinks by ``A_n u`` per node: the sap feels the wall's approach, which it does not
     with the contacts alone."""
-    from .kernel import kernel_plane_integral3
-
     return sap_density * node_area / kernel_plane_integral3(gap, s)
