@@ -73,15 +73,15 @@ def test_the_boundary_pair_is_eq_3_with_the_node_at_no_pressure_and_opposite_on_
 
 
 def test_a_sphere_built_with_wall_particles_carries_the_boundary_mass_of_its_mean_node():
-    """``wall_sap_mass`` of the sap's density, the mean node's area as built and the gap
-    ``r0_wall_fluid - dx/2``; 0 (contacts only) by default, so that nothing else moves."""
+    """``wall_sap_mass`` of the sap's density, the mean node's area as built and the sap's
+    face on the nodes (no gap, whatever the contact radius); 0 (contacts only) by default,
+    so that nothing else moves."""
     for on in (False, True):
         sc = scenario_from_dict({"fluid": {"wall_particles": on}})
         model, state = build_sphere_cell(sc, 15e-6, node_spacing=3e-6, fluid_spacing=3e-6)
         n_nodes = int(np.sum(model.topology.particle_kind == WALL))
         area = shell_area(state.pos, model.topology.tri_nodes) / n_nodes
-        gap = sc.contact.r0_wall_fluid - 1.5e-6
-        want = wall_sap_mass(model.fluid_mass / 27e-18, area, gap, sc.fluid.smoothing_length)
+        want = wall_sap_mass(model.fluid_mass / 27e-18, area, 0.0, sc.fluid.smoothing_length)
         assert model.params.wall_sap_mass == (pytest.approx(want, rel=1e-12) if on else 0.0)
 
 

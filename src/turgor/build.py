@@ -287,10 +287,9 @@ def assemble_shell(sc: Scenario, lay: Layout) -> tuple[Model, State]:
     params = params_from_scenario(sc, float(m_w.min()), sh.node_spacing)._replace(
         depth_closure=False, gamma=sc.wall.damping
     )
-    if sc.fluid.wall_particles:  # the mean node's area, as built; the sap's face r0 - dx/2 away
-        gap = max(sc.contact.r0_wall_fluid - 0.5 * sh.sap_volume ** (1 / 3), 0.0)
+    if sc.fluid.wall_particles:  # the mean node's area, as built; the sap's face on the nodes
         area = shell_area(lay.walls[0], tris) / n_w
-        m_b = wall_sap_mass(sh.sap_density, area, gap, sc.fluid.smoothing_length)
+        m_b = wall_sap_mass(sh.sap_density, area, 0.0, sc.fluid.smoothing_length)
         m_b *= sc.fluid.wall_particle_scale
         params = params._replace(wall_sap_mass=m_b)
     model = Model(params, topo, fluid_mass=m_f, wall_mass=float(m_w.min()))

@@ -344,10 +344,25 @@ PRESSURE_CASES = (
 )
 HOLD = (10, 2e-6)  # after the press, the plates held for 10 records of 2 us each
 _WP = "fluid.wall_particles=true"
-WALL_PARTICLE_CASES = (  # the nodes as the sap's boundary particles (docs/model.md 9)
+
+
+def _face_off_nodes(gap: float) -> str:
+    """The ``fluid.wall_particle_scale`` key that gives the nodes the boundary mass of a
+    sap whose face lies ``gap`` (m) off them (physics/fluid.py ``wall_sap_mass``), at the
+    default smoothing length."""
+    from ..physics.kernel import kernel_plane_integral3 as plane
+
+    s = Scenario().fluid.smoothing_length
+    return f"fluid.wall_particle_scale={plane(0.0, s) / plane(gap, s)!r}"
+
+
+# the nodes as the sap's boundary particles (docs/model.md 9): the sap's face on the
+# nodes; its face 1.5 um off them (r0_wall_fluid - dx/2, the mass of 2026-12-25's first
+# runs); a shorter contact radius (does the contact still act?); a 3 um lattice
+WALL_PARTICLE_CASES = (
     ("wall particles", (_WP,)),
-    ("boundary mass x0.5", (_WP, "fluid.wall_particle_scale=0.5")),
-    ("boundary mass x2", (_WP, "fluid.wall_particle_scale=2")),
+    ("face 1.5 um off the nodes", (_WP, _face_off_nodes(1.5e-6))),
+    ("contact radius 2.75 um", (_WP, "contact.r0_wall_fluid=2.75e-6")),
     ("wall particles, fluid 3 um", (_WP, "cell.fluid_spacing=3e-6")),
 )
 

@@ -121,8 +121,8 @@ def wall_sap_mass(sap_density: float, node_area: float, gap: float, s: float) ->
     ``rho`` the sap's density (kg/m^3), ``A_n`` the node's share of the shell's area
     (m^2), ``Sigma`` the 3D kernel's integral over a plane ``d`` away (1/m,
     physics/kernel.py ``kernel_plane_integral3``) and ``d`` the gap (m) between the
-    nodes and the face of the sap's volume (the contact radius less half a lattice
-    spacing). With that mass a flat wall of nodes moving into a uniform sap at speed
+    nodes and the face of the sap's volume (0 as a shell is built: the sap fills its
+    wall). With that mass a flat wall of nodes moving into a uniform sap at speed
     ``u`` raises the continuity density of the particles facing it as the sap's volume
     shrinks by ``A_n u`` per node: the sap feels the wall's approach, which it does not
     with the contacts alone."""
