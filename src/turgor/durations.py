@@ -43,7 +43,7 @@ FIGURES: dict[str, str] = {
     "fig2b-3d": "7 min",
     "sphere-contact": "34 min",
     "sphere-pressure": "13 min",
-    "sphere-wall-particles": "51 min",
+    "sphere-wall-particles": "48 min",
     "sphere-drain": "10 min",
     "rate-check": "50 s",
     "fig3-4": "5.5 min",
