@@ -29,7 +29,8 @@ FIGURES: dict[str, tuple[Callable[[Path], dict], str]] = {
     "sphere-wall-particles": (
         sphere.wall_particles,
         "the pressed spherical cell of sphere-pressure with its nodes as its sap's boundary "
-        "particles: at the swept-volume mass, half and twice it, and on a 3 um lattice",
+        "particles: the sap's face on the nodes, 1.5 um off them, a 2.75 um contact radius, "
+        "and on a 3 um lattice",
     ),
     "sphere-drain": (
         sphere.hole_drain,

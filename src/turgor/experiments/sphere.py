@@ -555,8 +555,9 @@ def drain_summary(rows: list[dict], dt: float, mu: float, rho0: float) -> dict[s
 
 def wall_particles(out: Path, sets: Sequence[str] = ()) -> dict:
     """``turgor figure sphere-wall-particles``: the cell of :func:`pressure_deficit` with
-    its nodes as its sap's boundary particles (``fluid.wall_particles``): at the boundary
-    mass of ``physics/fluid.py wall_sap_mass``, at half and twice it (the choice's
+    its nodes as its sap's boundary particles (``fluid.wall_particles``), for each of
+    :data:`WALL_PARTICLE_CASES`: the sap's face on the nodes (``physics/fluid.py
+    wall_sap_mass``), 1.5 um off them and a shorter contact radius (the choice's
     sensitivity), and on a 3 um lattice (resolution). ``results.json``."""
     return pressure_deficit(out, sets, WALL_PARTICLE_CASES)
 
