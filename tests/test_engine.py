@@ -284,6 +284,7 @@ def test_one_pass_density_rate_is_the_two_pass_sum_at_the_extrapolated_velocity(
         continuity(
             eng.nl, s.pos, vel, s.mass, w.rho, w.press, s.rho_star, w.cell_surface, w.cell_turgor,
             cell_rho, w.cell_drain, s.cell_open_depth, t, p, w.drho_pairs, drho, dm, dd,
+            w.tri_normal,
         )  # fmt: skip
         out.append(drho)
     assert np.abs(out[0]).max() > 0

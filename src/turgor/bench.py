@@ -299,6 +299,7 @@ def stage_times(eng: Engine, reps: int = 50) -> dict[str, float]:
             w.drho_star,
             w.dmass,
             w.ddrain,
+            w.tri_normal,
         ),
         "drift": lambda: drift(
             0.0,

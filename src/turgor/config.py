@@ -186,6 +186,14 @@ class FluidConfig:
         "density (eq 6) and pressure (eq 3) sums, so that the sap feels the wall's "
         "approach (docs/model.md 9); false: the wall acts on the sap by the contacts alone",
     )
+    wall_integral: bool = spec(
+        False,
+        "",
+        "sphere: each shell node is a patch of its cell's sap's boundary, whose integrals "
+        "in the pressure (eq 3) and density (eq 6) sums stand for the neighbours the sap "
+        "lacks beyond its wall (docs/model.md 9), meant with a contact.r0_wall_fluid "
+        "under half the fluid spacing; false: the contacts alone (or wall_particles)",
+    )
     wall_particle_scale: float = spec(
         1.0,
         "",
@@ -195,6 +203,11 @@ class FluidConfig:
     )
 
     def __post_init__(self) -> None:
+        if self.wall_integral and self.wall_particles:
+            raise ConfigError(
+                "fluid.wall_integral = true and fluid.wall_particles = true: the nodes are "
+                "the sap's boundary one way or the other; set at most one of them"
+            )
         if self.wall_particle_scale != 1.0 and not self.wall_particles:
             raise ConfigError(
                 f"fluid.wall_particle_scale = {self.wall_particle_scale:g}: scales the "

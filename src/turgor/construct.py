@@ -104,6 +104,11 @@ def assemble(sc: Scenario, lay: Layout) -> tuple[Model, State]:
             "fluid.wall_particles = true: only a 3D cell's nodes can be its sap's boundary "
             'particles; allowed with cell.shape = "sphere", false for the slab'
         )
+    if sc.fluid.wall_integral:
+        raise ConfigError(
+            "fluid.wall_integral = true: only a 3D cell's nodes can be patches of its sap's "
+            'boundary; allowed with cell.shape = "sphere", false for the slab'
+        )
     return assemble_cells(sc, lay.walls, lay.fluids)
 
 

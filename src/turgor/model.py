@@ -70,6 +70,9 @@ class Params(NamedTuple):
     # kg: > 0, a 3D cell's nodes are boundary particles of this mass in their own cell's
     # sap sums, eq (3) and (6) (physics/fluid.py wall_sap_mass); 0: contacts only
     wall_sap_mass: float = 0.0
+    # a 3D cell's nodes are patches of their own cell's sap's boundary, in its pressure
+    # and density sums (physics/fluid.py wall_push_coef, wall_rate_coef)
+    wall_integral: bool = False
 
 
 class Topology(NamedTuple):

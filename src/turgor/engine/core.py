@@ -368,6 +368,7 @@ def advance(
             w.drho_star,
             w.dmass,
             w.ddrain,
+            w.tri_normal,
         )
         max_d2, bad = drift(
             dt,

@@ -68,8 +68,11 @@ from ..physics.fluid import (
     pressure_pair_coef,
     tait_pressure,
     viscous_pair_coef,
+    wall_pressure,
+    wall_push_coef,
+    wall_rate_coef,
 )
-from ..physics.kernel import kernel_dwdr, kernel_dwdr3
+from ..physics.kernel import kernel_dwdr, kernel_dwdr3, kernel_w3
 from ..physics.lamella import lamella_tension
 from ..physics.membrane import triangle_stretches
 from ..physics.wall import cell_depth, wall_tension
@@ -78,6 +81,7 @@ from .shell_pass import (
     adjacent,
     face_guards_on_fluid,
     node_guard_load,
+    node_inward_area,
     node_membrane,
     normal_load,
     shell_fluid_cut,
@@ -370,6 +374,71 @@ def _boundary_on_node(i, pos, vel, mass, p_over_rho2, cell, p, nbr_idx, first, l
 
 
 @njit(inline="always", cache=True)
+def _integral_pair(i, j, pos, vel, mass, rho, p_over_rho2, topo, tri_normal, p):
+    """Fluid ``i`` and shell node ``j`` of its cell as a patch of the sap's boundary
+    (docs/model.md 9, ``fluid.wall_integral``): ``(fx, fy, fz, rate)``, the push on ``i``
+    (N, eq W1; on ``j`` its opposite) and ``j``'s share of ``i``'s density rate
+    (kg/(m^3 s), eq W2) at velocities ``vel``."""
+    _, _, _, r2 = separation(pos[i, 0], pos[i, 1], pos[i, 2], pos, j)
+    if r2 >= 4.0 * p.s * p.s:
+        return 0.0, 0.0, 0.0, 0.0
+    w = kernel_w3(math.sqrt(r2), p.s)
+    ax, ay, az = node_inward_area(j, topo, tri_normal)
+    c = wall_push_coef(mass[i], p_over_rho2[i] * rho[i], w)
+    va = (vel[j, 0] - vel[i, 0]) * ax + (vel[j, 1] - vel[i, 1]) * ay + (vel[j, 2] - vel[i, 2]) * az
+    return c * ax, c * ay, c * az, wall_rate_coef(rho[i], w, va)
+
+
+@njit(inline="always", cache=True)
+def _integral_of_fluid(
+    i, pos, vel, mass, rho, p_over_rho2, topo, tri_normal, p, nbr_idx, first, last
+):
+    """The boundary patches (:func:`_integral_pair`) of fluid ``i``'s own cell's nodes
+    listed in entries ``first:last``: push on ``i`` (N, x y z) and density rate
+    (kg/(m^3 s))."""
+    fx = fy = fz = rate = 0.0
+    cell = topo.particle_cell
+    for k in range(first, last):
+        j = nbr_idx[k]
+        if cell[j] == cell[i]:
+            bx, by, bz, br = _integral_pair(
+                i, j, pos, vel, mass, rho, p_over_rho2, topo, tri_normal, p
+            )
+            fx += bx
+            fy += by
+            fz += bz
+            rate += br
+    return fx, fy, fz, rate
+
+
+@njit(inline="always", cache=True)
+def _integral_on_node(i, pos, mass, rho, p_over_rho2, topo, tri_normal, p, nbr_idx, first, last):
+    """The load of its own cell's sap (listed in entries ``first:last``) on node ``i``'s
+    patch of the boundary (N, x y z): the sap's pressure at the node, kernel-interpolated
+    (eq W3, physics/fluid.py ``wall_pressure``), over the patch's area along its outward
+    normal; 0 where no sap is in reach."""
+    xi, yi, zi = point(pos, i)
+    cell = topo.particle_cell
+    num = 0.0
+    den = 0.0
+    for k in range(first, last):
+        j = nbr_idx[k]
+        if cell[j] != cell[i]:
+            continue
+        _, _, _, r2 = separation(xi, yi, zi, pos, j)
+        if r2 >= 4.0 * p.s * p.s:
+            continue
+        vw = mass[j] / rho[j] * kernel_w3(math.sqrt(r2), p.s)
+        num += vw * p_over_rho2[j] * rho[j] * rho[j]
+        den += vw
+    if den == 0.0:
+        return 0.0, 0.0, 0.0
+    pw = wall_pressure(num, den)
+    ax, ay, az = node_inward_area(i, topo, tri_normal)
+    return -pw * ax, -pw * ay, -pw * az
+
+
+@njit(inline="always", cache=True)
 def _wall_fluid_contacts(i, pos, cell, own, p, nbr_idx, first, last):
     """Wall-fluid LJ contacts (eq 9) on ``i`` from list entries ``first:last`` (the
     other kind's segment of its list), N: (total x, y, z, and the part from particles
@@ -632,7 +701,7 @@ def _wall_wall_contacts(i, pos, cell, alive, topo, p, nbr_idx, first, last, part
 
 @njit(cache=True)  # not inlined: the slab's force pass stays as lean as it was
 def _node_forces(
-    i, pos, vel, mass, p_over_rho2, cell, alive, lam_alive, topo, p, nbr_start, nbr_split,
+    i, pos, vel, mass, rho, p_over_rho2, cell, alive, lam_alive, topo, p, nbr_start, nbr_split,
     nbr_idx, shell,
 ):  # fmt: skip
     """The forces on shell node ``i`` (N, x y z) and its own fluid's push along its
@@ -650,6 +719,16 @@ def _node_forces(
     if p.wall_sap_mass > 0.0:  # its own sap's pressure on it as a boundary particle
         bx, by, bz = _boundary_on_node(
             i, pos, vel, mass, p_over_rho2, cell, p, nbr_idx, first, split
+        )
+        fx += bx
+        fy += by
+        fz += bz
+        ox += bx
+        oy += by
+        oz += bz
+    if p.wall_integral:  # its own sap's pressure on its patch of the boundary
+        bx, by, bz = _integral_on_node(
+            i, pos, mass, rho, p_over_rho2, topo, tri_normal, p, nbr_idx, first, split
         )
         fx += bx
         fy += by
@@ -747,7 +826,7 @@ def force_kick(
             continue  # its pairs are scattered below, by chunk
         if dim == 3:
             fx, fy, fz, wall_load[i] = _node_forces(
-                i, pos, vel, mass, p_over_rho2, cell, alive, lam_alive, topo, p, start, split,
+                i, pos, vel, mass, rho, p_over_rho2, cell, alive, lam_alive, topo, p, start, split,
                 idx, shell,
             )  # fmt: skip
             force[i, 2] = fz
@@ -777,6 +856,16 @@ def force_kick(
                 bx, by, bz, br = _boundary_of_fluid(
                     i, pos, v, mass, p_over_rho2, cell, p, idx, split[i], start[i + 1]
                 )
+                fx += bx
+                fy += by
+                fz += bz
+                drho_pairs[i] += br
+            if p.wall_integral:  # its cell's nodes as patches of its boundary
+                v = vel_est if p.one_pass else vel  # the rate is kept in one-pass only
+                bx, by, bz, br = _integral_of_fluid(
+                    i, pos, v, mass, rho, p_over_rho2, topo, shell[1], p, idx, split[i],
+                    start[i + 1],
+                )  # fmt: skip
                 fx += bx
                 fy += by
                 fz += bz
@@ -918,6 +1007,7 @@ def continuity(
     drho_star,
     dmass,
     ddrain,
+    tri_normal,
 ):
     """``d rho*_i/dt = sum_j m_j v_ij . grad W_ij + (rho*_i/m_i) dm_i/dt`` (eq 5-6, with
     the half-step velocity) and ``dm_i/dt`` for the fluid: the osmotic gain ``dmass[i]``
@@ -952,6 +1042,10 @@ def continuity(
             # only the rate is read: the density stands in for P / rho^2, which it needs not
             acc += _boundary_of_fluid(
                 i, pos, vel_new, mass, rho, cell, p, idx, split[i], start[i + 1]
+            )[3]
+        if p.wall_integral and not p.one_pass:  # its cell's nodes, as patches of its boundary
+            acc += _integral_of_fluid(
+                i, pos, vel_new, mass, rho, rho, topo, tri_normal, p, idx, split[i], start[i + 1]
             )[3]
         c = cell[i]
         dm = 0.0

@@ -235,6 +235,23 @@ def node_membrane(i, vel, topo, p, alive, tri_force, tri_normal):
 
 
 @njit(inline="always", cache=True)
+def node_inward_area(i, topo, tri_normal):
+    """Node ``i``'s share of its intact triangles' area along the shell's inward normal
+    (m^2, x y z): a third of each triangle's area vector, negated (``tri_normal`` holds
+    twice the outward area; a removed triangle's holds zeros, so a node at a hole's rim
+    carries only what is left of its patch)."""
+    ax = 0.0
+    ay = 0.0
+    az = 0.0
+    for e in range(topo.node_tri_start[i], topo.node_tri_start[i + 1]):
+        t = topo.node_tri[e]
+        ax -= tri_normal[t, 0]
+        ay -= tri_normal[t, 1]
+        az -= tri_normal[t, 2]
+    return ax / 6.0, ay / 6.0, az / 6.0
+
+
+@njit(inline="always", cache=True)
 def node_guard_load(
     i, pos, cell, topo, p, nbr_idx, first, last, tri_face, fx, fy, fz, ox, oy, oz
 ):  # fmt: skip
@@ -265,8 +282,9 @@ def shell_fluid_cut(pos, topo, p, alive, cut_w, skin):
     within the guard's reach ``r0_g`` of a centroid is within ``r0_g + d`` of each node,
     ``d`` its distance from the centroid, which grows by less than the skin before the
     next rebuild. At least the kernel's support ``2 s`` where the nodes are also the sap's
-    boundary particles (``p.wall_sap_mass > 0``)."""
-    if p.wall_sap_mass > 0.0:
+    boundary particles (``p.wall_sap_mass > 0``) or patches of its boundary
+    (``p.wall_integral``)."""
+    if p.wall_sap_mass > 0.0 or p.wall_integral:
         cut_w = max(cut_w, 2.0 * p.s)
     if not p.guard:
         return cut_w

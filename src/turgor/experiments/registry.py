@@ -32,6 +32,12 @@ FIGURES: dict[str, tuple[Callable[[Path], dict], str]] = {
         "particles: the sap's face on the nodes, 1.5 um off them, a 2.75 um contact radius, "
         "and on a 3 um lattice",
     ),
+    "sphere-wall-integral": (
+        sphere.wall_integral,
+        "the pressed spherical cell of sphere-pressure with its nodes as patches of its sap's "
+        "boundary (the wall's kernel integrals): a 1.5 um and a 1.0 um contact as the "
+        "backstop, and on a 3 um lattice",
+    ),
     "sphere-drain": (
         sphere.hole_drain,
         "a hole cut in the turgid spherical cell (3D, 100 um): the sap's escape through it "
@@ -89,6 +95,7 @@ SPHERE_FIGURES = {
     "sphere-contact",
     "sphere-pressure",
     "sphere-wall-particles",
+    "sphere-wall-integral",
     "sphere-drain",
 }
 SET_MARKERS = ("results.json", f"{bruise.SWEEP_FOLDER}/runs")

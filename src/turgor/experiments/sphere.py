@@ -367,6 +367,18 @@ WALL_PARTICLE_CASES = (
 )
 
 
+# the nodes as patches of the sap's boundary (docs/model.md 9), with the contact a short
+# backstop (r0 1.5 um, under half the fluid spacing, at the default contact's stiffness
+# 4 f0 / r0^2 so that the time step stays); a 1.0 um backstop (does it still act?); a
+# 3 um lattice (the resolution check)
+_WI = ("fluid.wall_integral=true", "contact.r0_wall_fluid=1.5e-6", "contact.f0_wall_fluid=5.62e-9")
+WALL_INTEGRAL_CASES = (
+    ("wall integral", _WI),
+    ("backstop 1.0 um", (*_WI[:1], "contact.r0_wall_fluid=1.0e-6", "contact.f0_wall_fluid=2.5e-9")),
+    ("wall integral, fluid 3 um", (*_WI, "cell.fluid_spacing=3e-6")),
+)
+
+
 def sap_by_depth(eng: Engine, fluid_spacing: float) -> dict[str, float]:
     """A 3D cell's sap in two parts: its ``skin``, the particles within ``r0_wall_fluid``
     and a quarter of a fluid spacing of a node (the first layer the contact holds), and
@@ -560,6 +572,14 @@ def wall_particles(out: Path, sets: Sequence[str] = ()) -> dict:
     wall_sap_mass``), 1.5 um off them and a shorter contact radius (the choice's
     sensitivity), and on a 3 um lattice (resolution). ``results.json``."""
     return pressure_deficit(out, sets, WALL_PARTICLE_CASES)
+
+
+def wall_integral(out: Path, sets: Sequence[str] = ()) -> dict:
+    """``turgor figure sphere-wall-integral``: the cell of :func:`pressure_deficit` with
+    its nodes as patches of its sap's boundary (``fluid.wall_integral``, eq W1-W3), for
+    each of :data:`WALL_INTEGRAL_CASES`: a 1.5 um contact as a backstop, a 1.0 um one
+    (the choice's sensitivity), and on a 3 um lattice (resolution). ``results.json``."""
+    return pressure_deficit(out, sets, WALL_INTEGRAL_CASES)
 
 
 def hole_drain(out: Path, sets: Sequence[str] = (), radii=DRAIN_RADII) -> dict:

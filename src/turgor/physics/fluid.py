@@ -127,3 +127,52 @@ def wall_sap_mass(sap_density: float, node_area: float, gap: float, s: float) ->
     shrinks by ``A_n u`` per node: the sap feels the wall's approach, which it does not
     with the contacts alone."""
     return sap_density * node_area / kernel_plane_integral3(gap, s)
+
+
+@njit(inline="always", cache=True)
+def wall_push_coef(m_i: float, p_over_rho_i: float, w_is: float) -> float:
+    """The shell's push on fluid ``i`` from node ``s`` as a patch of the sap's boundary
+    (docs/model.md 9, ``fluid.wall_integral``), as the factor ``c`` of ``F_i = c a_s``
+    (N/m^2), ``a_s`` the node's share of the shell's area along its inward normal (m^2):
+
+    ``F_i = 2 m_i (P_i / rho_i) W3(r_is) a_s``  (eq W1)
+
+    with ``m_i`` in kg, ``P_i / rho_i`` in Pa m^3/kg and ``W3`` in 1/m^3. Summed over the
+    wall it is the boundary integral ``2 m_i (P_i / rho_i) int W3 n dA`` that cancels the
+    push of the neighbours a uniform sap misses beyond its face (eq 3's pressure term
+    with each missing ``P_j / rho_j^2`` at ``i``'s own), so that a sap at rest at one
+    pressure feels no net force at any distance from its wall; the node takes ``-F_i``.
+    """
+    return 2.0 * m_i * p_over_rho_i * w_is
+
+
+@njit(inline="always", cache=True)
+def wall_rate_coef(rho_i: float, w_is: float, v_dot_a: float) -> float:
+    """Node ``s``'s share of fluid ``i``'s density rate (kg/(m^3 s)) as a patch of the
+    sap's boundary (eq W2, docs/model.md 9):
+
+    ``d rho_i/dt += 2 rho_i W3(r_is) (v_s - v_i) . a_s``
+
+    given ``(v_s - v_i) . a_s`` (m^3/s, ``a_s`` the node's inward area vector, m^2): the
+    boundary integral of eq (6) for a wall moving into the sap, which raises the sap's
+    density by the volume the wall sweeps (a flat wall at speed ``u`` into a sap at rest:
+    ``sum_i (m_i / rho_i) d rho_i/dt / rho_i = u A``, since ``sum_i (m_i/rho_i) W3`` at a
+    face is 1/2). The factor 2 of eq W1 and W2 together makes the pair's work on the
+    sap its internal energy's change: ``F_i . (v_i - v_s) = -(P_i / rho_i^2) m_i d rho_i/dt``.
+    """
+    return 2.0 * rho_i * w_is * v_dot_a
+
+
+@njit(inline="always", cache=True)
+def wall_pressure(sum_vwp: float, sum_vw: float) -> float:
+    """The sap's pressure at a shell node (Pa), kernel-interpolated from its fluid
+    neighbours (eq W3, docs/model.md 9; Adami, Hu & Adams 2012 take a wall's pressure so):
+
+    ``P_s = sum_i V_i W3(r_is) P_i / sum_i V_i W3(r_is)``
+
+    given both sums (``V_i = m_i / rho_i`` in m^3, ``W3`` in 1/m^3, ``P_i`` in Pa). The
+    node's patch carries ``P_s`` over its area: the load a uniform sap puts on its wall,
+    which the reactions of eq W1 give only where the wall is flat (their sum at a node
+    is ``2 P gamma_s``, ``gamma_s`` the share of the node's kernel inside the sap: 1/2
+    at a flat face, less at a convex one)."""
+    return sum_vwp / sum_vw
