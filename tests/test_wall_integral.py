@@ -11,6 +11,7 @@ from turgor.construct import build
 from turgor.engine import Engine
 from turgor.engine.passes import _integral_pair
 from turgor.engine.shell_pass import node_inward_area
+from turgor.experiments.sphere import ringing_energy
 from turgor.model import WALL
 from turgor.physics.fluid import wall_pressure, wall_push_coef, wall_rate_coef
 from turgor.physics.kernel import kernel_dwdr3, kernel_w3
@@ -88,7 +89,8 @@ def test_a_flat_wall_moving_into_a_uniform_sap_shrinks_it_by_the_swept_volume():
 def test_the_engine_pair_is_eq_w1_and_w2_on_the_nodes_inward_patch():
     """On a built sphere: each node's inward patch is a third of its triangles' area
     vectors (their lengths add up to the shell's area less its curvature's 1 % at this
-    mesh, they sum to a zero vector over a closed shell, and they point inwards); ``_integral_pair`` returns eq W1's push on the fluid and eq W2's rate."""
+    mesh, they sum to a zero vector over a closed shell, and they point inwards);
+    ``_integral_pair`` returns eq W1's push on the fluid and eq W2's rate."""
     sc = scenario_from_dict({"fluid": {"wall_integral": True}})
     model, state = build_sphere_cell(sc, 15e-6, node_spacing=3e-6, fluid_spacing=3e-6)
     assert model.params.wall_integral
@@ -128,3 +130,15 @@ def test_the_slab_refuses_the_wall_integral_naming_the_key():
 def test_wall_particles_and_the_wall_integral_together_are_refused_naming_both_keys():
     with pytest.raises(ConfigError, match=r"fluid.wall_integral = true and fluid.wall_particles"):
         scenario_from_dict({"fluid": {"wall_integral": True, "wall_particles": True}})
+
+
+def test_the_ringing_sphere_with_the_wall_integral_does_not_drift():
+    """The ringing cell of tests/test_sphere.py with the nodes as patches of its
+    boundary. Eq W3 loads each node with the sap's pressure at it, not with the
+    reactions of eq W1 (2 gamma_s P on a curved wall), so the wall takes work the sap
+    does not give: the energy sum swings (by up to about one peak kinetic energy,
+    2026-12-25), but it is a swing with the state, not a drift: the last samples'
+    departure stays below the first ones'."""
+    e = ringing_energy(steps=4000, wall_integral=True)
+    assert e["peak_ke_J"] > 0 and e["peak_load_Pa"] > 10e3
+    assert e["late_error_over_peak_ke"] < e["early_error_over_peak_ke"]

@@ -44,6 +44,7 @@ FIGURES: dict[str, str] = {
     "sphere-contact": "34 min",
     "sphere-pressure": "13 min",
     "sphere-wall-particles": "48 min",
+    "sphere-wall-integral": "57 min",
     "sphere-drain": "10 min",
     "rate-check": "50 s",
     "fig3-4": "5.5 min",

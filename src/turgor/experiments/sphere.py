@@ -136,7 +136,7 @@ def laplace(sets: Sequence[str] = ()) -> list[dict]:
 
 
 def ringing_energy(
-    steps: int = 8000, every: int = 400, wall_particles: bool = False
+    steps: int = 8000, every: int = 400, wall_particles: bool = False, wall_integral: bool = False
 ) -> dict[str, float]:
     """No damping, viscosity or osmosis: a 30 um cell (3 um) whose sap starts at 400 kPa,
     moved 2.5 % out towards a wall stretched for 130 kPa, rings for ``steps``. Returns the
@@ -144,14 +144,19 @@ def ringing_energy(
     e(rho)) energy over the peak kinetic energy, the same over the last and the first
     five samples, and the peak wall load (Pa). ``wall_particles``: the nodes are also
     the sap's boundary particles (``fluid.wall_particles``), whose pairs store no energy
-    of their own (their work is the sap's, through its density)."""
+    of their own (their work is the sap's, through its density); ``wall_integral``: the
+    nodes are patches of its boundary (``fluid.wall_integral``), whose loads on the
+    nodes (eq W3) are not the pushes' reactions, so that energy is not kept exactly."""
     from ..build import build_sphere_cell
     from ..config import scenario_from_dict
     from ..model import WALL
     from ..observe import contact_energy, fluid_energy, shell_energy
 
     sc = scenario_from_dict(
-        {"wall": {"B": 0.9, "damping": 0.0}, "fluid": {"wall_particles": wall_particles}}
+        {
+            "wall": {"B": 0.9, "damping": 0.0},
+            "fluid": {"wall_particles": wall_particles, "wall_integral": wall_integral},
+        }
     )
     model, state = build_sphere_cell(
         sc, 15e-6, node_spacing=3e-6, fluid_spacing=3e-6, stretch=1.0018, pressure=400e3
@@ -381,13 +386,14 @@ WALL_INTEGRAL_CASES = (
 
 def sap_by_depth(eng: Engine, fluid_spacing: float) -> dict[str, float]:
     """A 3D cell's sap in two parts: its ``skin``, the particles within ``r0_wall_fluid``
-    and a quarter of a fluid spacing of a node (the first layer the contact holds), and
-    its ``interior``, those beyond the kernel's support ``2 s`` from every node: each
-    part's mean EOS pressure (Pa) and the skin's particle count."""
+    (half a fluid spacing where the contact is shorter, as a backstop) and a quarter of
+    a fluid spacing of a node (the first layer), and its ``interior``, those beyond the
+    kernel's support ``2 s`` from every node: each part's mean EOS pressure (Pa) and the
+    skin's particle count."""
     p = eng.model.params
     fluid, depth = wall_distance(eng.model, eng.state)
     press = eng.work.press[fluid]
-    skin = depth < p.r0_wf + 0.25 * fluid_spacing
+    skin = depth < max(p.r0_wf, 0.5 * fluid_spacing) + 0.25 * fluid_spacing
     inner = depth > 2.0 * p.s
     return {
         "skin_pressure": float(press[skin].mean()),
