@@ -342,23 +342,6 @@ def _boundary_pair(i, j, pos, vel, mass, p_over_rho2, p):
 
 
 @njit(inline="always", cache=True)
-def _boundary_of_fluid(i, pos, vel, mass, p_over_rho2, cell, p, nbr_idx, first, last):
-    """The boundary pairs (:func:`_boundary_pair`) of fluid ``i`` with its own cell's nodes
-    listed in entries ``first:last``: force on ``i`` (N, x y z) and density rate
-    (kg/(m^3 s)) at velocities ``vel``."""
-    fx = fy = fz = rate = 0.0
-    for k in range(first, last):
-        j = nbr_idx[k]
-        if cell[j] == cell[i]:
-            bx, by, bz, br = _boundary_pair(i, j, pos, vel, mass, p_over_rho2, p)
-            fx += bx
-            fy += by
-            fz += bz
-            rate += br
-    return fx, fy, fz, rate
-
-
-@njit(inline="always", cache=True)
 def _boundary_on_node(i, pos, vel, mass, p_over_rho2, cell, p, nbr_idx, first, last):
     """The boundary pairs' reactions on node ``i`` from its own cell's fluid listed in
     entries ``first:last`` (N, x y z): the sap's pressure pushing on it."""
@@ -390,20 +373,24 @@ def _integral_pair(i, j, pos, vel, mass, rho, p_over_rho2, topo, tri_normal, p):
 
 
 @njit(inline="always", cache=True)
-def _integral_of_fluid(
+def _boundary_of_fluid(
     i, pos, vel, mass, rho, p_over_rho2, topo, tri_normal, p, nbr_idx, first, last
 ):
-    """The boundary patches (:func:`_integral_pair`) of fluid ``i``'s own cell's nodes
-    listed in entries ``first:last``: push on ``i`` (N, x y z) and density rate
-    (kg/(m^3 s))."""
+    """What its own cell's nodes listed in entries ``first:last`` do to fluid ``i`` as
+    its sap's boundary: as boundary particles (:func:`_boundary_pair`) or as patches of
+    its boundary (:func:`_integral_pair`, ``p.wall_integral``). Force on ``i`` (N, x y z)
+    and density rate (kg/(m^3 s)) at velocities ``vel``."""
     fx = fy = fz = rate = 0.0
     cell = topo.particle_cell
     for k in range(first, last):
         j = nbr_idx[k]
         if cell[j] == cell[i]:
-            bx, by, bz, br = _integral_pair(
-                i, j, pos, vel, mass, rho, p_over_rho2, topo, tri_normal, p
-            )
+            if p.wall_integral:
+                bx, by, bz, br = _integral_pair(
+                    i, j, pos, vel, mass, rho, p_over_rho2, topo, tri_normal, p
+                )
+            else:
+                bx, by, bz, br = _boundary_pair(i, j, pos, vel, mass, p_over_rho2, p)
             fx += bx
             fy += by
             fz += bz
@@ -851,18 +838,9 @@ def force_kick(
             fx += cx
             fy += cy
             fz += cz
-            if p.wall_sap_mass > 0.0:  # its cell's nodes as boundary particles
+            if p.wall_sap_mass > 0.0 or p.wall_integral:  # its cell's nodes, its boundary
                 v = vel_est if p.one_pass else vel  # the rate is kept in one-pass only
                 bx, by, bz, br = _boundary_of_fluid(
-                    i, pos, v, mass, p_over_rho2, cell, p, idx, split[i], start[i + 1]
-                )
-                fx += bx
-                fy += by
-                fz += bz
-                drho_pairs[i] += br
-            if p.wall_integral:  # its cell's nodes as patches of its boundary
-                v = vel_est if p.one_pass else vel  # the rate is kept in one-pass only
-                bx, by, bz, br = _integral_of_fluid(
                     i, pos, v, mass, rho, p_over_rho2, topo, shell[1], p, idx, split[i],
                     start[i + 1],
                 )  # fmt: skip
@@ -1038,13 +1016,9 @@ def continuity(
             continue
         # one-pass: summed by the force pass, with the extrapolated velocity
         acc = drho_pairs[i] if p.one_pass else _scattered_sums(i, mass, nl)[3]
-        if p.wall_sap_mass > 0.0 and not p.one_pass:  # its cell's nodes, as boundary particles
+        if (p.wall_sap_mass > 0.0 or p.wall_integral) and not p.one_pass:  # its boundary
             # only the rate is read: the density stands in for P / rho^2, which it needs not
             acc += _boundary_of_fluid(
-                i, pos, vel_new, mass, rho, cell, p, idx, split[i], start[i + 1]
-            )[3]
-        if p.wall_integral and not p.one_pass:  # its cell's nodes, as patches of its boundary
-            acc += _integral_of_fluid(
                 i, pos, vel_new, mass, rho, rho, topo, tri_normal, p, idx, split[i], start[i + 1]
             )[3]
         c = cell[i]
