@@ -292,7 +292,6 @@ def assemble_shell(sc: Scenario, lay: Layout) -> tuple[Model, State]:
         m_b = wall_sap_mass(sh.sap_density, area, 0.0, sc.fluid.smoothing_length)
         m_b *= sc.fluid.wall_particle_scale
         params = params._replace(wall_sap_mass=m_b)
-    params = params._replace(wall_integral=sc.fluid.wall_integral)
     model = Model(params, topo, fluid_mass=m_f, wall_mass=float(m_w.min()))
     mass = np.concatenate([m_w, np.full(n_f, m_f)])
     return model, at_rest(pos, np.where(kind == FLUID, sh.sap_density, 0.0), mass, 0)

@@ -245,4 +245,5 @@ def params_from_scenario(sc: Scenario, wall_mass: float, l0: float) -> Params:
         crack_speed=sc.failure.crack_speed,
         opening_scale=sc.failure.crack_opening_scale,
         drain_glued=sc.failure.drain_glued_cracks,
+        wall_integral=sc.fluid.wall_integral,
     )

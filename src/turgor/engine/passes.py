@@ -703,20 +703,15 @@ def _node_forces(
     fx, fy, fz, ox, oy, oz = node_guard_load(
         i, pos, cell, topo, p, nbr_idx, first, split, tri_face, fx, fy, fz, ox, oy, oz
     )
-    if p.wall_sap_mass > 0.0:  # its own sap's pressure on it as a boundary particle
-        bx, by, bz = _boundary_on_node(
-            i, pos, vel, mass, p_over_rho2, cell, p, nbr_idx, first, split
-        )
-        fx += bx
-        fy += by
-        fz += bz
-        ox += bx
-        oy += by
-        oz += bz
-    if p.wall_integral:  # its own sap's pressure on its patch of the boundary
-        bx, by, bz = _integral_on_node(
-            i, pos, mass, rho, p_over_rho2, topo, tri_normal, p, nbr_idx, first, split
-        )
+    if p.wall_sap_mass > 0.0 or p.wall_integral:  # its own sap's load on it, as its boundary
+        if p.wall_integral:  # on its patch of the boundary
+            bx, by, bz = _integral_on_node(
+                i, pos, mass, rho, p_over_rho2, topo, tri_normal, p, nbr_idx, first, split
+            )
+        else:  # on it as a boundary particle
+            bx, by, bz = _boundary_on_node(
+                i, pos, vel, mass, p_over_rho2, cell, p, nbr_idx, first, split
+            )
         fx += bx
         fy += by
         fz += bz

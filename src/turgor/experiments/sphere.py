@@ -384,19 +384,19 @@ WALL_INTEGRAL_CASES = (
 )
 
 
-def sap_by_depth(eng: Engine, fluid_spacing: float) -> dict[str, float]:
+def sap_by_depth(eng: Engine, fluid_spacing: float) -> dict[str, float | None]:
     """A 3D cell's sap in two parts: its ``skin``, the particles within ``r0_wall_fluid``
-    (half a fluid spacing where the contact is shorter, as a backstop) and a quarter of
-    a fluid spacing of a node (the first layer), and its ``interior``, those beyond the
-    kernel's support ``2 s`` from every node: each part's mean EOS pressure (Pa) and the
-    skin's particle count."""
+    and a quarter of a fluid spacing of a node (the first layer the contact holds), and
+    its ``interior``, those beyond the kernel's support ``2 s`` from every node: each
+    part's mean EOS pressure (Pa; None for a part with no particle, as a short backstop
+    contact's skin can be) and the skin's particle count."""
     p = eng.model.params
     fluid, depth = wall_distance(eng.model, eng.state)
     press = eng.work.press[fluid]
-    skin = depth < max(p.r0_wf, 0.5 * fluid_spacing) + 0.25 * fluid_spacing
+    skin = depth < p.r0_wf + 0.25 * fluid_spacing
     inner = depth > 2.0 * p.s
     return {
-        "skin_pressure": float(press[skin].mean()),
+        "skin_pressure": float(press[skin].mean()) if skin.any() else None,
         "interior_pressure": float(press[inner].mean()),
         "skin_particles": int(skin.sum()),
     }
